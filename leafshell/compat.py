@@ -1,0 +1,132 @@
+"""Differences between the supported dolfinx versions (0.9 to 0.11), in one place.
+
+Everything else in leafshell imports dolfinx through here or after ``import leafshell``
+and calls these helpers instead of branching on versions itself.
+"""
+
+from __future__ import annotations
+
+import leafshell  # noqa: F401  (orders dolfinx_solver before dolfinx)
+
+import dolfinx
+import dolfinx.fem.petsc
+import numpy as np
+
+DOLFINX_VERSION = tuple(int(p) for p in dolfinx.__version__.split(".")[:2])
+if DOLFINX_VERSION < (0, 9):
+    raise ImportError(f"leafshell needs dolfinx >= 0.9, found {dolfinx.__version__}")
+
+
+def import_dolfinx():
+    """Return the dolfinx module (imported in the order the PyPI wheel requires)."""
+    return dolfinx
+
+
+def gmsh_model_to_mesh(model, comm, rank: int = 0, gdim: int = 2, partitioner=None):
+    """Convert a gmsh model on ``rank`` to (mesh, cell_tags, facet_tags) on ``comm``.
+
+    dolfinx 0.9 has ``dolfinx.io.gmshio.model_to_mesh`` returning a tuple;
+    0.10+ has ``dolfinx.io.gmsh.model_to_mesh`` returning ``MeshData``.
+    """
+    kwargs = {"gdim": gdim}
+    if partitioner is not None:
+        kwargs["partitioner"] = partitioner
+    if hasattr(dolfinx.io, "gmsh") and hasattr(dolfinx.io.gmsh, "model_to_mesh"):
+        data = dolfinx.io.gmsh.model_to_mesh(model, comm, rank, **kwargs)
+        return data.mesh, data.cell_tags, data.facet_tags
+    from dolfinx.io import gmshio
+
+    mesh, cell_tags, facet_tags = gmshio.model_to_mesh(model, comm, rank, **kwargs)[:3]
+    return mesh, cell_tags, facet_tags
+
+
+def shared_facet_partitioner():
+    """A mesh partitioner with ghost mode shared_facet (needed for interior-facet integrals)."""
+    return dolfinx.mesh.create_cell_partitioner(dolfinx.mesh.GhostMode.shared_facet)
+
+
+def petsc_vector(form):
+    """A new PETSc vector compatible with a compiled linear form."""
+    fp = dolfinx.fem.petsc
+    try:
+        return fp.create_vector(form.function_spaces[0])
+    except (TypeError, AttributeError):
+        return fp.create_vector(form)
+
+
+def petsc_matrix(form):
+    """A new PETSc matrix with the sparsity of a compiled bilinear form."""
+    return dolfinx.fem.petsc.create_matrix(form)
+
+
+def function_vector(u):
+    """The PETSc vector that shares memory with a dolfinx Function's dof array."""
+    return u.x.petsc_vec
+
+
+def scalar_type():
+    return dolfinx.default_scalar_type
+
+
+def real_dtype():
+    return np.float64
+
+
+def versions() -> dict:
+    """Versions of the stack, as strings (MUMPS as 'yes'/'no')."""
+    from mpi4py import MPI
+    from petsc4py import PETSc
+
+    out = {
+        "leafshell": leafshell.__version__,
+        "dolfinx": dolfinx.__version__,
+        "petsc": ".".join(map(str, PETSc.Sys.getVersion())),
+    }
+    try:
+        from slepc4py import SLEPc
+
+        out["slepc"] = ".".join(map(str, SLEPc.Sys.getVersion()))
+    except ImportError:
+        out["slepc"] = "missing"
+    try:
+        import gmsh
+
+        out["gmsh"] = gmsh.__version__
+    except ImportError:
+        out["gmsh"] = "missing"
+    out["mpi"] = MPI.Get_library_version().strip().splitlines()[0]
+    out["mumps"] = "yes" if has_mumps() else "no"
+    out["scalar"] = str(np.dtype(dolfinx.default_scalar_type))
+    return out
+
+
+def has_mumps() -> bool:
+    """True when PETSc can factor with MUMPS."""
+    from petsc4py import PETSc
+
+    try:
+        return PETSc.Sys.hasExternalPackage("mumps")
+    except AttributeError:  # very old petsc4py
+        return True
+
+
+def versions_line() -> str:
+    v = versions()
+    return ", ".join(f"{k} {v[k]}" for k in ("dolfinx", "petsc", "slepc", "gmsh", "mumps"))
+
+
+def interpolation_points(V):
+    """Reference interpolation points of V's element (a method in 0.9, a property later)."""
+    pts = V.element.interpolation_points
+    return pts() if callable(pts) else pts
+
+
+def expression(expr, V):
+    """A dolfinx Expression of ``expr`` at V's interpolation points."""
+    return dolfinx.fem.Expression(expr, interpolation_points(V))
+
+
+def apply_dirichlet(array, bcs):
+    """Set the Dirichlet values of ``bcs`` into a dof array (owned and ghost entries)."""
+    for bc in bcs:
+        bc.set(array)

@@ -1,0 +1,73 @@
+"""What every shell model shares: the geometric/material context and energy terms."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import ufl
+
+from leafshell.shell.tensors import elastic_norm_sq, stress_like
+
+
+@dataclass
+class ShellContext:
+    """UFL objects a model needs, built once by ShellProblem.
+
+    phi0: reference surface (3-vector of x); F0 = grad phi0; abar, bbar: targets (2x2);
+    h, E, nu: thickness, Young's modulus, Poisson ratio (scalars); J = sqrt(det abar).
+    """
+
+    mesh: object
+    x: object
+    phi0: object
+    F0: object
+    abar: object
+    bbar: object
+    h: object
+    E: object
+    nu: object
+    shear_factor: float
+    flat: bool
+
+    def __post_init__(self):
+        self.abar_inv = ufl.inv(self.abar)
+        self.J = ufl.sqrt(ufl.det(self.abar))
+        self.D = self.E * self.h**3 / (12 * (1 - self.nu**2))  # bending stiffness
+
+    def stretching_density(self, a):
+        """E h / (8 (1 - nu^2)) |a - abar|^2 per unit parameter area (J included)."""
+        return self.E * self.h / (8 * (1 - self.nu**2)) * elastic_norm_sq(a - self.abar, self.abar_inv, self.nu) * self.J
+
+    def bending_density(self, b):
+        """E h^3 / (24 (1 - nu^2)) |b - bbar|^2 per unit parameter area (J included)."""
+        return 0.5 * self.D * elastic_norm_sq(b - self.bbar, self.abar_inv, self.nu) * self.J
+
+    def moment(self, b):
+        """Bending moment tensor dpsi_b/db (contravariant, per unit parameter area)."""
+        return self.D * self.J * stress_like(b - self.bbar, self.abar_inv, self.nu)
+
+
+@dataclass
+class CellTerm:
+    """kind ('stretching', 'bending', 'shear') of an energy density integrated with a degree."""
+
+    kind: str
+    density: object
+    degree: int
+
+
+@dataclass
+class FacetTerm:
+    """An energy integrand on interior facets ('dS') or tagged boundary facets ('ds', tag)."""
+
+    kind: str
+    integrand: object
+    measure: str
+    degree: int
+    tag: int | None = None
+
+
+@dataclass
+class ModelTerms:
+    cells: list = field(default_factory=list)
+    facets: list = field(default_factory=list)

@@ -1,0 +1,43 @@
+"""C0 interior penalty for the bending of displacement-only models (koiter, fvk).
+
+Bending energy on a C0 space: cellwise bending energy, plus on every interior facet
+  -{M_nn} [[s]] + (alpha {D J} / h_F) [[s]]^2 / 2,
+where [[s]] is the jump of the normal slope across the facet and M_nn the normal-normal
+bending moment (the symmetric interior-penalty method written as an energy). Rotation
+conditions on boundary edges use the same terms with the slope relative to its target
+(Nitsche's method). alpha must be large enough for coercivity (about 10 or more for P2).
+"""
+
+from __future__ import annotations
+
+import ufl
+
+from leafshell.shell.models.base import FacetTerm
+
+
+def normal_moment(M, nu_f):
+    """M_nn = nu . M . nu for the parameter-domain facet normal nu_f."""
+    return ufl.dot(nu_f, M * nu_f)
+
+
+def interior_terms(ctx, M, jump_s, alpha, degree):
+    """The interior-facet bending terms for a slope jump ``jump_s`` (a dS-restricted scalar)."""
+    nu_f = ufl.FacetNormal(ctx.mesh)
+    h_f = ufl.avg(ufl.CellDiameter(ctx.mesh))
+    Mnn = normal_moment(M, nu_f)
+    penalty = alpha * ufl.avg(ctx.D * ctx.J) / h_f
+    return FacetTerm("bending", -ufl.avg(Mnn) * jump_s + 0.5 * penalty * jump_s**2, "dS", degree)
+
+
+def boundary_terms(ctx, M, slope, alpha, degree, tag):
+    """Nitsche terms imposing slope = 0 on boundary edges tagged ``tag``."""
+    nu_f = ufl.FacetNormal(ctx.mesh)
+    h = ufl.CellDiameter(ctx.mesh)
+    Mnn = normal_moment(M, nu_f)
+    penalty = alpha * ctx.D * ctx.J / h
+    return FacetTerm("bending", -Mnn * slope + 0.5 * penalty * slope**2, "ds", degree, tag)
+
+
+def default_penalty(degree: int) -> float:
+    """Interior-penalty parameter: 10 (P2) / 20 (P3), scaled like k(k-1) for higher degrees."""
+    return 5.0 * degree * (degree - 1)

@@ -1,0 +1,100 @@
+"""Koiter (Kirchhoff-Love) shell: displacement only, C0 Lagrange P2/P3 with interior penalty.
+
+State q = u (3 components); phi = phi0 + u; a = grad(phi)^T grad(phi); b = n . grad grad phi.
+No transverse shear, so no shear locking; the C1 requirement of the bending energy is met
+weakly on each facet (see interior_penalty).
+"""
+
+from __future__ import annotations
+
+import basix.ufl
+import ufl
+
+from leafshell.shell.conditions import Clamped, FixedComponents, SimplySupported, Symmetry
+from leafshell.shell.models import interior_penalty as ip
+from leafshell.shell.models.base import CellTerm, ModelTerms
+from leafshell.shell.tensors import curvature, metric, unit_normal
+
+
+class KoiterModel:
+    """Nonlinear Koiter shell with C0 interior penalty bending.
+
+    degree: Lagrange degree (2 or 3); penalty: interior-penalty alpha (default by degree);
+    quadrature: cell/facet quadrature degree (default 2*degree).
+    """
+
+    name = "koiter"
+    has_shear = False
+
+    def __init__(self, degree: int = 2, penalty: float | None = None, quadrature: int | None = None):
+        if degree not in (2, 3):
+            raise ValueError(f"koiter supports degree 2 or 3, got {degree}")
+        self.degree = degree
+        self.penalty = ip.default_penalty(degree) if penalty is None else float(penalty)
+        self.quadrature = 2 * degree if quadrature is None else int(quadrature)
+
+    def element(self, mesh):
+        return basix.ufl.element("Lagrange", mesh.basix_cell(), self.degree, shape=(3,))
+
+    def displacement(self, q):
+        return q
+
+    def displacement_subspace(self, V, i):
+        return V.sub(i)
+
+    def kinematics(self, ctx, q):
+        phi = ctx.phi0 + q
+        F = ufl.grad(phi)
+        n = unit_normal(F)
+        return phi, F, n, metric(F), curvature(phi, n)
+
+    def terms(self, ctx, q, conditions) -> ModelTerms:
+        phi, F, n, a, b = self.kinematics(ctx, q)
+        deg = self.quadrature
+        out = ModelTerms()
+        out.cells.append(CellTerm("stretching", ctx.stretching_density(a), deg))
+        out.cells.append(CellTerm("bending", ctx.bending_density(b), deg))
+        nu_f = ufl.FacetNormal(ctx.mesh)
+        navg = ufl.avg(n)
+        jump_s = ufl.dot(navg, F("+") * nu_f("+")) + ufl.dot(navg, F("-") * nu_f("-"))
+        M = ctx.moment(b)
+        out.facets.append(ip.interior_terms(ctx, M, jump_s, self.penalty, deg))
+        for c in conditions:
+            slope = self.boundary_slope(ctx, n, c)
+            if slope is not None:
+                out.facets.append(ip.boundary_terms(ctx, M, slope, self.penalty, deg, c.tag))
+        return out
+
+    def boundary_slope(self, ctx, n, c):
+        """Rotation measure to drive to zero on the edge, or None when rotations are free."""
+        nu_f = ufl.FacetNormal(ctx.mesh)
+        conormal0 = ctx.F0 * nu_f
+        if isinstance(c, Clamped):
+            return -ufl.dot(n, conormal0)
+        if isinstance(c, Symmetry):
+            m = ufl.as_vector(c.normal)
+            return -ufl.dot(n, m) * ufl.dot(m, conormal0)
+        if isinstance(c, (SimplySupported, FixedComponents)):
+            return None
+        raise TypeError(f"koiter: unsupported condition {c!r}")
+
+    def rotation_dirichlet(self, V, c, ctx, edge_mean):
+        """Rotation dofs to fix strongly: none (rotations are weak in this model)."""
+        return []
+
+    def edge_rotation(self, ctx, q, axis, theta_ref):
+        """Rotation angle of the edge conormal about ``axis`` (unbranched near theta_ref)."""
+        nu_f = ufl.FacetNormal(ctx.mesh)
+        F = ufl.grad(ctx.phi0 + q)
+        return lifted_angle(F * nu_f, ctx.F0 * nu_f, axis, theta_ref)
+
+
+def lifted_angle(t_vec, t0_vec, axis, theta_ref):
+    """Angle by which t0 turns about ``axis`` into t, as theta_ref + atan2 (no cut within pi of theta_ref)."""
+    t = t_vec / ufl.sqrt(ufl.dot(t_vec, t_vec))
+    t0 = t0_vec / ufl.sqrt(ufl.dot(t0_vec, t0_vec))
+    a = ufl.as_vector(axis)
+    c0 = ufl.cross(a, t0)
+    t_r = ufl.cos(theta_ref) * t0 + ufl.sin(theta_ref) * c0
+    c_r = ufl.cos(theta_ref) * c0 - ufl.sin(theta_ref) * t0
+    return theta_ref + ufl.atan2(ufl.dot(t, c_r), ufl.dot(t, t_r))

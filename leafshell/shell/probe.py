@@ -1,0 +1,42 @@
+"""Point values of fields and expressions, gathered so that every rank gets them."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from leafshell.compat import dolfinx, expression
+
+
+def evaluate(u, points) -> np.ndarray:
+    """Values of Function ``u`` at parameter points (n, 2) -> (n, value_size), on every rank.
+
+    Raises ValueError if a point lies outside the mesh.
+    """
+    mesh = u.function_space.mesh
+    pts = np.zeros((len(points), 3))
+    pts[:, : np.shape(points)[1]] = points
+    tree = dolfinx.geometry.bb_tree(mesh, mesh.topology.dim)
+    cand = dolfinx.geometry.compute_collisions_points(tree, pts)
+    hits = dolfinx.geometry.compute_colliding_cells(mesh, cand, pts)
+    size = int(np.prod(u.ufl_shape)) if u.ufl_shape else 1
+    local = np.zeros((len(pts), size))
+    found = np.zeros(len(pts), dtype=np.int32)
+    n_owned = mesh.topology.index_map(mesh.topology.dim).size_local
+    for i in range(len(pts)):
+        cells = [c for c in hits.links(i) if c < n_owned]
+        if cells:
+            local[i] = u.eval(pts[i], cells[0])
+            found[i] = 1
+    count = mesh.comm.allreduce(found)
+    if np.any(count == 0):
+        raise ValueError(f"points outside the mesh: {np.asarray(points)[count == 0].tolist()}")
+    total = mesh.comm.allreduce(local)
+    return total / count[:, None]
+
+
+def interpolate_vector(expr, mesh, degree=2, name="u"):
+    """Interpolate a UFL 3-vector expression into a P``degree`` vector Function."""
+    V = dolfinx.fem.functionspace(mesh, ("Lagrange", degree, (3,)))
+    f = dolfinx.fem.Function(V, name=name)
+    f.interpolate(expression(expr, V))
+    return f

@@ -1,0 +1,259 @@
+"""ShellProblem: an incompatible thin shell on a 2D parameter mesh, ready for Newton.
+
+It builds, for the chosen model, the total energy (elastic minus the work of the loads
+times the load factor), its residual and Jacobian, the Dirichlet conditions and the forms
+that split the energy by kind and tagged region. It assembles; solving is elsewhere
+(leafshell.solve). Units are the caller's; energies are in force x length.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import ufl
+
+from leafshell.compat import dolfinx
+from leafshell.shell import fields
+from leafshell.shell.conditions import Clamped, FixedComponents, SimplySupported, Symmetry
+from leafshell.shell.loads import EdgeForce, EdgeMoment, PointForce, Pressure
+from leafshell.shell.material import Material
+from leafshell.shell.models import get_model
+from leafshell.shell.models.base import ShellContext
+from leafshell.shell.reference import ReferenceSurface
+from leafshell.shell.tensors import curvature, metric, unit_normal
+
+KINDS = ("stretching", "bending", "shear", "external")
+
+
+class ShellProblem:
+    """The discrete shell: state ``q``, load factor ``load_factor`` and compiled forms.
+
+    mesh: dolfinx mesh of the parameter domain (for koiter/fvk interior facets in parallel
+      it must use ghost mode shared_facet, the default of dolfinx's mesh constructors);
+    model: 'naghdi', 'koiter', 'fvk' or a model instance; model_options: its keywords;
+    reference: ReferenceSurface (default plane); abar, bbar: target metric and curvature as
+      UFL 2x2 (default those of the reference); material: Material;
+    cell_tags / facet_tags: MeshTags for regions and edges; region_names: {tag: name};
+    conditions: boundary conditions (leafshell.shell.conditions); loads: leafshell.shell.loads.
+    """
+
+    def __init__(self, mesh, *, material: Material, model="koiter", model_options=None, reference=None,
+                 abar=None, bbar=None, cell_tags=None, facet_tags=None, region_names=None,
+                 conditions=(), loads=(), jit_options=None):
+        self.mesh = mesh
+        self.comm = mesh.comm
+        self.cell_tags, self.facet_tags = cell_tags, facet_tags
+        self.model = get_model(model)(**(model_options or {})) if isinstance(model, str) else model
+        self.reference = reference or ReferenceSurface.plane()
+        self.conditions = tuple(conditions)
+        self.loads = tuple(loads)
+        self._check_tags()
+        self.jit_options = jit_options
+
+        x = ufl.SpatialCoordinate(mesh)
+        phi0 = self.reference(x)
+        F0 = ufl.grad(phi0)
+        self.phi0 = phi0
+        abar = metric(F0) if abar is None else abar
+        bbar = curvature(phi0, unit_normal(F0)) if bbar is None else bbar
+        self.ctx = ShellContext(
+            mesh=mesh, x=x, phi0=phi0, F0=F0, abar=abar, bbar=bbar,
+            h=fields.as_field(material.thickness, mesh, cell_tags, name="thickness"),
+            E=fields.as_field(material.young, mesh, cell_tags, name="young"),
+            nu=fields.as_field(material.poisson, mesh, cell_tags, name="poisson"),
+            shear_factor=material.shear_factor, flat=self.reference.flat)
+
+        self.V = dolfinx.fem.functionspace(mesh, self.model.element(mesh))
+        self.q = dolfinx.fem.Function(self.V, name="state")
+        self.load_factor = dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(0.0))
+        self.u = self.model.displacement(self.q)
+
+        self._region_tags = self._regions(region_names)
+        self._chi = fields.indicator(mesh, None, None)
+        self._weights = dolfinx.fem.Constant(mesh, np.ones(len(KINDS), dtype=dolfinx.default_scalar_type))
+
+        terms = self.model.terms(self.ctx, self.q, self.conditions)
+        self._moment_refs = []
+        total, split = self._energy(terms)
+        v, dq = ufl.TestFunction(self.V), ufl.TrialFunction(self.V)
+        residual = ufl.derivative(total, self.q, v)
+        jacobian = ufl.derivative(residual, self.q, dq)
+        compile_ = lambda f: dolfinx.fem.form(f, jit_options=jit_options)  # noqa: E731
+        self.energy_form = compile_(total)
+        self.split_form = compile_(split)
+        self.residual_form = compile_(residual)
+        self.jacobian_form = compile_(jacobian)
+        self.bcs = self._dirichlet()
+        self._point_dofs = self._locate_point_forces()
+
+    # ---------------------------------------------------------------- construction
+    def _check_tags(self):
+        need = {c.tag for c in self.conditions} | {ld.tag for ld in self.loads if hasattr(ld, "tag")}
+        if need and self.facet_tags is None:
+            raise ValueError(f"conditions/loads on edges {sorted(need)} need facet tags")
+        if need:
+            have = set(int(t) for t in np.concatenate(self.comm.allgather(np.unique(self.facet_tags.values))))
+            missing = need - have
+            if missing:
+                raise ValueError(f"edge tags {sorted(missing)} not found among facet tags {sorted(have)}")
+
+    def _regions(self, names):
+        if self.cell_tags is None:
+            return {"all": None}
+        tags = sorted(set(int(t) for t in np.concatenate(self.comm.allgather(np.unique(self.cell_tags.values)))))
+        names = names or {}
+        return {names.get(t, f"region{t}"): t for t in tags}
+
+    def measure(self, kind, degree, tag=None):
+        """UFL measure 'dx', 'ds' or 'dS' with an explicit quadrature degree (and tag)."""
+        data = {"dx": self.cell_tags, "ds": self.facet_tags, "dS": None}[kind]
+        m = ufl.Measure(kind, domain=self.mesh, subdomain_data=data, metadata={"quadrature_degree": degree})
+        return m(tag) if tag is not None else m
+
+    def _energy(self, terms):
+        """Total energy and the kind/region-weighted copy used for the split report."""
+        w, chi = self._weights, self._chi
+        total, split = 0, 0
+        for t in terms.cells:
+            k = KINDS.index(t.kind)
+            total += t.density * self.measure("dx", t.degree)
+            split += w[k] * chi * t.density * self.measure("dx", t.degree)
+        for t in terms.facets:
+            k = KINDS.index(t.kind)
+            m = self.measure(t.measure, t.degree, t.tag)
+            total += t.integrand * m
+            split += w[k] * (ufl.avg(chi) if t.measure == "dS" else chi) * t.integrand * m
+        k = KINDS.index("external")
+        for integrand, m in self._load_work():
+            total -= self.load_factor * integrand * m
+            split -= w[k] * self.load_factor * chi * integrand * m
+        return total, split
+
+    def _load_work(self):
+        """(integrand, measure) of the distributed loads' work at unit load factor (point forces
+        are added to vectors instead)."""
+        deg = getattr(self.model, "quadrature", 4)
+        work = []
+        for ld in self.loads:
+            if isinstance(ld, EdgeForce):
+                w = ufl.dot(ufl.as_vector(ld.force), self.u), self.measure("ds", deg, ld.tag)
+            elif isinstance(ld, Pressure):
+                J0 = ufl.sqrt(ufl.det(metric(self.ctx.F0)))
+                w = ld.value * ufl.dot(unit_normal(self.ctx.F0), self.u) * J0, self.measure("dx", deg)
+            elif isinstance(ld, EdgeMoment):
+                ref = dolfinx.fem.Constant(self.mesh, dolfinx.default_scalar_type(0.0))
+                angle = self.model.edge_rotation(self.ctx, self.q, ld.axis, ref)
+                self._moment_refs.append((ref, self._edge_mean_forms(angle, ld.tag)))
+                w = ld.moment * angle, self.measure("ds", deg, ld.tag)
+            elif isinstance(ld, PointForce):
+                continue
+            else:
+                raise TypeError(f"unsupported load {ld!r}")
+            work.append(w)
+        return work
+
+    def _edge_mean_forms(self, expr, tag, degree=4):
+        ds = self.measure("ds", degree, tag)
+        one = dolfinx.fem.Constant(self.mesh, dolfinx.default_scalar_type(1.0))
+        return (dolfinx.fem.form(expr * ds, jit_options=self.jit_options),
+                dolfinx.fem.form(one * ds, jit_options=self.jit_options))
+
+    def _mean(self, forms):
+        val, length = (self.comm.allreduce(dolfinx.fem.assemble_scalar(f)) for f in forms)
+        return val / length
+
+    def edge_mean(self, expr, tag, degree=4):
+        """Mean of a UFL scalar over the edges tagged ``tag`` (collective; compiles a form)."""
+        return self._mean(self._edge_mean_forms(expr, tag, degree))
+
+    def _dirichlet(self):
+        fdim = self.mesh.topology.dim - 1
+        bcs = []
+        zero = dolfinx.default_scalar_type(0.0)
+        for c in self.conditions:
+            facets = self.facet_tags.find(c.tag)
+            if isinstance(c, (Clamped, SimplySupported)):
+                comps = (0, 1, 2)
+            elif isinstance(c, Symmetry):
+                m = np.asarray(c.normal, dtype=float)
+                axis = int(np.argmax(np.abs(m)))
+                if not np.isclose(abs(m[axis]), np.linalg.norm(m)) or np.linalg.norm(m) == 0:
+                    raise ValueError(f"symmetry plane normal {c.normal} must be a coordinate axis")
+                comps = (axis,)
+            elif isinstance(c, FixedComponents):
+                comps = tuple(c.components)
+            else:
+                raise TypeError(f"unsupported condition {c!r}")
+            subs = [self.model.displacement_subspace(self.V, i) for i in comps]
+            subs += self.model.rotation_dirichlet(self.V, c, self.ctx, self.edge_mean)
+            for S in subs:
+                dofs = dolfinx.fem.locate_dofs_topological(S, fdim, facets)
+                bcs.append(dolfinx.fem.dirichletbc(zero, dofs, S))
+        return bcs
+
+    def _locate_point_forces(self):
+        """(local dof, force component) pairs for point forces, on the rank owning each dof."""
+        out = []
+        size_local = self.V.dofmap.index_map.size_local * self.V.dofmap.index_map_bs
+        for ld in (ld for ld in self.loads if isinstance(ld, PointForce)):
+            p = np.asarray(ld.point, dtype=float)
+            tol = 1e-10 * max(1.0, float(np.max(np.abs(self.mesh.geometry.x))))
+            verts = dolfinx.mesh.locate_entities(
+                self.mesh, 0, lambda x: np.hypot(x[0] - p[0], x[1] - p[1]) < tol)
+            for i, f in enumerate(ld.force):
+                dofs = dolfinx.fem.locate_dofs_topological(self.model.displacement_subspace(self.V, i), 0, verts)
+                owned = dofs[dofs < size_local]
+                if self.comm.allreduce(len(owned)) != 1:
+                    raise ValueError(f"point force at {ld.point}: the point must be a mesh vertex")
+                out += [(int(d), float(f)) for d in owned if f != 0.0]
+        return out
+
+    # ---------------------------------------------------------------- evaluation
+    def point_work(self) -> float:
+        """Work of the point forces at unit load factor (collective)."""
+        x = self.q.x.array
+        return self.comm.allreduce(sum(f * x[d] for d, f in self._point_dofs))
+
+    def add_point_forces(self, b):
+        """Subtract load_factor * point forces from an assembled residual (owned entries)."""
+        if self._point_dofs:
+            lam = float(self.load_factor.value)
+            arr = b.getArray()
+            for d, f in self._point_dofs:
+                arr[d] -= lam * f
+
+    def energy(self) -> float:
+        """Total potential energy at the current state (collective; ghosts must be up to date)."""
+        e = self.comm.allreduce(dolfinx.fem.assemble_scalar(self.energy_form))
+        return e - float(self.load_factor.value) * self.point_work()
+
+    def energies(self) -> dict:
+        """Energy split {kind: {region: value, 'total': value}}, kinds stretching, bending,
+        shear (naghdi only) and external (minus the work of the loads). Collective."""
+        out = {}
+        kinds = [k for k in KINDS if k != "shear" or self.model.has_shear]
+        saved_chi = self._chi.x.array.copy()
+        try:
+            for region, tag in self._region_tags.items():
+                self._chi.x.array[:] = fields.indicator(self.mesh, self.cell_tags, tag).x.array
+                for k in kinds:
+                    self._weights.value[:] = 0.0
+                    self._weights.value[KINDS.index(k)] = 1.0
+                    val = self.comm.allreduce(dolfinx.fem.assemble_scalar(self.split_form))
+                    out.setdefault(k, {})[region] = val
+        finally:
+            self._weights.value[:] = 1.0
+            self._chi.x.array[:] = saved_chi
+        if self._point_dofs:
+            out["external"]["points"] = -float(self.load_factor.value) * self.point_work()
+        for k in out:
+            out[k]["total"] = sum(out[k].values())
+        return out
+
+    def after_step(self):
+        """Call after each accepted step: re-centres the branch of the edge-moment angles."""
+        for ref, forms in self._moment_refs:
+            ref.value = self._mean(forms)
+
+    @property
+    def num_dofs(self) -> int:
+        return self.V.dofmap.index_map.size_global * self.V.dofmap.index_map_bs

@@ -1,0 +1,53 @@
+"""Reference (stress-free by default) surfaces phi0 over the parameter domain.
+
+A ReferenceSurface maps the mesh's coordinates xi (2D) to a UFL 3-vector. Its own metric
+and curvature are the default targets abar, bbar of a shell, so a compatible shell built on
+it has zero energy at phi = phi0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import ufl
+
+
+@dataclass(frozen=True)
+class ReferenceSurface:
+    """phi0 as a function of the UFL SpatialCoordinate x of the parameter mesh.
+
+    name: used in messages; flat: True when phi0 = (x, y, 0) (required by the fvk model).
+    """
+
+    name: str
+    phi0: Callable
+    flat: bool = False
+
+    def __call__(self, x):
+        return self.phi0(x)
+
+    @staticmethod
+    def plane() -> "ReferenceSurface":
+        """phi0(x, y) = (x, y, 0)."""
+        return ReferenceSurface("plane", lambda x: ufl.as_vector([x[0], x[1], 0.0]), flat=True)
+
+    @staticmethod
+    def cylinder(radius: float) -> "ReferenceSurface":
+        """phi0(theta, y) = (r sin theta, y, r cos theta): parameter xi_1 is the angle (rad)."""
+        r = float(radius)
+        if r <= 0:
+            raise ValueError(f"cylinder radius must be positive, got {radius}")
+        return ReferenceSurface(
+            f"cylinder(r={r:g})", lambda x: ufl.as_vector([r * ufl.sin(x[0]), x[1], r * ufl.cos(x[0])])
+        )
+
+    @staticmethod
+    def sphere(radius: float) -> "ReferenceSurface":
+        """Spherical cap as a graph over the plane: phi0 = (x, y, sqrt(r^2 - x^2 - y^2) - r)."""
+        r = float(radius)
+        if r <= 0:
+            raise ValueError(f"sphere radius must be positive, got {radius}")
+        return ReferenceSurface(
+            f"sphere(r={r:g})", lambda x: ufl.as_vector([x[0], x[1], ufl.sqrt(r**2 - x[0] ** 2 - x[1] ** 2) - r])
+        )

@@ -1,0 +1,135 @@
+"""Newton's method for a ShellProblem with PETSc SNES, the energy as objective, MUMPS.
+
+Options live under a prefix (default ``leafshell_``): any ``-leafshell_snes_*``,
+``-leafshell_ksp_*``, ``-leafshell_pc_*`` or ``-leafshell_mat_mumps_*`` option given on the
+command line or in PETSc.Options() overrides the defaults set here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from petsc4py import PETSc
+
+from leafshell.compat import apply_dirichlet, dolfinx, function_vector, petsc_matrix, petsc_vector
+
+DEFAULTS = {
+    "snes_type": "newtonls",
+    "snes_linesearch_type": "basic",  # full Newton steps; bt/cp (which see the objective) via options
+    "snes_rtol": 1e-9,
+    "snes_atol": 1e-10,
+    "snes_stol": 0.0,
+    "snes_max_it": 40,
+    "ksp_type": "preonly",
+    "pc_type": "lu",
+    "pc_factor_mat_solver_type": "mumps",
+    "mat_mumps_icntl_7": 5,  # METIS ordering (fastest here, see benchmarks)
+    "mat_mumps_icntl_14": 80,
+    "mat_mumps_icntl_24": 1,  # null-pivot detection (also needed for the inertia)
+}
+
+
+class NotConverged(RuntimeError):
+    """A Newton solve that did not converge; .result holds the details."""
+
+    def __init__(self, result):
+        super().__init__(f"Newton did not converge: {result.reason_name} after {result.iterations} iterations "
+                         f"(residual {result.residual:.3e})")
+        self.result = result
+
+
+@dataclass
+class NewtonResult:
+    """Outcome of one solve. The caller must check ``converged`` (or use solve(check=True))."""
+
+    converged: bool
+    reason: int
+    reason_name: str
+    iterations: int
+    residual: float
+    linear_solves: int
+
+
+_REASONS = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinstance(v, int) and not k.startswith("_")}
+
+
+class NewtonSolver:
+    """SNES Newton on ``problem`` (a ShellProblem). options: overrides of DEFAULTS (PETSc names
+    without the prefix); command-line options under ``prefix`` win over both."""
+
+    def __init__(self, problem, *, prefix: str = "leafshell_", options: dict | None = None):
+        self.problem = problem
+        self.prefix = prefix
+        self.b = petsc_vector(problem.residual_form)
+        self.A = petsc_matrix(problem.jacobian_form)
+        self.x = function_vector(problem.q).duplicate()
+        self.snes = PETSc.SNES().create(problem.comm)
+        self.snes.setOptionsPrefix(prefix)
+        self._set_options({**DEFAULTS, **(options or {})})
+        self.snes.setFunction(self._residual, self.b)
+        self.snes.setJacobian(self._jacobian, self.A)
+        self.snes.setObjective(self._objective)
+        self.snes.setFromOptions()
+        self.snes.getKSP().setFromOptions()
+        self.snes.getKSP().getPC().setFromOptions()
+        self.assembly_count = 0
+
+    def _set_options(self, opts):
+        db = PETSc.Options()
+        for k, v in opts.items():
+            if not db.hasName(self.prefix + k):
+                db[self.prefix + k] = v
+
+    # SNES callbacks ---------------------------------------------------------
+    def _update(self, x):
+        u = self.problem.q
+        x.copy(function_vector(u))
+        u.x.scatter_forward()
+
+    def _objective(self, snes, x):
+        self._update(x)
+        return self.problem.energy()
+
+    def _residual(self, snes, x, b):
+        self._update(x)
+        with b.localForm() as bl:
+            bl.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(b, self.problem.residual_form)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        self.problem.add_point_forces(b)
+        dolfinx.fem.petsc.set_bc(b, self.problem.bcs, x, -1.0)
+
+    def _jacobian(self, snes, x, A, P):
+        self._update(x)
+        A.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(A, self.problem.jacobian_form, bcs=self.problem.bcs)
+        A.assemble()
+        self.assembly_count += 1
+
+    # ------------------------------------------------------------------------
+    def solve(self, *, check: bool = True) -> NewtonResult:
+        """Solve from the current state problem.q. Dirichlet values are imposed on the initial
+        guess. Raises NotConverged when check and SNES did not converge (the state is then
+        whatever the last iterate was: the caller must restore it if needed)."""
+        q = self.problem.q
+        apply_dirichlet(q.x.array, self.problem.bcs)
+        q.x.scatter_forward()
+        function_vector(q).copy(self.x)
+        self.snes.solve(None, self.x)
+        self._update(self.x)
+        reason = self.snes.getConvergedReason()
+        res = NewtonResult(
+            converged=reason > 0,
+            reason=int(reason),
+            reason_name=_REASONS.get(reason, str(reason)),
+            iterations=self.snes.getIterationNumber(),
+            residual=float(self.snes.getFunctionNorm()),
+            linear_solves=self.snes.getLinearSolveIterations(),
+        )
+        if check and not res.converged:
+            raise NotConverged(res)
+        return res
+
+    def destroy(self):
+        for obj in (self.snes, self.A, self.b, self.x):
+            obj.destroy()
