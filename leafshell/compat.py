@@ -47,11 +47,9 @@ def shared_facet_partitioner():
 
 def petsc_vector(form):
     """A new PETSc vector compatible with a compiled linear form."""
-    fp = dolfinx.fem.petsc
-    try:
-        return fp.create_vector(form.function_spaces[0])
-    except (TypeError, AttributeError):
-        return fp.create_vector(form)
+    if DOLFINX_VERSION >= (0, 10):
+        return dolfinx.fem.petsc.create_vector(form.function_spaces[0])
+    return dolfinx.fem.petsc.create_vector(form)
 
 
 def petsc_matrix(form):

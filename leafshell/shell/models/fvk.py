@@ -37,6 +37,10 @@ class FvKModel:
     def displacement_subspace(self, V, i):
         return V.sub(i)
 
+    def state_layout(self, V):
+        """[(sub-space, number of components)] covering the whole state."""
+        return [(V, 3)]
+
     def kinematics(self, ctx, q):
         uin = ufl.as_vector([q[0], q[1]])
         gw = ufl.grad(q[2])
@@ -49,6 +53,7 @@ class FvKModel:
             raise ValueError("the fvk model needs a flat reference surface (ReferenceSurface.plane())")
         a, b = self.kinematics(ctx, q)
         deg = self.quadrature
+        alpha = ip.penalty_constant(ctx.mesh, self.penalty)
         out = ModelTerms()
         out.cells.append(CellTerm("stretching", ctx.stretching_density(a), deg))
         out.cells.append(CellTerm("bending", ctx.bending_density(b), deg))
@@ -56,12 +61,12 @@ class FvKModel:
         gw = ufl.grad(q[2])
         jump_s = ufl.dot(gw("+"), nu_f("+")) + ufl.dot(gw("-"), nu_f("-"))
         M = ctx.moment(b)
-        out.facets.append(ip.interior_terms(ctx, M, jump_s, self.penalty, deg))
+        out.facets.append(ip.interior_terms(ctx, M, jump_s, alpha, deg))
         for c in conditions:
             if isinstance(c, (Clamped, Symmetry)):
                 if isinstance(c, Symmetry) and abs(c.normal[2]) > 1e-12:
                     raise ValueError("fvk: a symmetry plane must be vertical (normal with zero z component)")
-                out.facets.append(ip.boundary_terms(ctx, M, ufl.dot(gw, nu_f), self.penalty, deg, c.tag))
+                out.facets.append(ip.boundary_terms(ctx, M, ufl.dot(gw, nu_f), alpha, deg, c.tag))
             elif not isinstance(c, (SimplySupported, FixedComponents)):
                 raise TypeError(f"fvk: unsupported condition {c!r}")
         return out

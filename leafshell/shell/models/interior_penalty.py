@@ -38,6 +38,15 @@ def boundary_terms(ctx, M, slope, alpha, degree, tag):
     return FacetTerm("bending", -Mnn * slope + 0.5 * penalty * slope**2, "ds", degree, tag)
 
 
+def penalty_constant(mesh, value: float):
+    """The penalty as a dolfinx Constant, so that changing it never recompiles the forms."""
+    from leafshell.compat import dolfinx
+
+    if not value > 0:
+        raise ValueError(f"interior-penalty parameter must be positive, got {value}")
+    return dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(value))
+
+
 def default_penalty(degree: int) -> float:
     """Interior-penalty parameter: 10 (P2) / 20 (P3), scaled like k(k-1) for higher degrees."""
     return 5.0 * degree * (degree - 1)

@@ -42,6 +42,10 @@ class KoiterModel:
     def displacement_subspace(self, V, i):
         return V.sub(i)
 
+    def state_layout(self, V):
+        """[(sub-space, number of components)] covering the whole state."""
+        return [(V, 3)]
+
     def kinematics(self, ctx, q):
         phi = ctx.phi0 + q
         F = ufl.grad(phi)
@@ -51,6 +55,7 @@ class KoiterModel:
     def terms(self, ctx, q, conditions) -> ModelTerms:
         phi, F, n, a, b = self.kinematics(ctx, q)
         deg = self.quadrature
+        alpha = ip.penalty_constant(ctx.mesh, self.penalty)
         out = ModelTerms()
         out.cells.append(CellTerm("stretching", ctx.stretching_density(a), deg))
         out.cells.append(CellTerm("bending", ctx.bending_density(b), deg))
@@ -58,11 +63,11 @@ class KoiterModel:
         navg = ufl.avg(n)
         jump_s = ufl.dot(navg, F("+") * nu_f("+")) + ufl.dot(navg, F("-") * nu_f("-"))
         M = ctx.moment(b)
-        out.facets.append(ip.interior_terms(ctx, M, jump_s, self.penalty, deg))
+        out.facets.append(ip.interior_terms(ctx, M, jump_s, alpha, deg))
         for c in conditions:
             slope = self.boundary_slope(ctx, n, c)
             if slope is not None:
-                out.facets.append(ip.boundary_terms(ctx, M, slope, self.penalty, deg, c.tag))
+                out.facets.append(ip.boundary_terms(ctx, M, slope, alpha, deg, c.tag))
         return out
 
     def boundary_slope(self, ctx, n, c):

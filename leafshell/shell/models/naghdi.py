@@ -44,6 +44,10 @@ class NaghdiModel:
     def displacement_subspace(self, V, i):
         return V.sub(0).sub(i)
 
+    def state_layout(self, V):
+        """[(sub-space, number of components)] covering the whole state."""
+        return [(V.sub(0), 3), (V.sub(1), 2)]
+
     def director(self, ctx, beta):
         t1, t2, n0 = surface_frame(ctx.F0)
         return ufl.cos(beta[0]) * ufl.sin(beta[1]) * t1 - ufl.sin(beta[0]) * t2 + ufl.cos(beta[0]) * ufl.cos(beta[1]) * n0

@@ -1,0 +1,40 @@
+# leafshell: `make demo` runs the headline simulation, `make test` the test suite.
+# Both set up .venv first (Python >= 3.12 + the PyPI FEniCSx stack) unless LEAFSHELL_PYTHON
+# names an interpreter that already has dolfinx (e.g. Debian's python3 in the Docker image).
+
+ifeq ($(strip $(LEAFSHELL_PYTHON)),)
+PY := .venv/bin/python
+SETUP := setup
+else
+PY := $(LEAFSHELL_PYTHON)
+SETUP :=
+endif
+MPIEXEC ?= $(shell $(PY) -c 'from leafshell.mpi_launch import mpiexec_command as m; print(m(2)[0])' 2>/dev/null || echo mpiexec)
+export OMPI_ALLOW_RUN_AS_ROOT ?= 1
+export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM ?= 1
+PYTEST_FLAGS ?= -q -p no:cacheprovider
+OUT ?= results/demo
+
+.PHONY: setup demo test test-serial test-mpi verify info clean
+
+setup:
+	@scripts/setup-venv .venv
+
+demo: $(SETUP)
+	$(PY) demos/cantilever_rollup.py --out $(OUT)
+
+test: $(SETUP)
+	$(PY) -m pytest $(PYTEST_FLAGS) tests
+	$(MAKE) --no-print-directory test-mpi PY=$(PY) SETUP=
+
+test-mpi: $(SETUP)
+	$(MPIEXEC) -n 2 $(PY) -m pytest $(PYTEST_FLAGS) -m mpi tests
+
+verify: $(SETUP)
+	$(PY) -m leafshell verify
+
+info: $(SETUP)
+	$(PY) -m leafshell info
+
+clean:
+	rm -rf results .pytest_cache

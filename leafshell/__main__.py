@@ -1,0 +1,5 @@
+import sys
+
+from leafshell.cli import main
+
+sys.exit(main())

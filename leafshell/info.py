@@ -1,0 +1,13 @@
+"""`leafshell info`: versions of the stack."""
+
+from __future__ import annotations
+
+
+def main() -> int:
+    from leafshell.compat import versions
+
+    v = versions()
+    width = max(map(len, v))
+    for k, val in v.items():
+        print(f"{k:<{width}}  {val}")
+    return 0

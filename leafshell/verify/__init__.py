@@ -1,0 +1,1 @@
+"""Verification suite: patch tests, benchmarks with exact or reference answers, convergence."""

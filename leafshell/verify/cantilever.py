@@ -1,0 +1,56 @@
+"""Cantilever strip rolled up by an end moment (Sze et al. 2004, problem 3.2).
+
+L = 12, b = 1, t = 0.1, E = 1.2e6, nu = 0; M_max = 2 pi E I / L. At M = lam M_max the
+strip bends into an arc of angle theta = 2 pi lam: exact tip displacement
+u/L = sin(theta)/theta - 1, w/L = (1 - cos(theta))/theta; at lam = 1 a closed circle.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from leafshell.meshing.rectangle import LEFT, RIGHT, rectangle
+from leafshell.shell import Clamped, EdgeMoment, Material, ShellProblem
+from leafshell.shell.probe import evaluate, interpolate_vector
+from leafshell.solve.load_loop import load_loop
+from leafshell.verify.result import compare
+
+L, B, T, E = 12.0, 1.0, 0.1, 1.2e6
+M_MAX = 2 * np.pi * E * (B * T**3 / 12) / L
+
+
+def exact_tip(lam: float) -> np.ndarray:
+    """Exact (u_x, u_z) of the tip at M = lam M_max."""
+    th = 2 * np.pi * lam
+    return np.array([L * (np.sin(th) / th - 1), L * (1 - np.cos(th)) / th])
+
+
+def problem(model, nx, ny, **model_options):
+    mesh, ft = rectangle((0.0, 0.0), (L, B), nx, ny)
+    return ShellProblem(mesh, material=Material(T, E, 0.0), model=model, model_options=model_options, facet_tags=ft,
+                        conditions=[Clamped(LEFT)], loads=[EdgeMoment(RIGHT, axis=(0.0, -1.0, 0.0), moment=M_MAX / B)])
+
+
+def tip_errors(model, nx, ny, lams, steps_per_unit=20, **model_options):
+    """Tip position error / L at each lam in ``lams`` (increasing). Returns (errors, seconds)."""
+    t0 = time.perf_counter()
+    prob = problem(model, nx, ny, **model_options)
+    errs = []
+    for lam in lams:
+        n = max(1, int(round((lam - float(prob.load_factor.value)) * steps_per_unit)))
+        start = float(prob.load_factor.value)
+        load_loop(prob, np.linspace(start, lam, n + 1)[1:])
+        u = interpolate_vector(prob.u, prob.mesh)
+        tip = evaluate(u, [[L, B / 2]])[0]
+        errs.append(float(np.hypot(tip[0] - exact_tip(lam)[0], tip[2] - exact_tip(lam)[1]) / L))
+    return errs, time.perf_counter() - t0
+
+
+def run(model, quick=True):
+    nx, ny = ((48, 2) if model == "koiter" else (24, 2)) if quick else (96, 4)
+    lams = (0.25, 0.5, 1.0)
+    errs, secs = tip_errors(model, nx, ny, lams)
+    return [compare(f"cantilever tip |err|/L at M/Mmax={lam:g}", model, e, 0.0, 0.01, secs / len(lams), scale=1.0,
+                    note=f"{nx}x{ny} mesh") for lam, e in zip(lams, errs)]

@@ -1,0 +1,63 @@
+"""Run the verification cases and print them as a table or JSON."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+from leafshell.verify import cantilever, consistency, convergence, patch, semicylinder
+
+# case name -> (module, models it applies to)
+CASES = {
+    "patch": (patch, ("naghdi", "koiter", "fvk")),
+    "consistency": (consistency, ("naghdi", "koiter", "fvk")),
+    "cantilever": (cantilever, ("naghdi", "koiter")),
+    "semicylinder": (semicylinder, ("naghdi",)),
+    "convergence": (convergence, ("naghdi", "koiter")),
+}
+QUICK_MESH = {"cantilever": {"koiter": "48x2", "naghdi": "24x2"}}
+
+
+def run_cases(*, quick=True, models=None, cases=None, progress=None):
+    """Run the selected cases; returns a list of CaseResult. progress(msg) reports each case."""
+    out = []
+    for name, (module, applies) in CASES.items():
+        if cases and name not in cases:
+            continue
+        for model in applies:
+            if models and model not in models:
+                continue
+            t0 = time.perf_counter()
+            results = module.run(model, quick=quick)
+            out.extend(results)
+            if progress:
+                progress(f"{name} [{model}]: {sum(r.passed for r in results)}/{len(results)} passed "
+                         f"in {time.perf_counter() - t0:.1f} s")
+    return out
+
+
+def format_table(results) -> str:
+    head = f"{'case':<52} {'model':<7} {'value':>12} {'reference':>11} {'rel_error':>10} {'pass':>5} {'s':>6}"
+    lines = [head, "-" * len(head)]
+    for r in results:
+        lines.append(f"{r.case:<52} {r.model:<7} {r.value:>12.6g} {r.reference:>11.6g} {r.rel_error:>10.2e} "
+                     f"{'yes' if r.passed else 'NO':>5} {r.seconds:>6.1f}" + (f"  {r.note}" if r.note else ""))
+    n_pass = sum(r.passed for r in results)
+    lines.append(f"{n_pass} passed, {len(results) - n_pass} failed")
+    return "\n".join(lines)
+
+
+def main(quick=True, as_json=False, models=None, cases=None, comm=None):
+    from mpi4py import MPI
+
+    comm = comm or MPI.COMM_WORLD
+    say = (lambda m: print(m, file=sys.stderr, flush=True)) if comm.rank == 0 and not as_json else None
+    results = run_cases(quick=quick, models=models, cases=cases, progress=say)
+    if comm.rank == 0:
+        if as_json:
+            keys = ("case", "model", "value", "reference", "rel_error", "passed", "seconds")
+            print(json.dumps([{k: r.as_dict()[k] for k in keys} | {"note": r.note} for r in results], indent=1))
+        else:
+            print(format_table(results))
+    return 0 if all(r.passed for r in results) else 1
