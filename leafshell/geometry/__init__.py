@@ -1,0 +1,12 @@
+"""Leaf geometry: gmsh meshes of the lamina with its midvein strip, and outline helpers.
+
+Cell tags LAMINA=1 and MIDVEIN=2; facet tags EDGE=1 (outer boundary) and INTERFACE=2
+(the strip edges y = +-R(x)). Lengths are in the user's unit.
+"""
+
+from leafshell.geometry.leaf_mesh import (EDGE, INTERFACE, LAMINA, MIDVEIN, REGION_NAMES, LeafMesh, LeafSpec,
+                                          leaf_mesh, leaf_spec)
+from leafshell.geometry.outline import ovate_outline, signed_area
+
+__all__ = ["EDGE", "INTERFACE", "LAMINA", "MIDVEIN", "REGION_NAMES", "LeafMesh", "LeafSpec", "leaf_mesh",
+           "leaf_spec", "ovate_outline", "signed_area"]

@@ -1,0 +1,465 @@
+"""Leaf meshes: region areas and lengths against closed forms, strip resolution, input checks.
+
+Tests marked mpi are collective and also run under ``mpiexec -n 2``.
+"""
+
+import math
+import sys
+
+import numpy as np
+import pytest
+import ufl
+from mpi4py import MPI
+
+from leafshell import compat
+from leafshell.compat import dolfinx
+from leafshell.geometry import EDGE, INTERFACE, LAMINA, MIDVEIN, leaf_mesh, leaf_spec, ovate_outline
+from leafshell.geometry.outline import (as_polygon, chord_through, contains_point, perimeter, self_intersections,
+                                        signed_area)
+
+W, L, R, H = 10.0, 20.0, 0.25, 0.5  # the paper's leaf; h_lamina = H
+A, B = L / 2, W / 2  # ellipse semi-axes along x and y
+ROUND_OFF = 1e-10
+
+
+# ----------------------------------------------------------------------------- helpers
+
+
+def _const(lm):
+    return dolfinx.fem.Constant(lm.mesh, compat.scalar_type()(1.0))
+
+
+def _total(lm, integrand):
+    value = dolfinx.fem.assemble_scalar(dolfinx.fem.form(integrand))
+    return lm.mesh.comm.allreduce(float(np.real(value)), op=MPI.SUM)
+
+
+def area(lm, tag=None):
+    """Area of region ``tag`` (all cells if None), assembled over all ranks."""
+    dx = ufl.Measure("dx", domain=lm.mesh, subdomain_data=lm.cell_tags)
+    return _total(lm, _const(lm) * (dx if tag is None else dx(tag)))
+
+
+def edge_length(lm):
+    ds = ufl.Measure("ds", domain=lm.mesh, subdomain_data=lm.facet_tags)
+    return _total(lm, _const(lm) * ds(EDGE))
+
+
+def interface_length(lm):
+    dS = ufl.Measure("dS", domain=lm.mesh, subdomain_data=lm.facet_tags)
+    return _total(lm, _const(lm) * dS(INTERFACE))
+
+
+def owned_facet_vertices(lm, tag):
+    """Vertex coordinates (facets, 2, 2) of the owned facets tagged ``tag``."""
+    mesh = lm.mesh
+    fdim = mesh.topology.dim - 1
+    facets = lm.facet_tags.find(tag)
+    facets = facets[facets < mesh.topology.index_map(fdim).size_local]
+    dofs = dolfinx.mesh.entities_to_geometry(mesh, fdim, facets)[:, :2]
+    return mesh.geometry.x[dofs][:, :, :2]
+
+
+def cell_vertices(lm, tag):
+    """Vertex coordinates (cells, 3, 2) of the local cells tagged ``tag`` (owned and ghost)."""
+    cells = lm.cell_tags.find(tag)
+    dofs = dolfinx.mesh.entities_to_geometry(lm.mesh, lm.mesh.topology.dim, cells)[:, :3]
+    return lm.mesh.geometry.x[dofs][:, :, :2]
+
+
+def _ellipse_parameter(ends):
+    return np.arctan2(ends[:, :, 1] / B, ends[:, :, 0] / A)
+
+
+def ellipse_segments(ends):
+    """Areas between each boundary chord and the ellipse arc it spans.
+
+    The ellipse is the image of the unit circle under diag(A, B), so a chord between
+    parameters t1, t2 cuts off A B (dt - sin dt) / 2 exactly.
+    """
+    t = _ellipse_parameter(ends)
+    dt = np.abs(np.angle(np.exp(1j * (t[:, 1] - t[:, 0]))))
+    return 0.5 * A * B * (dt - np.sin(dt))
+
+
+def smallest_curvature_radius(ends):
+    """For each chord, the smallest radius of curvature of the ellipse arc over it.
+
+    rho(t) = (A^2 sin^2 t + B^2 cos^2 t)^(3/2) / (A B) is monotone between its extremes at the
+    axes, so the minimum is at an end of the arc unless the arc crosses the x-axis (rho = B^2/A).
+    """
+    t = _ellipse_parameter(ends)
+    rho = (A**2 * np.sin(t) ** 2 + B**2 * np.cos(t) ** 2) ** 1.5 / (A * B)
+    crosses_x_axis = ends[:, 0, 1] * ends[:, 1, 1] < 0
+    return np.where(crosses_x_axis, B**2 / A, rho.min(axis=1))
+
+
+def circle_segment_bound(s, rho):
+    """Area between a chord of length s and an arc over it whose radius of curvature is >= rho."""
+    theta = 2 * np.arcsin(np.minimum(1.0, s / (2 * rho)))
+    return 0.5 * rho**2 * (theta - np.sin(theta))
+
+
+def circle_excess_length(s, rho):
+    """Arc length minus chord s for an arc whose radius of curvature is >= rho."""
+    theta = 2 * np.arcsin(np.minimum(1.0, s / (2 * rho)))
+    return rho * theta - s
+
+
+def ellipse_perimeter(a, b, n=4096):
+    """Arc length of the ellipse (trapezoidal rule; spectrally accurate for the periodic integrand)."""
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return float(2 * np.pi * np.mean(np.hypot(a * np.sin(t), b * np.cos(t))))
+
+
+def clip_convex(subject, clip):
+    """Sutherland-Hodgman: polygon ``subject`` intersected with the convex counter-clockwise ``clip``."""
+    out = [tuple(p) for p in subject]
+    for i in range(len(clip)):
+        a, b = np.asarray(clip[i - 1]), np.asarray(clip[i])
+        inside = lambda p: (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) >= 0  # noqa: E731
+        pts, out = out, []
+        for j in range(len(pts)):
+            p, q = np.asarray(pts[j - 1]), np.asarray(pts[j])
+            if inside(q) != inside(p):
+                d = q - p
+                n = np.array([-(b[1] - a[1]), b[0] - a[0]])
+                out.append(tuple(p + d * (n @ (a - p)) / (n @ d)))
+            if inside(q):
+                out.append(tuple(q))
+    return np.array(out)
+
+
+def rel(a, b):
+    return abs(a - b) / abs(b)
+
+
+# ----------------------------------------------------------------------------- meshes
+
+
+@pytest.fixture(scope="module")
+def rect():
+    return leaf_mesh(W=W, L=L, R=R, h_lamina=H)
+
+
+@pytest.fixture(scope="module")
+def ellipse():
+    return leaf_mesh(W=W, L=L, R=R, h_lamina=H, shape="ellipse")
+
+
+@pytest.fixture(scope="module", params=[(0.25, 0.1), (0.25, 0.0)], ids=["to-0.1", "to-point"])
+def tapered(request):
+    return leaf_mesh(W=W, L=L, taper=request.param, h_lamina=H)
+
+
+@pytest.fixture(scope="module")
+def ovate():
+    return leaf_mesh(outline=ovate_outline(W, L, 48), R=R, h_lamina=H)
+
+
+# ----------------------------------------------------------------------------- areas and lengths
+
+
+@pytest.mark.mpi
+def test_rectangle_areas_are_exact(rect):
+    assert rel(area(rect), W * L) < ROUND_OFF
+    assert rel(area(rect, MIDVEIN), 2 * R * L) < ROUND_OFF
+    assert rel(area(rect, LAMINA), W * L - 2 * R * L) < ROUND_OFF
+
+
+@pytest.mark.mpi
+def test_rectangle_edge_and_interface_lengths(rect):
+    assert rel(edge_length(rect), 2 * (W + L)) < ROUND_OFF
+    assert rel(interface_length(rect), 2 * L) < ROUND_OFF
+
+
+@pytest.mark.mpi
+def test_tapered_vein_area_and_interface(tapered):
+    r_base, r_tip = tapered.taper
+    assert rel(area(tapered, MIDVEIN), (r_base + r_tip) * L) < ROUND_OFF
+    assert rel(area(tapered), W * L) < ROUND_OFF
+    assert rel(interface_length(tapered), 2 * math.hypot(L, r_base - r_tip)) < ROUND_OFF
+
+
+@pytest.mark.mpi
+def test_ellipse_area_within_polygon_error(ellipse):
+    """The boundary is an inscribed polygon: it misses exactly one segment per boundary facet.
+
+    A priori, each segment is at most the circular segment, over the same chord, of the
+    smallest radius of curvature along its arc; summed, that is the tolerance for this mesh.
+    """
+    ends = owned_facet_vertices(ellipse, EDGE)
+    chords = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
+    comm = ellipse.mesh.comm
+    missing = comm.allreduce(float(ellipse_segments(ends).sum()), op=MPI.SUM)
+    bound = circle_segment_bound(chords, smallest_curvature_radius(ends))
+    tolerance = comm.allreduce(float(bound.sum()), op=MPI.SUM)
+    exact = math.pi * W * L / 4
+    got = area(ellipse)
+    assert 0 < exact - got <= tolerance
+    assert tolerance / exact < 1e-3
+    assert rel(got, exact - missing) < ROUND_OFF
+
+
+@pytest.mark.mpi
+def test_ellipse_vein_area(ellipse):
+    """Strip |y| < R in the ellipse: int_{-R}^{R} 2 A sqrt(1 - y^2/B^2) dy = 2 A B (r sqrt(1 - r^2) + asin r),
+    r = R / B (the same as int 2 min(R, B sqrt(1 - x^2/A^2)) dx over the chord), less the segments
+    of the boundary facets in the strip's end caps."""
+    r = R / B
+    exact = 2 * A * B * (r * math.sqrt(1 - r**2) + math.asin(r))
+    ends = owned_facet_vertices(ellipse, EDGE)
+    in_caps = np.all(np.abs(ends[:, :, 1]) <= R * (1 + 1e-12), axis=1)
+    comm = ellipse.mesh.comm
+    missing = comm.allreduce(float(ellipse_segments(ends[in_caps]).sum()), op=MPI.SUM)
+    got = area(ellipse, MIDVEIN)
+    assert rel(got, exact - missing) < ROUND_OFF
+    assert 0 <= exact - got < 1e-3 * exact
+
+
+@pytest.mark.mpi
+def test_ellipse_perimeter_within_polygon_error(ellipse):
+    ends = owned_facet_vertices(ellipse, EDGE)
+    chords = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
+    excess = circle_excess_length(chords, smallest_curvature_radius(ends))
+    comm = ellipse.mesh.comm
+    tolerance = comm.allreduce(float(excess.sum()), op=MPI.SUM)
+    exact = ellipse_perimeter(A, B)
+    got = edge_length(ellipse)
+    assert 0 < exact - got <= tolerance
+    assert tolerance / exact < 1e-3
+
+
+@pytest.mark.mpi
+def test_polyline_outline_area_and_vein(ovate):
+    pts = ovate.spec.outline
+    assert rel(area(ovate), signed_area(pts)) < ROUND_OFF
+    assert rel(edge_length(ovate), perimeter(pts)) < ROUND_OFF
+    band = np.array([(-L, -R), (L, -R), (L, R), (-L, R)])
+    assert rel(area(ovate, MIDVEIN), signed_area(clip_convex(pts, band))) < ROUND_OFF
+
+
+@pytest.mark.mpi
+def test_polyline_outline_with_pointed_vein():
+    """Taper to a point at the leaf tip: the strip is the convex polygon (x0, -Rb) .. (x_tip, 0) .. (x0, Rb)."""
+    pts = ovate_outline(W, L, 48)
+    lm = leaf_mesh(outline=pts, taper=(R, 0.0), h_lamina=H)
+    x_base, x_tip = chord_through(pts, 0, (0, 0))
+    band = np.array([(x_base - 1, -R), (x_base, -R), (x_tip, 0.0), (x_base, R), (x_base - 1, R)])
+    assert rel(area(lm), signed_area(pts)) < ROUND_OFF
+    assert rel(area(lm, MIDVEIN), signed_area(clip_convex(pts, band))) < ROUND_OFF
+
+
+# a leaf with a notched (cordate) base, listed clockwise; base notch (-4, 0) and tip (6, 0) on the axis
+CORDATE = [(-4, 0), (-5, 1.5), (-3, 3), (1, 2.5), (6, 0), (1, -2.5), (-3, -3), (-5, -1.5)]
+
+
+@pytest.mark.mpi
+def test_clockwise_notched_outline():
+    lm = leaf_mesh(outline=CORDATE, R=0.2, h_lamina=0.5)
+    assert (lm.spec.x_base, lm.spec.x_tip) == (-4.0, 6.0)
+    pts = np.array(CORDATE[::-1], dtype=float)  # counter-clockwise, for the clipping
+    band = np.array([(-10, -0.2), (10, -0.2), (10, 0.2), (-10, 0.2)])
+    assert rel(area(lm), abs(signed_area(pts))) < ROUND_OFF
+    assert rel(area(lm, MIDVEIN), signed_area(clip_convex(pts, band))) < ROUND_OFF
+    assert rel(edge_length(lm), perimeter(pts)) < ROUND_OFF
+    _check_conforming(lm)
+    assert lm.cells_across_vein() >= 4 * (1 - 1e-9)
+
+
+@pytest.mark.mpi
+def test_wide_ellipse_along_y():
+    """W > L: the long axis of the ellipse is y, the midvein still runs along x."""
+    lm = leaf_mesh(W=6.0, L=3.0, R=0.2, h_lamina=0.3, shape="ellipse", order=2)
+    a, b = 1.5, 3.0
+    r = 0.2 / b
+    assert rel(area(lm), math.pi * a * b) < 1e-5
+    assert rel(area(lm, MIDVEIN), 2 * a * b * (r * math.sqrt(1 - r**2) + math.asin(r))) < 1e-5
+
+
+@pytest.mark.mpi
+def test_gmsh_failure_is_raised_on_every_rank(monkeypatch):
+    import gmsh
+
+    module = sys.modules["leafshell.geometry.leaf_mesh"]
+
+    def fail(spec):
+        raise RuntimeError("no luck")
+
+    monkeypatch.setattr(module, "build_model", fail)
+    with pytest.raises(RuntimeError, match="gmsh could not mesh the leaf: RuntimeError: no luck"):
+        leaf_mesh(W=2.0, L=4.0, R=0.1, h_lamina=0.5)
+    assert not gmsh.isInitialized()
+
+
+# ----------------------------------------------------------------------------- strip resolution and conformity
+
+
+def _check_conforming(lm):
+    vein = cell_vertices(lm, MIDVEIN)
+    lamina = cell_vertices(lm, LAMINA)
+    tol = 1e-9 * lm.spec.R_max
+    assert np.all(np.abs(vein[:, :, 1]) <= lm.radius(vein[:, :, 0]) + tol)
+    assert np.all(np.abs(lamina[:, :, 1]) >= lm.radius(lamina[:, :, 0]) - tol)
+    on = owned_facet_vertices(lm, INTERFACE)
+    assert np.allclose(np.abs(on[:, :, 1]), lm.radius(on[:, :, 0]), rtol=0, atol=tol)
+
+
+@pytest.mark.mpi
+def test_regions_are_conforming(rect, ellipse, tapered, ovate):
+    """Vein cells lie in |y| <= R(x), lamina cells outside, interface facets on |y| = R(x)."""
+    for lm in (rect, ellipse, tapered, ovate):
+        _check_conforming(lm)
+
+
+@pytest.mark.mpi
+def test_cells_across_vein(rect, ellipse, tapered, ovate):
+    """Every vein cell spans at most 2/n of eta = y / R(x): any vertical line crosses >= n cells of the strip."""
+    for lm in (rect, ellipse, tapered, ovate):
+        assert lm.cells_across_vein() >= 4 * (1 - 1e-9)
+    six = leaf_mesh(W=4.0, L=8.0, R=0.3, h_lamina=0.4, cells_across_vein=6)
+    assert six.spec.h_vein == pytest.approx(0.1)
+    assert six.cells_across_vein() >= 6 * (1 - 1e-9)
+
+
+@pytest.mark.mpi
+def test_mesh_sizes(rect):
+    """Cells near h_lamina far from the vein, and vein cells of legs ~ h_vein = 2R/4."""
+    lo, hi = rect.cell_size_range()
+    assert 0.5 * H <= hi <= 1.5 * H  # gmsh edges scatter around the target size
+    x = cell_vertices(rect, MIDVEIN)
+    longest = np.linalg.norm(x - np.roll(x, 1, axis=1), axis=2).max(axis=1)
+    assert rect.mesh.comm.allreduce(float(longest.max(initial=0.0)), op=MPI.MAX) <= 2 * rect.spec.h_vein
+    assert lo >= 0.5 * rect.spec.h_vein
+
+
+# ----------------------------------------------------------------------------- parallel, reproducibility, gmsh state
+
+
+@pytest.mark.mpi
+def test_serial_and_parallel_meshes_have_the_same_size():
+    kw = dict(W=4.0, L=8.0, R=0.2, h_lamina=0.4, shape="ellipse")
+    world = leaf_mesh(comm=MPI.COMM_WORLD, **kw)
+    serial = leaf_mesh(comm=MPI.COMM_SELF, **kw)
+    assert world.num_cells() == serial.num_cells()
+    assert world.num_vertices() == serial.num_vertices()
+    assert area(world, MIDVEIN) == pytest.approx(area(serial, MIDVEIN), rel=1e-12)
+
+
+def test_same_mesh_every_run():
+    kw = dict(outline=ovate_outline(4.0, 8.0, 24), taper=(0.2, 0.05), h_lamina=0.5, comm=MPI.COMM_SELF)
+    a, b = leaf_mesh(**kw), leaf_mesh(**kw)
+    np.testing.assert_array_equal(a.mesh.geometry.x, b.mesh.geometry.x)
+    np.testing.assert_array_equal(a.cell_tags.values, b.cell_tags.values)
+
+
+def test_gmsh_state_is_left_as_found():
+    import gmsh
+
+    assert not gmsh.isInitialized()
+    leaf_mesh(W=2.0, L=4.0, R=0.1, h_lamina=0.5, comm=MPI.COMM_SELF)
+    assert not gmsh.isInitialized()
+    gmsh.initialize(readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add("mine")
+        gmsh.option.setNumber("Mesh.Algorithm", 5)
+        leaf_mesh(W=2.0, L=4.0, R=0.1, h_lamina=0.5, comm=MPI.COMM_SELF)
+        assert gmsh.option.getNumber("Mesh.Algorithm") == 5
+        assert "mine" in gmsh.model.list()
+    finally:
+        gmsh.finalize()
+
+
+@pytest.mark.mpi
+def test_describe(rect):
+    line = rect.describe()
+    assert "\n" not in line
+    assert f"{rect.num_cells()} cells" in line and "vertices (global)" in line
+    assert "cells across the midvein" in line
+    assert rect.region_names == {1: "lamina", 2: "midvein"}
+
+
+@pytest.mark.mpi
+def test_second_order_geometry_follows_the_ellipse(ellipse):
+    curved = leaf_mesh(W=W, L=L, R=R, h_lamina=H, shape="ellipse", order=2)
+    exact = math.pi * W * L / 4
+    assert rel(area(curved), exact) < rel(area(ellipse), exact) / 100
+
+
+# ----------------------------------------------------------------------------- bad input
+
+
+SQUARE = [(-1, -1), (1, -1), (1, 1), (-1, 1)]
+BAD = {
+    "W zero": (dict(W=0.0), "W must be a positive length"),
+    "L negative": (dict(L=-20.0), "L must be a positive length"),
+    "R zero": (dict(R=0.0), "R must be a positive length"),
+    "h_lamina zero": (dict(h_lamina=0.0), "h_lamina must be a positive length"),
+    "h_vein negative": (dict(h_vein=-0.1), "h_vein must be a positive length"),
+    "R is W/2": (dict(R=5.0), r"R = 5 must be smaller than W/2 = 5"),
+    "R too wide for ellipse": (dict(R=6.0, shape="ellipse"), "fit inside the ellipse"),
+    "taper too wide": (dict(R=None, taper=(0.25, 5.5)), r"max\(R_base, R_tip\) = 5.5"),
+    "taper negative tip": (dict(R=None, taper=(0.25, -0.1)), "R_tip must be a length >= 0"),
+    "R and taper": (dict(taper=(0.25, 0.1)), "not both"),
+    "no R": (dict(R=None), "give the midvein half-width"),
+    "too coarse": (dict(h_vein=0.2), r"mesh too coarse for the midvein: need at least 4 elements across "
+                                     r"the strip 2R = 0.5"),
+    "too few across": (dict(cells_across_vein=3), "cells_across_vein must be an integer >= 4"),
+    "unknown shape": (dict(shape="circle"), "shape must be one of"),
+    "order 3": (dict(order=3), "order must be 1 or 2"),
+    "outline self-intersects": (dict(outline=[(-1, -1), (1, 1), (1, -1), (-1, 1)], R=0.1), "self-intersects"),
+    "outline two points": (dict(outline=[(-1, 0), (1, 0)], R=0.1), "at least 3 distinct points"),
+    "outline misses origin": (dict(outline=[(x + 3, y) for x, y in SQUARE], R=0.1), "must contain the origin"),
+    "outline too narrow": (dict(outline=SQUARE, R=1.5), r"R\(0\) = 1.5 does not fit inside the outline"),
+    "outline not (n, 2)": (dict(outline=np.zeros((4, 3)), R=0.1), r"\(n, 2\) array"),
+    "outline NaN": (dict(outline=[(-1, -1), (1, np.nan), (0, 1)], R=0.1), "non-finite"),
+    "outline and ellipse": (dict(outline=SQUARE, R=0.1, shape="ellipse"), "outline=... replaces shape"),
+}
+
+
+@pytest.fixture
+def no_gmsh(monkeypatch):
+    import gmsh
+
+    def called(*args, **kwargs):
+        raise AssertionError("gmsh was called before the parameters were checked")
+
+    for name in ("initialize", "isInitialized", "finalize"):
+        monkeypatch.setattr(gmsh, name, called)
+    monkeypatch.setattr(gmsh.model, "add", called)
+
+
+@pytest.mark.parametrize("case", list(BAD), ids=list(BAD))
+def test_bad_input_is_refused_before_gmsh(case, no_gmsh):
+    change, message = BAD[case]
+    kw = dict(W=W, L=L, R=R, h_lamina=H) | change
+    with pytest.raises(ValueError, match=message):
+        leaf_mesh(**kw)
+
+
+def test_leaf_spec_defaults():
+    spec = leaf_spec(W=W, L=L, R=R, h_lamina=H)
+    assert spec.h_vein == pytest.approx(2 * R / 4) and spec.vein_layers == 4
+    assert (spec.x_base, spec.x_tip) == (-L / 2, L / 2)
+    fine = leaf_spec(W=W, L=L, R=R, h_lamina=H, h_vein=0.09)
+    assert fine.vein_layers == 6  # ceil(0.5 / 0.09)
+
+
+# ----------------------------------------------------------------------------- outline helpers
+
+
+def test_outline_checks():
+    assert self_intersections(SQUARE) == []
+    assert self_intersections([(0, 0), (2, 0), (1, 0), (1, 1)])  # folds back onto itself
+    assert self_intersections([(0, 0), (2, 0), (2, 2), (1, 0), (0, 2)])  # a vertex touches an edge
+    assert as_polygon(SQUARE + [SQUARE[0]]).shape == (4, 2)  # a repeated closing point is dropped
+    assert contains_point(SQUARE, (0, 0)) and not contains_point(SQUARE, (1, 0)) and not contains_point(SQUARE, (2, 0))
+    assert chord_through(SQUARE, 0, (0.5, 0.25)) == (-1.0, 1.0)
+    pts = ovate_outline(W, L, 32)
+    assert self_intersections(pts) == [] and signed_area(pts) > 0
+    assert chord_through(pts, 0, (0, 0)) == (-L / 2, L / 2)
+
+
+if __name__ == "__main__":
+    sys.exit(pytest.main([__file__, "-q"]))
