@@ -128,3 +128,37 @@ def apply_dirichlet(array, bcs):
     """Set the Dirichlet values of ``bcs`` into a dof array (owned and ghost entries)."""
     for bc in bcs:
         bc.set(array)
+
+
+def has_adios2() -> bool:
+    """True when dolfinx was built with ADIOS2, i.e. ``dolfinx.io.VTXWriter`` can be used."""
+    for mod in (dolfinx.common, dolfinx.io, dolfinx):
+        flag = getattr(mod, "has_adios2", None)
+        if flag is not None:
+            return bool(flag)
+    return hasattr(dolfinx.io, "VTXWriter")
+
+
+def vtx_writer(comm, filename, functions, engine: str = "BPFile"):
+    """An open ``VTXWriter`` (collective) for Lagrange ``functions`` on one mesh.
+
+    All functions must share the mesh and the element. The mesh is written once when the
+    installed dolfinx supports ``VTXMeshPolicy.reuse`` (fixed parameter mesh), else every step.
+    The caller must check :func:`has_adios2` first.
+    """
+    functions = list(functions)
+    policy = getattr(getattr(dolfinx.io, "VTXMeshPolicy", None), "reuse", None)
+    if policy is None:
+        return dolfinx.io.VTXWriter(comm, str(filename), functions, engine=engine)
+    return dolfinx.io.VTXWriter(comm, str(filename), functions, engine=engine, mesh_policy=policy)
+
+
+def lagrange_vector_space(mesh, degree: int, dim: int):
+    """Lagrange space of ``dim``-vectors of ``degree`` on ``mesh`` (any gdim)."""
+    return dolfinx.fem.functionspace(mesh, ("Lagrange", degree, (dim,)))
+
+
+def geometry_degree(mesh) -> int:
+    """Degree of the mesh's coordinate element (``geometry.cmaps[0]``, else ``geometry.cmap``)."""
+    cmaps = getattr(mesh.geometry, "cmaps", None)
+    return (cmaps[0] if cmaps else mesh.geometry.cmap).degree

@@ -1,0 +1,137 @@
+"""Curves of a run against the shrinkage eps0 (matplotlib, Agg; no pyplot state)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+
+def _data(path_data) -> dict:
+    if isinstance(path_data, (str, os.PathLike)):
+        from leafshell.io.run_files import read_path
+
+        return read_path(path_data)
+    return path_data
+
+
+def _save(fig, path_png) -> Path:
+    path_png = Path(path_png)
+    path_png.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path_png.with_name("." + path_png.stem + ".tmp.png")
+    FigureCanvasAgg(fig)
+    try:
+        fig.savefig(tmp, dpi=150)
+        os.replace(tmp, path_png)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path_png
+
+
+def _w_over_W(data, W):
+    m = data["measures"]
+    if "w_max_over_W" in m:
+        return np.asarray(m["w_max_over_W"], dtype=float)
+    W = W or data.get("W")
+    if not W:
+        raise ValueError("no w_max_over_W measure and no W to scale w_max_overall/max_deflection")
+    base = m.get("w_max_overall", data.get("max_deflection"))
+    return np.asarray(base, dtype=float) / W
+
+
+def plot_curves(path_data, path_png, *, W=None, critical=None, title=None) -> Path:
+    """Two panels against eps0: w_max / W (left) and midvein curvature kappa_x (right).
+
+    ``path_data``: the dict of :func:`leafshell.io.read_path`, or a run directory / path.h5.
+    Stable states filled markers, unstable ones open red markers, rows joined in order by a
+    thin line. ``W`` (length) is only needed when the data has no w_max_over_W measure
+    (then w_max_overall / W). ``critical``: eps0 of the instability, drawn dashed.
+    kappa_x is in 1/length of the run's units. Returns the PNG path.
+    """
+    data = _data(path_data)
+    eps = np.asarray(data["parameter"], dtype=float)
+    stable = np.asarray(data["stable"], dtype=bool)
+    panels = [("$w_{max}/W$", _w_over_W(data, W)),
+              (r"$\kappa_x$", np.asarray(data["measures"].get("kappa_x", np.full(eps.size, np.nan)),
+                                         dtype=float))]
+    fig = Figure(figsize=(10, 4.2), layout="constrained")
+    for k, (label, val) in enumerate(panels):
+        ax = fig.add_subplot(1, 2, k + 1)
+        ax.plot(eps, val, "-", color="0.6", lw=0.8, zorder=1)
+        ax.plot(eps[stable], val[stable], "o", color="#1f4e9c", ms=5, label="stable", zorder=3)
+        if (~stable).any():
+            ax.plot(eps[~stable], val[~stable], "o", mfc="none", mec="red", ms=6, mew=1.2,
+                    label="unstable", zorder=2)
+        if critical is not None and np.isfinite(critical):
+            ax.axvline(critical, ls="--", color="k", lw=1, label=rf"$\epsilon_0^c$ = {critical:.4g}")
+        ax.set_xlabel(r"$\epsilon_0$")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        if k == 0:
+            ax.legend(frameon=False, fontsize=9)
+    if title:
+        fig.suptitle(title)
+    return _save(fig, path_png)
+
+
+def edge_profile(x, y, X, W=None):
+    """Edge profile of one surface: (x (m,), Z - Z_mid (m,)) along the edge y > 0.
+
+    Uses the grid row nearest y = W/2 (``W`` given) or, per x, the outermost valid node with
+    y > 0 (same thing on a rectangle; a staircase on curved outlines). Z_mid is Z at the
+    valid edge point nearest x = 0. The caller aligns the shape (Z out of plane).
+    """
+    x, y, X = np.asarray(x, float), np.asarray(y, float), np.asarray(X, float)
+    ok = np.isfinite(X).all(axis=-1)
+    if W is not None:
+        j = int(np.argmin(np.abs(y - W / 2)))
+        sel = ok[:, j]
+        xs, Z = x[sel], X[sel, j, 2]
+    else:
+        xs, Z = [], []
+        for i in range(x.size):
+            js = np.flatnonzero(ok[i] & (y > 0))
+            if js.size:
+                xs.append(x[i])
+                Z.append(X[i, js[-1], 2])
+        xs, Z = np.array(xs), np.array(Z)
+    if xs.size == 0:
+        return xs, Z
+    return xs, Z - Z[np.argmin(np.abs(xs))]
+
+
+def plot_edge_profiles(path_data, png, *, n_profiles=5, stable_only=True, W=None, title=None):
+    """Edge profiles Z - Z_mid against x (length) for up to ``n_profiles`` stored surfaces.
+
+    Surfaces are picked evenly in row order among the stable ones (all with
+    ``stable_only=False``), always including the last. ``W`` defaults to the data's W (row
+    nearest y = W/2). Returns the PNG path, or None when there is no stored surface.
+    """
+    data = _data(path_data)
+    surfaces = data["surfaces"]
+    if stable_only:
+        stable = np.asarray(data["stable"], dtype=bool)
+        surfaces = [s for s in surfaces if s["row"] < stable.size and stable[s["row"]]]
+    if not surfaces:
+        return None
+    W = W if W is not None else data.get("W")
+    pick = np.unique(np.round(np.linspace(0, len(surfaces) - 1, min(n_profiles, len(surfaces)))).astype(int))
+    fig = Figure(figsize=(7, 4.2), layout="constrained")
+    ax = fig.add_subplot(1, 1, 1)
+    import matplotlib
+
+    colours = matplotlib.colormaps["viridis"](np.linspace(0, 0.9, len(pick)))
+    for c, k in zip(colours, pick):
+        s = surfaces[k]
+        xs, dz = edge_profile(data["x"], data["y"], s["X"], W)
+        ax.plot(xs, dz, "-", color=c, lw=1.6, label=rf"$\epsilon_0$ = {s['parameter']:.4g}")
+    ax.set_xlabel("x")
+    ax.set_ylabel(r"$Z - Z_{mid}$ at the edge")
+    ax.grid(alpha=0.3)
+    ax.legend(frameon=False, fontsize=9)
+    if title:
+        ax.set_title(title)
+    return _save(fig, png)
