@@ -41,8 +41,13 @@ def gmsh_model_to_mesh(model, comm, rank: int = 0, gdim: int = 2, partitioner=No
 
 
 def shared_facet_partitioner():
-    """A mesh partitioner with ghost mode shared_facet (needed for interior-facet integrals)."""
-    return dolfinx.mesh.create_cell_partitioner(dolfinx.mesh.GhostMode.shared_facet)
+    """A mesh partitioner with ghost mode shared_facet (needed for interior-facet integrals).
+
+    dolfinx 0.10+ also asks for the maximum number of cells per facet (2 for a manifold)."""
+    mode = dolfinx.mesh.GhostMode.shared_facet
+    if DOLFINX_VERSION >= (0, 10):
+        return dolfinx.mesh.create_cell_partitioner(mode, 2)
+    return dolfinx.mesh.create_cell_partitioner(mode)
 
 
 def petsc_vector(form):

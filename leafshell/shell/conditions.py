@@ -42,3 +42,18 @@ class FixedComponents:
 
     tag: int
     components: tuple = (2,)
+
+
+@dataclass(frozen=True)
+class FreeFloating:
+    """Remove the six rigid-body modes of a free body without restraining it (3-2-1 support).
+
+    The mesh vertices nearest to ``origin`` (all three displacements fixed), ``axis_point``
+    (u_y, u_z fixed) and ``side_point`` (u_z fixed) are pinned. The three points must not be
+    collinear. The support is statically determinate, so at an equilibrium without external
+    loads its reactions vanish: ShellProblem.support_reactions() reports them (check them).
+    """
+
+    origin: tuple = (0.0, 0.0)
+    axis_point: tuple = (1.0, 0.0)
+    side_point: tuple = (0.0, 1.0)

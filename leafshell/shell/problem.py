@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 import ufl
+from mpi4py import MPI
+from petsc4py import PETSc
 
 from leafshell.compat import dolfinx
 from leafshell.shell import fields
-from leafshell.shell.conditions import Clamped, FixedComponents, SimplySupported, Symmetry
+from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
 from leafshell.shell.loads import EdgeForce, EdgeMoment, PointForce, Pressure
 from leafshell.shell.material import Material
 from leafshell.shell.models import get_model
@@ -22,6 +24,7 @@ from leafshell.shell.reference import ReferenceSurface
 from leafshell.shell.tensors import curvature, metric, unit_normal
 
 KINDS = ("stretching", "bending", "shear", "external")
+
 
 
 class ShellProblem:
@@ -87,7 +90,7 @@ class ShellProblem:
 
     # ---------------------------------------------------------------- construction
     def _check_tags(self):
-        need = {c.tag for c in self.conditions} | {ld.tag for ld in self.loads if hasattr(ld, "tag")}
+        need = {c.tag for c in self.conditions if hasattr(c, "tag")} | {ld.tag for ld in self.loads if hasattr(ld, "tag")}
         if need and self.facet_tags is None:
             raise ValueError(f"conditions/loads on edges {sorted(need)} need facet tags")
         if need:
@@ -169,7 +172,11 @@ class ShellProblem:
         fdim = self.mesh.topology.dim - 1
         bcs = []
         zero = dolfinx.default_scalar_type(0.0)
+        self.support_dofs = []
         for c in self.conditions:
+            if isinstance(c, FreeFloating):
+                bcs += self._rigid_mode_pins(c)
+                continue
             facets = self.facet_tags.find(c.tag)
             if isinstance(c, (Clamped, SimplySupported)):
                 comps = (0, 1, 2)
@@ -190,15 +197,46 @@ class ShellProblem:
                 bcs.append(dolfinx.fem.dirichletbc(zero, dofs, S))
         return bcs
 
+    def nearest_vertex(self, point):
+        """Coordinates (2,) of the mesh vertex nearest to ``point`` (the same on every rank)."""
+        x = self.mesh.geometry.x[:, :2]
+        d = np.hypot(x[:, 0] - point[0], x[:, 1] - point[1]) if len(x) else np.array([np.inf])
+        i = int(np.argmin(d))
+        best = self.comm.allreduce((float(d[i]), self.comm.rank), op=MPI.MINLOC)
+        return self.comm.bcast(x[i].copy() if self.comm.rank == best[1] else None, root=best[1])
+
+    def vertex_entities(self, point):
+        """Local vertex indices (owned or ghost) at exactly ``point``."""
+        self.mesh.topology.create_connectivity(0, self.mesh.topology.dim)
+        tol = 1e-10 * max(1.0, float(np.max(np.abs(self.mesh.geometry.x))) if self.mesh.geometry.x.size else 1.0)
+        return dolfinx.mesh.locate_entities(self.mesh, 0, lambda x: np.hypot(x[0] - point[0], x[1] - point[1]) < tol)
+
+    def _rigid_mode_pins(self, c):
+        pins = [(c.origin, (0, 1, 2)), (c.axis_point, (1, 2)), (c.side_point, (2,))]
+        pts = [self.nearest_vertex(p) for p, _ in pins]
+        a, b, s = (np.asarray(p) for p in pts)
+        if abs((b - a)[0] * (s - a)[1] - (b - a)[1] * (s - a)[0]) < 1e-12 * max(1.0, np.linalg.norm(b - a) * np.linalg.norm(s - a)) or \
+                np.allclose(a, b) or np.allclose(a, s):
+            raise ValueError(f"free-floating support points {pts} must be three distinct, non-collinear vertices")
+        bcs = []
+        zero = dolfinx.default_scalar_type(0.0)
+        for p, (_, comps) in zip(pts, pins):
+            verts = self.vertex_entities(p)
+            for i in comps:
+                S = self.model.displacement_subspace(self.V, i)
+                dofs = dolfinx.fem.locate_dofs_topological(S, 0, verts)
+                bcs.append(dolfinx.fem.dirichletbc(zero, dofs, S))
+                self.support_dofs.append(dofs)
+        self.support_points = pts
+        return bcs
+
     def _locate_point_forces(self):
         """(local dof, force component) pairs for point forces, on the rank owning each dof."""
         out = []
         size_local = self.V.dofmap.index_map.size_local * self.V.dofmap.index_map_bs
         for ld in (ld for ld in self.loads if isinstance(ld, PointForce)):
             p = np.asarray(ld.point, dtype=float)
-            tol = 1e-10 * max(1.0, float(np.max(np.abs(self.mesh.geometry.x))))
-            verts = dolfinx.mesh.locate_entities(
-                self.mesh, 0, lambda x: np.hypot(x[0] - p[0], x[1] - p[1]) < tol)
+            verts = self.vertex_entities(p)
             for i, f in enumerate(ld.force):
                 dofs = dolfinx.fem.locate_dofs_topological(self.model.displacement_subspace(self.V, i), 0, verts)
                 owned = dofs[dofs < size_local]
@@ -220,6 +258,31 @@ class ShellProblem:
             arr = b.getArray()
             for d, f in self._point_dofs:
                 arr[d] -= lam * f
+
+    def assemble_residual(self, b=None):
+        """Residual vector dE/dq at the current state, point forces included, no Dirichlet rows
+        touched (a new vector unless ``b`` is given). The caller destroys it."""
+        from leafshell.compat import petsc_vector
+
+        b = petsc_vector(self.residual_form) if b is None else b
+        with b.localForm() as bl:
+            bl.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(b, self.residual_form)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        self.add_point_forces(b)
+        return b
+
+    def support_reactions(self) -> tuple[float, float]:
+        """(max |reaction| at the free-floating support dofs, max |residual| over all dofs) at the
+        current state, both in force units. At a true equilibrium of a free body the first is at
+        round-off level of the second's scale; compare them. Collective."""
+        b = self.assemble_residual()
+        arr = b.getArray(readonly=True)
+        n = len(arr)
+        local = max([float(np.max(np.abs(arr[d[d < n]]))) for d in self.support_dofs if np.any(d < n)] or [0.0])
+        scale = self.comm.allreduce(float(np.max(np.abs(arr))) if n else 0.0, op=MPI.MAX)
+        b.destroy()
+        return self.comm.allreduce(local, op=MPI.MAX), scale
 
     def energy(self) -> float:
         """Total potential energy at the current state (collective; ghosts must be up to date)."""

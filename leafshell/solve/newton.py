@@ -18,7 +18,7 @@ DEFAULTS = {
     "snes_linesearch_type": "basic",  # full Newton steps; bt/cp (which see the objective) via options
     "snes_rtol": 1e-9,
     "snes_atol": 1e-10,
-    "snes_stol": 1e-11,  # |dx| <= stol |x|: stops at the round-off floor of the residual
+    "snes_stol": 1e-9,  # |dx| <= stol |x|: with quadratic convergence the error is then ~1e-18 |x|
     "snes_max_it": 40,
     "ksp_type": "preonly",
     "pc_type": "lu",

@@ -10,7 +10,7 @@ from __future__ import annotations
 import basix.ufl
 import ufl
 
-from leafshell.shell.conditions import Clamped, FixedComponents, SimplySupported, Symmetry
+from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
 from leafshell.shell.models import interior_penalty as ip
 from leafshell.shell.models.base import CellTerm, ModelTerms
 
@@ -67,7 +67,7 @@ class FvKModel:
                 if isinstance(c, Symmetry) and abs(c.normal[2]) > 1e-12:
                     raise ValueError("fvk: a symmetry plane must be vertical (normal with zero z component)")
                 out.facets.append(ip.boundary_terms(ctx, M, ufl.dot(gw, nu_f), alpha, deg, c.tag))
-            elif not isinstance(c, (SimplySupported, FixedComponents)):
+            elif not isinstance(c, (SimplySupported, FixedComponents, FreeFloating)):
                 raise TypeError(f"fvk: unsupported condition {c!r}")
         return out
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import basix.ufl
 import ufl
 
-from leafshell.shell.conditions import Clamped, FixedComponents, SimplySupported, Symmetry
+from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
 from leafshell.shell.models import interior_penalty as ip
 from leafshell.shell.models.base import CellTerm, ModelTerms
 from leafshell.shell.tensors import curvature, metric, unit_normal
@@ -79,7 +79,7 @@ class KoiterModel:
         if isinstance(c, Symmetry):
             m = ufl.as_vector(c.normal)
             return -ufl.dot(n, m) * ufl.dot(m, conormal0)
-        if isinstance(c, (SimplySupported, FixedComponents)):
+        if isinstance(c, (SimplySupported, FixedComponents, FreeFloating)):
             return None
         raise TypeError(f"koiter: unsupported condition {c!r}")
 

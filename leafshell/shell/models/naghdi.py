@@ -13,7 +13,7 @@ from __future__ import annotations
 import basix.ufl
 import ufl
 
-from leafshell.shell.conditions import Clamped, FixedComponents, SimplySupported, Symmetry
+from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
 from leafshell.shell.models.base import CellTerm, ModelTerms
 from leafshell.shell.tensors import metric, surface_frame
 
@@ -73,7 +73,7 @@ class NaghdiModel:
         out.cells.append(CellTerm("shear", alpha * shear, self.full))
         out.cells.append(CellTerm("shear", (1 - alpha) * shear, self.reduced))
         for c in conditions:
-            if not isinstance(c, (Clamped, SimplySupported, Symmetry, FixedComponents)):
+            if not isinstance(c, (Clamped, SimplySupported, Symmetry, FixedComponents, FreeFloating)):
                 raise TypeError(f"naghdi: unsupported condition {c!r}")
         return out
 

@@ -1,0 +1,74 @@
+"""Targets and material fields of the drying-leaf shell (paper, section 2).
+
+Lamina (cell tag LAMINA) shrinks by eta = 1 - eps0, the midvein strip (tag MIDVEIN, |y| < R)
+does not: abar = eta^2 I, bbar = 0. The midvein, a cylinder of radius R and modulus E_v in
+the paper, is a strip of width 2R whose thickness and modulus match the cylinder's axial
+and bending stiffness: E' t 2R = E_v pi R^2 and E' t^3 2R / 12 = E_v pi R^4 / 4, so
+t = sqrt(3) R and E' = E_v pi / (2 sqrt 3). B_v / B_l = (E_v pi R^4 / 4) / (E_l h^3 W / 12).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import ufl
+
+from leafshell.compat import dolfinx
+from leafshell.shell import fields
+from leafshell.shell.material import Material
+
+LAMINA, MIDVEIN = 1, 2
+
+
+def equivalent_strip(R: float, E_v: float) -> tuple[float, float]:
+    """(thickness, modulus) of the strip of width 2R equivalent to a cylinder (R, E_v)."""
+    return math.sqrt(3.0) * R, E_v * math.pi / (2.0 * math.sqrt(3.0))
+
+
+def stiffness_ratio(*, R, E_v, E_l, h, W) -> float:
+    """B_v / B_l with B_v = E_v pi R^4 / 4 and B_l = E_l h^3 W / 12."""
+    return (E_v * math.pi * R**4 / 4.0) / (E_l * h**3 * W / 12.0)
+
+
+@dataclass
+class LeafPhysics:
+    """UFL targets and material of a leaf on a mesh with LAMINA/MIDVEIN cell tags.
+
+    eps0: dolfinx Constant (the continuation parameter); profile 'step' (per region) or
+    'tanh' (paper eq. smoothShrinkage, width zeta0, midvein half-width R, about y = 0).
+    """
+
+    material: Material
+    abar: object
+    bbar: object
+    eps0: object
+    strip_thickness: float
+    strip_modulus: float
+
+
+def leaf_physics(mesh, cell_tags, *, h, E_l, nu, R, E_v=None, strip_thickness=None, strip_modulus=None,
+                 profile="step", zeta0=None) -> LeafPhysics:
+    """Build the leaf's targets and fields. Give E_v (cylinder-equivalent strip) or both
+    strip_thickness and strip_modulus (explicit strip)."""
+    if strip_thickness is None and strip_modulus is None:
+        if E_v is None:
+            raise ValueError("give E_v (cylinder midvein) or strip_thickness and strip_modulus")
+        strip_thickness, strip_modulus = equivalent_strip(R, E_v)
+    elif strip_thickness is None or strip_modulus is None:
+        raise ValueError("an explicit midvein strip needs both strip_thickness and strip_modulus")
+    eps0 = dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(0.0))
+    if profile == "step":
+        chi = fields.region_field({LAMINA: 1.0, MIDVEIN: 0.0}, mesh, cell_tags, name="lamina")
+        eta = 1 - eps0 * chi
+    elif profile == "tanh":
+        if zeta0 is None or not zeta0 > 0:
+            raise ValueError("the tanh shrinkage profile needs zeta0 > 0")
+        y = ufl.SpatialCoordinate(mesh)[1]
+        eta0 = 1 - eps0
+        eta = (1 + eta0) / 2 + (1 - eta0) / 2 * ufl.tanh((R - abs(y)) / zeta0)
+    else:
+        raise ValueError(f"unknown shrinkage profile {profile!r} (step or tanh)")
+    material = Material({LAMINA: h, MIDVEIN: strip_thickness}, {LAMINA: E_l, MIDVEIN: strip_modulus}, nu)
+    zero = ufl.as_matrix([[0.0, 0.0], [0.0, 0.0]])
+    return LeafPhysics(material, eta**2 * ufl.Identity(2), zero, eps0, strip_thickness, strip_modulus)

@@ -1,0 +1,88 @@
+"""Leaving an unstable equilibrium along a critical mode onto a stable branch.
+
+From the unstable state q_u with critical mode v, the energy along q_u + a v is searched
+(a doubled from a_min to a_max, both signs); from the best point an energy descent with a
+positive-definite model (leafshell.solve.descent) moves downhill, away from the saddle,
+and Newton polishes the result. It is accepted only if Newton converged, the state has no
+negative direction and its energy is below E(q_u). Each attempt is reported.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from leafshell.solve.descent import minimize
+from leafshell.solve.newton import NotConverged
+
+
+@dataclass
+class SwitchAttempt:
+    mode: int
+    eigenvalue: float
+    sign: int
+    amplitude: float
+    converged: bool
+    negative: int
+    energy: float
+    accepted: bool
+    reason: str
+
+
+def energy_along(problem, q_u, v, amplitudes):
+    """Energies at q_u + a v for each a (state left at q_u)."""
+    out = []
+    for a in amplitudes:
+        problem.q.x.array[:] = q_u + a * v
+        out.append(problem.energy())
+    problem.q.x.array[:] = q_u
+    return np.array(out)
+
+
+def best_amplitude(problem, q_u, v, a_min, a_max):
+    """The amplitude a in [a_min, a_max] (doubling) with the lowest energy along q_u + a v."""
+    amps = [a_min]
+    while amps[-1] * 2 <= a_max:
+        amps.append(amps[-1] * 2)
+    energies = energy_along(problem, q_u, v, amps)
+    i = int(np.argmin(energies))
+    return amps[i], float(energies[i])
+
+
+def switch_branch(problem, solver, hessian, modes, *, a_min, a_max, report=None):
+    """Try each (eigenvalue, mode) and both signs; returns (accepted, attempts).
+
+    On acceptance problem.q holds the new stable state; otherwise it is restored to q_u.
+    """
+    q_u = problem.q.x.array.copy()
+    e_u = problem.energy()
+    attempts = []
+    for k, (lam_k, v) in enumerate(modes):
+        if lam_k >= 0:
+            continue
+        for sign in (1, -1):
+            a, _ = best_amplitude(problem, q_u, sign * v, a_min, a_max)
+            problem.q.x.array[:] = q_u + sign * a * v
+            minimize(problem, hessian, max_it=60, rtol=1e-3)
+            try:
+                res = solver.solve()
+                converged = True
+            except NotConverged as exc:
+                res, converged = exc.result, False
+            if converged:
+                inertia = hessian.inertia()
+                energy = problem.energy()
+                ok = inertia.negative == 0 and energy < e_u
+                why = "accepted" if ok else ("still unstable" if inertia.negative else "energy not lower")
+                att = SwitchAttempt(k, lam_k, sign, a, True, inertia.negative, energy, ok, why)
+            else:
+                att = SwitchAttempt(k, lam_k, sign, a, False, -1, float("nan"), False, res.reason_name)
+            attempts.append(att)
+            if report:
+                report(att)
+            if att.accepted:
+                return True, attempts
+            problem.q.x.array[:] = q_u
+    problem.q.x.array[:] = q_u
+    return False, attempts

@@ -1,0 +1,286 @@
+"""Path following in one scalar parameter with a stability check at every converged state.
+
+The parameter is any dolfinx Constant the energy depends on (the shrinkage eps0, or a
+problem's load_factor). Each step: Newton (SNES) from the last state; on failure the step is
+halved and retried (the reason printed); the step adapts to the Newton iteration count.
+At every converged state the inertia of the constrained Hessian is computed. When the number
+of negative directions grows from zero, the critical parameter is bracketed and bisected to
+a relative tolerance, the critical modes are computed (SLEPc) and the path switches onto a
+stable branch along them (see branch_switch). An unstable state is never reported as stable.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from leafshell.solve import checkpoint
+from leafshell.solve.branch_switch import switch_branch
+from leafshell.solve.newton import NewtonSolver, NotConverged
+from leafshell.solve.progress import Progress
+from leafshell.solve.stability import Hessian
+
+
+class ContinuationError(RuntimeError):
+    """The path could not go on (minimum step reached); .path holds the records so far."""
+
+    def __init__(self, message, path):
+        super().__init__(message)
+        self.path = path
+
+
+@dataclass
+class StepRecord:
+    """One reported state. kind: 'start', 'step', 'bisect', 'switch'. stable is True only when
+    the state is converged and has no negative (or zero) Hessian direction."""
+
+    step: int
+    kind: str
+    parameter: float
+    newton_its: int
+    negative: int
+    zero: int
+    energy: float
+    max_deflection: float
+    stable: bool
+    seconds: float
+    note: str = ""
+    extra: dict = field(default_factory=dict)
+
+
+@dataclass
+class ContinuationOptions:
+    """step: first step; min_step/max_step: bounds; target_its: Newton iterations aimed at;
+    stability: check inertia; bisect_rtol: relative bracket width for critical parameters;
+    switch: switch branch at instabilities; n_modes: critical modes computed;
+    switch_amplitude: (min, max) amplitudes tried along a normalised mode (length units);
+    checkpoint_dir: where to write a checkpoint after every accepted step."""
+
+    step: float = 0.01
+    min_step: float = 1e-6
+    max_step: float = 0.05
+    target_its: int = 5
+    stability: bool = True
+    bisect_rtol: float = 1e-3
+    switch: bool = True
+    n_modes: int = 2
+    switch_amplitude: tuple = (1e-4, 1.0)
+    checkpoint_dir: str | None = None
+    progress: bool = True
+
+
+@dataclass
+class Path:
+    """The followed path: records (accepted states), critical parameters and switch attempts."""
+
+    records: list = field(default_factory=list)
+    critical: list = field(default_factory=list)
+    switches: list = field(default_factory=list)
+
+    def as_dict(self):
+        return {"records": [asdict(r) for r in self.records], "critical": self.critical,
+                "switches": [asdict(s) for s in self.switches]}
+
+    @staticmethod
+    def from_dict(d):
+        from leafshell.solve.branch_switch import SwitchAttempt
+
+        return Path([StepRecord(**r) for r in d["records"]], list(d["critical"]),
+                    [SwitchAttempt(**s) for s in d["switches"]])
+
+
+def max_deflection(problem) -> float:
+    """max |u_z| over the displacement dofs (length units; collective)."""
+    from mpi4py import MPI
+
+    S = problem.model.displacement_subspace(problem.V, 2)
+    _, dofs = S.collapse()
+    vals = problem.q.x.array[np.asarray(dofs)]
+    return problem.comm.allreduce(float(np.max(np.abs(vals))) if vals.size else 0.0, op=MPI.MAX)
+
+
+def step_factor(iterations: int, target: int) -> float:
+    """Step growth from the Newton iteration count: x2 when far below target, x1.25 up to it,
+    /1.25 a little above, /2 far above."""
+    if iterations <= target - 2:
+        return 2.0
+    if iterations <= target:
+        return 1.25
+    if iterations <= target + 2:
+        return 0.8
+    return 0.5
+
+
+class Continuation:
+    """Follow ``problem`` as ``parameter`` (a dolfinx Constant) goes from its value to ``stop``.
+
+    on_state(problem, record) is called at every accepted state (measurements go there).
+    newton_options: PETSc options for the Newton solver (prefix leafshell_).
+    """
+
+    def __init__(self, problem, parameter, *, options: ContinuationOptions | None = None, on_state=None,
+                 newton_options=None, name="parameter"):
+        self.problem = problem
+        self.parameter = parameter
+        self.opts = options or ContinuationOptions()
+        self.on_state = on_state
+        self.name = name
+        self.solver = NewtonSolver(problem, options=newton_options)
+        self.hessian = Hessian(problem)
+        self.path = Path()
+        self._t0 = time.perf_counter()
+
+    # --------------------------------------------------------------- helpers
+    @property
+    def value(self) -> float:
+        return float(self.parameter.value)
+
+    def _set(self, v):
+        self.parameter.value = v
+
+    def _record(self, kind, its, inertia, note="", extra=None) -> StepRecord:
+        neg, zero = (inertia.negative, inertia.zero) if inertia is not None else (-1, -1)
+        stable = inertia is not None and inertia.stable
+        rec = StepRecord(len(self.path.records), kind, self.value, its, neg, zero, self.problem.energy(),
+                         max_deflection(self.problem), stable, time.perf_counter() - self._t0, note, extra or {})
+        return rec
+
+    def _accept(self, rec):
+        self.problem.after_step()
+        if self.on_state is not None:
+            extra = self.on_state(self.problem, rec)
+            if extra:
+                rec.extra.update(extra)
+        self.path.records.append(rec)
+        self.progress.line(rec)
+        if self.opts.checkpoint_dir:
+            checkpoint.save(self.opts.checkpoint_dir, self.problem,
+                            {"parameter": self.value, "step": self.step, "path": self.path.as_dict()})
+
+    def _inertia(self):
+        return self.hessian.inertia() if self.opts.stability else None
+
+    def _solve_at(self, value, q_start):
+        """Newton at ``value`` from q_start; returns NewtonResult or raises NotConverged (state restored)."""
+        self.problem.q.x.array[:] = q_start
+        self._set(value)
+        try:
+            return self.solver.solve()
+        except NotConverged:
+            self.problem.q.x.array[:] = q_start
+            raise
+
+    # --------------------------------------------------------------- driver
+    def run(self, stop, *, restart=False):
+        """Follow the path to ``stop``. With restart=True and a checkpoint in
+        options.checkpoint_dir, resume after its last accepted state. Returns the Path."""
+        o = self.opts
+        self.step = o.step
+        resumed = restart and o.checkpoint_dir and checkpoint.exists(o.checkpoint_dir)
+        start = self.value
+        if resumed:
+            meta = checkpoint.load(o.checkpoint_dir, self.problem)
+            self._set(meta["parameter"])
+            self.step = meta["step"]
+            self.path = Path.from_dict(meta["path"])
+        self.progress = Progress(self.problem.comm, start if not resumed else self.path.records[0].parameter, stop,
+                                 name=self.name, enabled=o.progress)
+        try:
+            if resumed:
+                self.progress.message(f"resumed from checkpoint at {self.name} = {self.value:.6g} "
+                                      f"({len(self.path.records)} states)")
+                self.problem.after_step()
+            else:
+                res = self.solver.solve()
+                inertia = self._inertia()
+                rec = self._record("start", res.iterations, inertia)
+                if inertia is not None and inertia.negative > 0 and o.switch:
+                    self._bifurcate_at_start(rec)
+                else:
+                    self._accept(rec)
+            while self.value < stop * (1 - 1e-12) - 1e-15:
+                self._advance(stop)
+        finally:
+            self.progress.close()
+        return self.path
+
+    def _advance(self, stop):
+        o = self.opts
+        lam = self.value
+        q_lo = self.problem.q.x.array.copy()
+        was_stable = not self.path.records or self.path.records[-1].stable
+        trial = min(lam + self.step, stop)
+        try:
+            res = self._solve_at(trial, q_lo)
+        except NotConverged as exc:
+            self._set(lam)
+            self.step *= 0.5
+            self.progress.message(f"      step to {trial:.6g} failed ({exc.result.reason_name}); "
+                                  f"step halved to {self.step:.3g}")
+            if self.step < o.min_step:
+                raise ContinuationError(f"minimum step {o.min_step:g} reached at {self.name} = {lam:.6g}",
+                                        self.path) from exc
+            return
+        inertia = self._inertia()
+        if inertia is not None and was_stable and inertia.negative > 0 and o.switch:
+            self._bifurcate(lam, q_lo, trial, res)
+        elif inertia is not None and inertia.negative > 0 and o.switch:
+            self._switch(res.iterations)  # still unstable: try again further along
+        else:
+            self._accept(self._record("step", res.iterations, inertia))
+        self.step = float(np.clip(self.step * step_factor(res.iterations, o.target_its), o.min_step, o.max_step))
+
+    def _bifurcate(self, lo, q_lo, hi, res_hi):
+        """Stability lost between lo (stable, state q_lo) and hi: bisect, then switch branch."""
+        o = self.opts
+        q_trial, trial, its_trial = self.problem.q.x.array.copy(), hi, res_hi.iterations
+        q_hi = q_trial
+        while (hi - lo) > o.bisect_rtol * abs(hi):
+            mid = 0.5 * (lo + hi)
+            try:
+                res = self._solve_at(mid, q_lo)
+            except NotConverged:
+                break
+            inertia = self.hessian.inertia()
+            if inertia.negative == 0:
+                lo, q_lo = mid, self.problem.q.x.array.copy()
+            else:
+                hi, q_hi = mid, self.problem.q.x.array.copy()
+        critical = 0.5 * (lo + hi)
+        self.path.critical.append({"parameter": critical, "bracket": [lo, hi]})
+        self.progress.message(f"      stability lost: critical {self.name} = {critical:.6g} (bracket [{lo:.6g}, {hi:.6g}])")
+        # the stable side is a valid state: report it
+        self._set(lo)
+        self.problem.q.x.array[:] = q_lo
+        self._accept(self._record("bisect", 0, self.hessian.inertia(), note="last stable before instability"))
+        # switch from the end of the step, further past the critical point than hi, where the
+        # critical eigenvalue is clearly negative and the buckled branch clearly lower
+        self._set(trial)
+        self.problem.q.x.array[:] = q_trial
+        self._switch(its_trial)
+
+    def _bifurcate_at_start(self, rec):
+        self.progress.message(f"      start state unstable ({rec.negative} negative directions): switching")
+        self._switch(rec.newton_its)
+
+    def _switch(self, its):
+        o = self.opts
+        n_neg = self.hessian.inertia().negative
+        modes = [m for m in self.hessian.lowest_modes(o.n_modes, n_negative=n_neg) if m[0] < 0][: o.n_modes]
+        self.progress.message("      critical modes: " + ", ".join(f"{m[0]:.3e}" for m in modes))
+
+        def report(att):
+            self.path.switches.append(att)
+            self.progress.message(f"      switch mode {att.mode} sign {att.sign:+d} amplitude {att.amplitude:.3g}: "
+                                  f"{att.reason} (negative {att.negative}, energy {att.energy:.7g})")
+
+        ok, _ = switch_branch(self.problem, self.solver, self.hessian, modes, a_min=o.switch_amplitude[0],
+                              a_max=o.switch_amplitude[1], report=report)
+        inertia = self.hessian.inertia()
+        if ok:
+            self._accept(self._record("switch", its, inertia, note="switched onto a stable branch"))
+            self.step = max(self.step, o.step)
+        else:
+            self._accept(self._record("step", its, inertia, note="UNSTABLE: no stable branch found"))

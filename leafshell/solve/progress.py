@@ -1,0 +1,50 @@
+"""One line per continuation step on rank 0, and a progress bar on a terminal."""
+
+from __future__ import annotations
+
+import sys
+
+
+class Progress:
+    """print(record) writes a line; the bar (stderr, terminals only) shows parameter / stop."""
+
+    def __init__(self, comm, start, stop, *, name="parameter", stream=None, enabled=True):
+        self.rank0 = comm.rank == 0 and enabled
+        self.start, self.stop, self.name = start, stop, name
+        self.stream = stream or sys.stdout
+        self.bar = self.rank0 and sys.stderr.isatty()
+        self.header_done = False
+
+    def line(self, rec):
+        if not self.rank0:
+            return
+        if not self.header_done:
+            self._clear()
+            print(f"{'step':>5} {'kind':<7} {self.name:>12} {'newton':>6} {'neg':>4} {'energy':>14} {'max |u_z|':>11}  note",
+                  file=self.stream, flush=True)
+            self.header_done = True
+        self._clear()
+        print(f"{rec.step:>5} {rec.kind:<7} {rec.parameter:>12.6g} {rec.newton_its:>6} {rec.negative:>4} "
+              f"{rec.energy:>14.7g} {rec.max_deflection:>11.4g}  {rec.note}", file=self.stream, flush=True)
+        self._draw(rec.parameter)
+
+    def message(self, text):
+        if self.rank0:
+            self._clear()
+            print(text, file=self.stream, flush=True)
+
+    def _draw(self, value):
+        if not self.bar:
+            return
+        frac = 0.0 if self.stop == self.start else min(1.0, max(0.0, (value - self.start) / (self.stop - self.start)))
+        n = int(30 * frac)
+        sys.stderr.write(f"\r[{'#' * n}{'.' * (30 - n)}] {100 * frac:5.1f}% {self.name}={value:.4g}")
+        sys.stderr.flush()
+
+    def _clear(self):
+        if self.bar:
+            sys.stderr.write("\r" + " " * 70 + "\r")
+            sys.stderr.flush()
+
+    def close(self):
+        self._clear()
