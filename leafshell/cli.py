@@ -1,4 +1,4 @@
-"""Command line: ``leafshell info | verify`` (``leafshell COMMAND --help`` for options).
+"""Command line: ``leafshell info | verify | run | plot`` (``leafshell COMMAND --help`` for options).
 
 PETSc options (e.g. ``-leafshell_snes_monitor``) may follow the leafshell arguments; they are
 passed to PETSc unchanged.
@@ -21,6 +21,14 @@ def _parser():
     v.add_argument("--json", action="store_true", help="print one JSON list instead of a table")
     v.add_argument("--model", action="append", choices=("naghdi", "koiter", "fvk"), help="restrict to a model")
     v.add_argument("--case", action="append", help="restrict to a case (patch, consistency, cantilever, semicylinder, convergence)")
+    r = sub.add_parser("run", help="run the drying-leaf scenario (default: the paper's Fig. 3 leaf)")
+    r.add_argument("config", nargs="?", help="TOML file (keys of LeafConfig, optionally under [leaf])")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config value")
+    r.add_argument("--out", default="results/leaf", help="output folder (default results/leaf)")
+    r.add_argument("--restart", action="store_true", help="resume from the checkpoint in --out")
+    r.add_argument("--quiet", action="store_true", help="no progress lines")
+    pl = sub.add_parser("plot", help="(re)draw the pictures of a run folder")
+    pl.add_argument("run_dir")
     return p
 
 
@@ -62,6 +70,28 @@ def main(argv=None) -> int:
             if unknown:
                 _parser().error(f"unknown case(s) {sorted(unknown)}; choose from {', '.join(runner.CASES)}")
         return runner.main(quick=args.quick, as_json=args.json, models=args.model, cases=args.case)
+    if args.command == "run":
+        from leafshell.leaf import config as leaf_config
+
+        try:
+            cfg = leaf_config.load(args.config, args.set)
+        except (ValueError, OSError) as exc:
+            print(f"leafshell run: {exc}", file=sys.stderr)
+            return 2
+        from leafshell.leaf.run import run_leaf
+
+        try:
+            summary = run_leaf(cfg, args.out, restart=args.restart, progress=not args.quiet)
+        except ValueError as exc:  # e.g. a mesh too coarse for the midvein, a bad outline
+            print(f"leafshell run: {exc}", file=sys.stderr)
+            return 2
+        return 0 if summary["stable"] else 1
+    if args.command == "plot":
+        from leafshell.plot.run_plots import plot_run
+
+        for p in plot_run(args.run_dir):
+            print(p)
+        return 0
     return 2
 
 

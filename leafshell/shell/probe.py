@@ -7,10 +7,10 @@ import numpy as np
 from leafshell.compat import dolfinx, expression
 
 
-def evaluate(u, points) -> np.ndarray:
+def evaluate(u, points, *, outside="raise") -> np.ndarray:
     """Values of Function ``u`` at parameter points (n, 2) -> (n, value_size), on every rank.
 
-    Raises ValueError if a point lies outside the mesh.
+    Points outside the mesh raise ValueError (outside='raise') or give NaN (outside='nan').
     """
     mesh = u.function_space.mesh
     pts = np.zeros((len(points), 3))
@@ -22,16 +22,23 @@ def evaluate(u, points) -> np.ndarray:
     local = np.zeros((len(pts), size))
     found = np.zeros(len(pts), dtype=np.int32)
     n_owned = mesh.topology.index_map(mesh.topology.dim).size_local
+    idx, cells = [], []
     for i in range(len(pts)):
-        cells = [c for c in hits.links(i) if c < n_owned]
-        if cells:
-            local[i] = u.eval(pts[i], cells[0])
-            found[i] = 1
+        owned = [c for c in hits.links(i) if c < n_owned]
+        if owned:
+            idx.append(i)
+            cells.append(owned[0])
+    if idx:
+        local[idx] = np.asarray(u.eval(pts[idx], np.asarray(cells, dtype=np.int32))).reshape(len(idx), size)
+        found[idx] = 1
     count = mesh.comm.allreduce(found)
-    if np.any(count == 0):
-        raise ValueError(f"points outside the mesh: {np.asarray(points)[count == 0].tolist()}")
+    if np.any(count == 0) and outside == "raise":
+        raise ValueError(f"points outside the mesh: {np.asarray(points)[count == 0][:5].tolist()}")
     total = mesh.comm.allreduce(local)
-    return total / count[:, None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = total / count[:, None]
+    out[count == 0] = np.nan
+    return out
 
 
 def interpolate_vector(expr, mesh, degree=2, name="u"):

@@ -131,6 +131,7 @@ class Continuation:
         self.hessian = Hessian(problem)
         self.path = Path()
         self._t0 = time.perf_counter()
+        self._previous = self._last = None
 
     # --------------------------------------------------------------- helpers
     @property
@@ -147,7 +148,9 @@ class Continuation:
                          max_deflection(self.problem), stable, time.perf_counter() - self._t0, note, extra or {})
         return rec
 
-    def _accept(self, rec):
+    def _accept(self, rec, branch_changed=False):
+        self._previous = None if branch_changed or not self.path.records else self._last
+        self._last = (self.value, self.problem.q.x.array.copy())
         self.problem.after_step()
         if self.on_state is not None:
             extra = self.on_state(self.problem, rec)
@@ -206,6 +209,17 @@ class Continuation:
             self.progress.close()
         return self.path
 
+    def _predict(self, trial):
+        """Secant predictor from the last two accepted states of the current branch."""
+        q = self.problem.q.x.array.copy()
+        if self._previous is None:
+            return q
+        lam_prev, q_prev = self._previous
+        lam = self.value
+        if lam == lam_prev:
+            return q
+        return q + (trial - lam) / (lam - lam_prev) * (q - q_prev)
+
     def _advance(self, stop):
         o = self.opts
         lam = self.value
@@ -213,7 +227,12 @@ class Continuation:
         was_stable = not self.path.records or self.path.records[-1].stable
         trial = min(lam + self.step, stop)
         try:
-            res = self._solve_at(trial, q_lo)
+            try:
+                res = self._solve_at(trial, self._predict(trial))
+            except NotConverged:
+                if self._previous is None:
+                    raise
+                res = self._solve_at(trial, q_lo)  # without the predictor
         except NotConverged as exc:
             self._set(lam)
             self.step *= 0.5
@@ -254,7 +273,8 @@ class Continuation:
         # the stable side is a valid state: report it
         self._set(lo)
         self.problem.q.x.array[:] = q_lo
-        self._accept(self._record("bisect", 0, self.hessian.inertia(), note="last stable before instability"))
+        self._accept(self._record("bisect", 0, self.hessian.inertia(), note="last stable before instability"),
+                     branch_changed=True)
         # switch from the end of the step, further past the critical point than hi, where the
         # critical eigenvalue is clearly negative and the buckled branch clearly lower
         self._set(trial)
@@ -280,7 +300,7 @@ class Continuation:
                               a_max=o.switch_amplitude[1], report=report)
         inertia = self.hessian.inertia()
         if ok:
-            self._accept(self._record("switch", its, inertia, note="switched onto a stable branch"))
+            self._accept(self._record("switch", its, inertia, note="switched onto a stable branch"), branch_changed=True)
             self.step = max(self.step, o.step)
         else:
             self._accept(self._record("step", its, inertia, note="UNSTABLE: no stable branch found"))

@@ -1,0 +1,139 @@
+"""The leaf scenario's configuration: defaults (the paper's Fig. 3 leaf), TOML, checks.
+
+Units: lengths in mm, moduli in MPa (N/mm^2), so energies are in N mm. Every value is
+checked before anything is computed or written (ValueError with the offending key).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, field, fields
+
+MODELS = ("koiter", "naghdi", "fvk")
+SHAPES = ("rectangle", "ellipse", "outline")
+MIDVEINS = ("cylinder", "strip")
+PROFILES = ("step", "tanh")
+SEEDS = ("none", "C", "S", "random")
+
+
+@dataclass
+class LeafConfig:
+    """Leaf W x L (mm), lamina thickness h, midvein half-width R, moduli E_l, E_v (MPa), nu.
+
+    midvein: 'cylinder' (strip equivalent to a cylinder of radius R, modulus E_v) or 'strip'
+    (explicit strip_thickness, strip_modulus). profile: 'step' or 'tanh' (zeta0).
+    h_lamina: mesh size away from the midvein; cells_across_vein (>= 4).
+    eps0_max: final shrinkage; step/max_step: continuation steps in eps0.
+    seed: 'none', 'C', 'S' or 'random' perturbation of amplitude seed_amplitude (mm).
+    """
+
+    W: float = 10.0
+    L: float = 20.0
+    h: float = 0.075
+    R: float = 0.25
+    E_l: float = 30.0
+    E_v: float = 1000.0
+    nu: float = 0.48
+    shape: str = "rectangle"
+    outline: list = field(default_factory=list)
+    taper_tip: float = -1.0  # R at the tip; negative: no taper
+    midvein: str = "cylinder"
+    strip_thickness: float = 0.0
+    strip_modulus: float = 0.0
+    profile: str = "step"
+    zeta0: float = 0.0
+    model: str = "koiter"
+    h_lamina: float = 1.0
+    cells_across_vein: int = 4
+    eps0_max: float = 0.1
+    step: float = 0.002
+    max_step: float = 0.01
+    seed: str = "none"
+    seed_amplitude: float = 0.0
+    sample_nx: int = 81
+    sample_ny: int = 41
+    surfaces_every: int = 1
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _fail(key, msg):
+    raise ValueError(f"config: {key}: {msg}")
+
+
+def validate(c: LeafConfig) -> LeafConfig:
+    """Raise ValueError for any bad value; returns c."""
+    for k in ("W", "L", "h", "R", "E_l", "E_v", "h_lamina", "step", "max_step"):
+        v = getattr(c, k)
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            _fail(k, f"must be a positive number, got {v!r}")
+    if c.R >= c.W / 2:
+        _fail("R", f"midvein half-width R = {c.R} must be below W/2 = {c.W / 2}")
+    if not -1.0 < c.nu < 0.5:
+        _fail("nu", f"Poisson ratio must lie in (-1, 0.5), got {c.nu}")
+    if not 0.0 <= c.eps0_max < 1.0:
+        _fail("eps0_max", f"shrinkage must lie in [0, 1), got {c.eps0_max}")
+    for key, choices in (("model", MODELS), ("shape", SHAPES), ("midvein", MIDVEINS), ("profile", PROFILES),
+                         ("seed", SEEDS)):
+        if getattr(c, key) not in choices:
+            _fail(key, f"unknown value {getattr(c, key)!r}; choose one of {', '.join(choices)}")
+    if c.midvein == "strip" and not (c.strip_thickness > 0 and c.strip_modulus > 0):
+        _fail("strip_thickness", "an explicit midvein strip needs strip_thickness > 0 and strip_modulus > 0")
+    if c.profile == "tanh" and not c.zeta0 > 0:
+        _fail("zeta0", "the tanh profile needs zeta0 > 0")
+    if c.shape == "outline" and len(c.outline) < 3:
+        _fail("outline", "shape 'outline' needs at least 3 points [[x, y], ...]")
+    if c.cells_across_vein < 4:
+        _fail("cells_across_vein", f"need at least 4 elements across the midvein, got {c.cells_across_vein}")
+    if c.seed != "none" and not c.seed_amplitude > 0:
+        _fail("seed_amplitude", "a seed needs seed_amplitude > 0")
+    return c
+
+
+def _coerce(key, value, default):
+    if isinstance(default, bool):
+        return value if isinstance(value, bool) else str(value).lower() in ("1", "true", "yes")
+    if isinstance(default, int) and not isinstance(default, bool):
+        return int(value)
+    if isinstance(default, float):
+        return float(value)
+    if isinstance(default, list):
+        return list(value)
+    return str(value)
+
+
+def from_dict(d: dict) -> LeafConfig:
+    """A checked LeafConfig from a flat dict; unknown keys are an error."""
+    names = {f.name: f for f in fields(LeafConfig)}
+    base = LeafConfig()
+    unknown = sorted(set(d) - set(names))
+    if unknown:
+        raise ValueError(f"config: unknown option(s) {', '.join(unknown)}; known: {', '.join(names)}")
+    kwargs = {}
+    for k, v in d.items():
+        try:
+            kwargs[k] = _coerce(k, v, getattr(base, k))
+        except (TypeError, ValueError):
+            _fail(k, f"cannot read {v!r} as {type(getattr(base, k)).__name__}")
+    return validate(LeafConfig(**{**base.as_dict(), **kwargs}))
+
+
+def load(path=None, overrides=()) -> LeafConfig:
+    """Config from a TOML file (optional) and 'key=value' overrides (applied last)."""
+    d = {}
+    if path is not None:
+        with open(path, "rb") as f:
+            d = tomllib.load(f)
+        d = d.get("leaf", d)
+    for item in overrides:
+        if "=" not in item:
+            raise ValueError(f"--set expects key=value, got {item!r}")
+        k, v = item.split("=", 1)
+        k = k.strip()
+        v = v.strip()
+        if v.startswith("["):
+            v = tomllib.loads(f"v = {v}")["v"]
+        d[k] = v
+    return from_dict(d)

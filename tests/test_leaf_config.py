@@ -1,0 +1,49 @@
+"""Bad leaf input gets a clear error before anything is computed or written."""
+
+import subprocess
+import sys
+
+import pytest
+
+from leafshell.leaf import config as lc
+
+
+@pytest.mark.parametrize("override, message", [
+    ("R=5.0", "must be below W/2"),
+    ("W=-1", "W: must be a positive number"),
+    ("h=0", "h: must be a positive number"),
+    ("E_l=-30", "E_l: must be a positive number"),
+    ("E_v=0", "E_v: must be a positive number"),
+    ("nu=0.5", "Poisson ratio must lie in"),
+    ("nu=-1.2", "Poisson ratio must lie in"),
+    ("eps0_max=1.0", "shrinkage must lie in"),
+    ("eps0_max=-0.1", "shrinkage must lie in"),
+    ("model=kirchhoff", "unknown value 'kirchhoff'"),
+    ("colour=green", "unknown option(s) colour"),
+    ("cells_across_vein=2", "at least 4 elements across"),
+    ("W=abc", "cannot read 'abc'"),
+])
+def test_bad_values_are_refused(override, message):
+    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        lc.load(None, [override])
+
+
+def test_defaults_are_the_papers_fig3_leaf():
+    c = lc.load(None, [])
+    assert (c.W, c.L, c.h, c.R, c.E_l, c.E_v, c.nu) == (10.0, 20.0, 0.075, 0.25, 30.0, 1000.0, 0.48)
+
+
+def test_cli_reports_bad_input_and_writes_nothing(tmp_path):
+    out = tmp_path / "run"
+    res = subprocess.run([sys.executable, "-m", "leafshell", "run", "--set", "R=6", "--out", str(out)],
+                         capture_output=True, text=True)
+    assert res.returncode == 2
+    assert "must be below W/2" in res.stderr and "Traceback" not in res.stderr
+    assert not out.exists()
+
+
+def test_mesh_too_coarse_for_the_strip_is_refused(tmp_path):
+    from leafshell.geometry.leaf_mesh import leaf_spec
+
+    with pytest.raises(ValueError, match="too coarse"):
+        leaf_spec(W=10, L=20, R=0.25, h_lamina=1.0, h_vein=0.3)
