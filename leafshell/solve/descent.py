@@ -16,6 +16,7 @@ import numpy as np
 from petsc4py import PETSc
 
 from leafshell.compat import dolfinx, function_vector
+from leafshell.solve.stability import factor_inertia
 
 
 @dataclass
@@ -58,14 +59,7 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=1e-2, report=Non
         while True:  # shift until positive definite
             shifted = A.copy()
             shifted.setDiagonal(_axpy_copy(A.getDiagonal(), sigma, d), addv=PETSc.InsertMode.INSERT_VALUES)
-            ksp.setOperators(shifted)
-            pc.setFactorSetUpSolverType()
-            F = pc.getFactorMatrix()
-            F.setMumpsIcntl(13, 1)
-            F.setMumpsIcntl(24, 1)
-            pc.setUp()
-            neg, zero, _ = F.getInertia()
-            if neg == 0 and zero == 0:
+            if factor_inertia(ksp, shifted).stable:
                 break
             shifted.destroy()
             sigma = max(10.0 * sigma, 1e-6)

@@ -65,15 +65,7 @@ class Hessian:
         """Inertia at the current state (collective; the same numbers on every rank)."""
         if assemble:
             self.assemble()
-        self.ksp.setOperators(self.A)
-        pc = self.ksp.getPC()
-        pc.setFactorSetUpSolverType()
-        F = pc.getFactorMatrix()
-        F.setMumpsIcntl(13, 1)
-        F.setMumpsIcntl(24, 1)
-        pc.setUp()
-        neg, zero, pos = F.getInertia()
-        return Inertia(int(neg), int(zero), int(pos))
+        return factor_inertia(self.ksp, self.A)
 
     def lowest_modes(self, n=2, assemble=True, tol=1e-10, n_negative=None):
         """Eigenpairs (value, vector) of the Hessian at the current state nearest to zero
@@ -115,6 +107,19 @@ class Hessian:
     def destroy(self):
         self.ksp.destroy()
         self.A.destroy()
+
+
+def factor_inertia(ksp, A) -> Inertia:
+    """Factor A with the KSP's MUMPS Cholesky (LDL^T) PC and return its inertia (collective)."""
+    ksp.setOperators(A)
+    pc = ksp.getPC()
+    pc.setFactorSetUpSolverType()
+    F = pc.getFactorMatrix()
+    F.setMumpsIcntl(13, 1)
+    F.setMumpsIcntl(24, 1)
+    pc.setUp()
+    neg, zero, pos = F.getInertia()
+    return Inertia(int(neg), int(zero), int(pos))
 
 
 def _to_dof_array(problem, vec):

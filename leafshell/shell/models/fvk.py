@@ -7,7 +7,6 @@ while slopes stay small (onset of buckling, critical strains); cheapest of the t
 
 from __future__ import annotations
 
-import basix.ufl
 import ufl
 
 from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
@@ -15,31 +14,11 @@ from leafshell.shell.models import interior_penalty as ip
 from leafshell.shell.models.base import CellTerm, ModelTerms
 
 
-class FvKModel:
+class FvKModel(ip.DisplacementModel):
     """Foppl-von Karman plate; requires a flat reference surface (phi0 = (x, y, 0))."""
 
     name = "fvk"
     has_shear = False
-
-    def __init__(self, degree: int = 2, penalty: float | None = None, quadrature: int | None = None):
-        if degree not in (2, 3):
-            raise ValueError(f"fvk supports degree 2 or 3, got {degree}")
-        self.degree = degree
-        self.penalty = ip.default_penalty(degree) if penalty is None else float(penalty)
-        self.quadrature = 2 * degree if quadrature is None else int(quadrature)
-
-    def element(self, mesh):
-        return basix.ufl.element("Lagrange", mesh.basix_cell(), self.degree, shape=(3,))
-
-    def displacement(self, q):
-        return q
-
-    def displacement_subspace(self, V, i):
-        return V.sub(i)
-
-    def state_layout(self, V):
-        """[(sub-space, number of components)] covering the whole state."""
-        return [(V, 3)]
 
     def kinematics(self, ctx, q):
         uin = ufl.as_vector([q[0], q[1]])

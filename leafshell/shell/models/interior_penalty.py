@@ -53,3 +53,36 @@ def penalty_constant(mesh, value: float):
 def default_penalty(degree: int) -> float:
     """Interior-penalty parameter: 10 (P2) / 20 (P3), scaled like k(k-1) for higher degrees."""
     return 5.0 * degree * (degree - 1)
+
+
+class DisplacementModel:
+    """Shared part of the displacement-only models (koiter, fvk): a [P_degree]^3 state.
+
+    degree: Lagrange degree (2 or 3); penalty: interior-penalty alpha (default by degree);
+    quadrature: cell and facet quadrature degree (default 2 * degree).
+    """
+
+    name = "displacement"
+    has_shear = False
+
+    def __init__(self, degree: int = 2, penalty: float | None = None, quadrature: int | None = None):
+        if degree not in (2, 3):
+            raise ValueError(f"{self.name} supports degree 2 or 3, got {degree}")
+        self.degree = degree
+        self.penalty = default_penalty(degree) if penalty is None else float(penalty)
+        self.quadrature = 2 * degree if quadrature is None else int(quadrature)
+
+    def element(self, mesh):
+        import basix.ufl
+
+        return basix.ufl.element("Lagrange", mesh.basix_cell(), self.degree, shape=(3,))
+
+    def displacement(self, q):
+        return q
+
+    def displacement_subspace(self, V, i):
+        return V.sub(i)
+
+    def state_layout(self, V):
+        """[(sub-space, number of components)] covering the whole state."""
+        return [(V, 3)]

@@ -7,7 +7,6 @@ weakly on each facet (see interior_penalty).
 
 from __future__ import annotations
 
-import basix.ufl
 import ufl
 
 from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
@@ -16,7 +15,7 @@ from leafshell.shell.models.base import CellTerm, ModelTerms
 from leafshell.shell.tensors import curvature, metric, unit_normal
 
 
-class KoiterModel:
+class KoiterModel(ip.DisplacementModel):
     """Nonlinear Koiter shell with C0 interior penalty bending.
 
     degree: Lagrange degree (2 or 3); penalty: interior-penalty alpha (default by degree);
@@ -25,26 +24,6 @@ class KoiterModel:
 
     name = "koiter"
     has_shear = False
-
-    def __init__(self, degree: int = 2, penalty: float | None = None, quadrature: int | None = None):
-        if degree not in (2, 3):
-            raise ValueError(f"koiter supports degree 2 or 3, got {degree}")
-        self.degree = degree
-        self.penalty = ip.default_penalty(degree) if penalty is None else float(penalty)
-        self.quadrature = 2 * degree if quadrature is None else int(quadrature)
-
-    def element(self, mesh):
-        return basix.ufl.element("Lagrange", mesh.basix_cell(), self.degree, shape=(3,))
-
-    def displacement(self, q):
-        return q
-
-    def displacement_subspace(self, V, i):
-        return V.sub(i)
-
-    def state_layout(self, V):
-        """[(sub-space, number of components)] covering the whole state."""
-        return [(V, 3)]
 
     def kinematics(self, ctx, q):
         phi = ctx.phi0 + q
