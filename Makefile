@@ -13,15 +13,18 @@ MPIEXEC ?= $(shell $(PY) -c 'from leafshell.mpi_launch import mpiexec_command as
 export OMPI_ALLOW_RUN_AS_ROOT ?= 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM ?= 1
 PYTEST_FLAGS ?= -q -p no:cacheprovider
-OUT ?= results/demo
+OUT ?= results/leaf
 
-.PHONY: setup demo test test-serial test-mpi verify info clean
+.PHONY: setup demo demo-cantilever test test-serial test-mpi verify info clean
 
 setup:
 	@scripts/setup-venv .venv
 
 demo: $(SETUP)
-	$(PY) demos/cantilever_rollup.py --out $(OUT)
+	$(PY) -m leafshell run --out $(OUT)
+
+demo-cantilever: $(SETUP)
+	$(PY) demos/cantilever_rollup.py --out results/cantilever
 
 test: $(SETUP)
 	$(PY) -m pytest $(PYTEST_FLAGS) tests
