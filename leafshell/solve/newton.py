@@ -20,7 +20,7 @@ DEFAULTS = {
     "snes_atol": 1e-10,
     "snes_stol": 1e-9,  # |dx| <= stol |x|: with quadratic convergence the error is then ~1e-18 |x|
     "snes_max_it": 40,
-    "snes_divergence_tolerance": -1,  # overshooting first iterates are normal on shells
+    "snes_divergence_tolerance": 1e30,  # off: overshooting first iterates are normal on shells
     "ksp_type": "preonly",
     "pc_type": "lu",
     "pc_factor_mat_solver_type": "mumps",
