@@ -20,7 +20,7 @@ def _parser():
     speed.add_argument("--full", dest="quick", action="store_false", help="finer meshes")
     v.add_argument("--json", action="store_true", help="print one JSON list instead of a table")
     v.add_argument("--model", action="append", choices=("naghdi", "koiter", "fvk"), help="restrict to a model")
-    v.add_argument("--case", action="append", help="restrict to a case (patch, consistency, cantilever, semicylinder, convergence)")
+    v.add_argument("--case", action="append", help="restrict to a case (patch, consistency, cantilever, semicylinder, convergence, compile)")
     r = sub.add_parser("run", help="run the drying-leaf scenario (default: the paper's Fig. 3 leaf)")
     r.add_argument("config", nargs="?", help="TOML file (keys of LeafConfig, optionally under [leaf])")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config value")

@@ -6,7 +6,7 @@ import json
 import sys
 import time
 
-from leafshell.verify import cantilever, consistency, convergence, patch, semicylinder
+from leafshell.verify import cantilever, compile_time, consistency, convergence, patch, semicylinder
 
 # case name -> (module, models it applies to)
 CASES = {
@@ -15,7 +15,9 @@ CASES = {
     "cantilever": (cantilever, ("naghdi", "koiter")),
     "semicylinder": (semicylinder, ("naghdi",)),
     "convergence": (convergence, ("naghdi", "koiter")),
+    "compile": (compile_time, ("naghdi", "koiter", "fvk")),
 }
+FULL_ONLY = {"compile"}  # run with --full or when asked for by --case
 QUICK_MESH = {"cantilever": {"koiter": "48x2", "naghdi": "24x2"}}
 
 
@@ -24,6 +26,8 @@ def run_cases(*, quick=True, models=None, cases=None, progress=None):
     out = []
     for name, (module, applies) in CASES.items():
         if cases and name not in cases:
+            continue
+        if not cases and quick and name in FULL_ONLY:
             continue
         for model in applies:
             if models and model not in models:
