@@ -159,8 +159,10 @@ class Continuation:
         self.path.records.append(rec)
         self.progress.line(rec)
         if self.opts.checkpoint_dir:
-            checkpoint.save(self.opts.checkpoint_dir, self.problem,
-                            {"parameter": self.value, "step": self.step, "path": self.path.as_dict()})
+            meta = {"parameter": self.value, "step": self.step, "path": self.path.as_dict(),
+                    "previous_parameter": None if self._previous is None else self._previous[0]}
+            extra = {} if self._previous is None else {"previous": self._previous[1]}
+            checkpoint.save(self.opts.checkpoint_dir, self.problem, meta, extra)
 
     def _inertia(self):
         return self.hessian.inertia() if self.opts.stability else None
@@ -188,6 +190,9 @@ class Continuation:
             self._set(meta["parameter"])
             self.step = meta["step"]
             self.path = Path.from_dict(meta["path"])
+            self._last = (self.value, self.problem.q.x.array.copy())
+            if meta.get("previous_parameter") is not None:
+                self._previous = (meta["previous_parameter"], meta["extra"]["previous"])
         self.progress = Progress(self.problem.comm, start if not resumed else self.path.records[0].parameter, stop,
                                  name=self.name, enabled=o.progress)
         try:
@@ -243,13 +248,14 @@ class Continuation:
                                         self.path) from exc
             return
         inertia = self._inertia()
+        # the next step is chosen before the state is accepted, so the checkpoint holds it
+        self.step = float(np.clip(self.step * step_factor(res.iterations, o.target_its), o.min_step, o.max_step))
         if inertia is not None and was_stable and inertia.negative > 0 and o.switch:
             self._bifurcate(lam, q_lo, trial, res)
         elif inertia is not None and inertia.negative > 0 and o.switch:
             self._switch(res.iterations)  # still unstable: try again further along
         else:
             self._accept(self._record("step", res.iterations, inertia))
-        self.step = float(np.clip(self.step * step_factor(res.iterations, o.target_its), o.min_step, o.max_step))
 
     def _bifurcate(self, lo, q_lo, hi, res_hi):
         """Stability lost between lo (stable, state q_lo) and hi: bisect, then switch branch."""
@@ -300,7 +306,7 @@ class Continuation:
                               a_max=o.switch_amplitude[1], report=report)
         inertia = self.hessian.inertia()
         if ok:
-            self._accept(self._record("switch", its, inertia, note="switched onto a stable branch"), branch_changed=True)
             self.step = max(self.step, o.step)
+            self._accept(self._record("switch", its, inertia, note="switched onto a stable branch"), branch_changed=True)
         else:
             self._accept(self._record("step", its, inertia, note="UNSTABLE: no stable branch found"))
