@@ -62,6 +62,16 @@ def petsc_matrix(form):
     return dolfinx.fem.petsc.create_matrix(form)
 
 
+def assemble_matrix(A, form, bcs=None, diag: float = 1.0):
+    """Assemble a compiled bilinear form into the existing PETSc matrix ``A`` (not zeroed,
+    not finalised), with Dirichlet rows and columns of ``bcs`` zeroed and ``diag`` on their
+    diagonal. The keyword is ``diagonal`` in dolfinx 0.9 and ``diag`` from 0.10."""
+    bcs = list(bcs) if bcs is not None else []
+    if DOLFINX_VERSION >= (0, 10):
+        return dolfinx.fem.petsc.assemble_matrix(A, form, bcs=bcs, diag=diag)
+    return dolfinx.fem.petsc.assemble_matrix(A, form, bcs=bcs, diagonal=diag)
+
+
 def function_vector(u):
     """The PETSc vector that shares memory with a dolfinx Function's dof array."""
     return u.x.petsc_vec

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from petsc4py import PETSc
 
-from leafshell.compat import dolfinx, petsc_matrix
+from leafshell.compat import assemble_matrix, dolfinx, petsc_matrix
 
 
 @dataclass
@@ -49,7 +49,7 @@ class Hessian:
         """Assemble at the current state; returns the PETSc matrix (symmetric)."""
         A = self.A
         A.zeroEntries()
-        dolfinx.fem.petsc.assemble_matrix(A, self.problem.jacobian_form, bcs=self.problem.bcs, diag=self.diag)
+        assemble_matrix(A, self.problem.jacobian_form, bcs=self.problem.bcs, diag=self.diag)
         A.assemble()
         if self.diag == 1.0:  # first call: choose the Dirichlet diagonal from the matrix scale
             d = A.getDiagonal()
