@@ -14,7 +14,6 @@ from leafshell.compat import dolfinx, petsc_matrix
 from leafshell.meshing.rectangle import LEFT, rectangle
 from leafshell.shell import Clamped, Material, ReferenceSurface, ShellProblem
 from leafshell.shell.state_fields import random_state
-from leafshell.verify.random_state import assemble_residual
 from leafshell.verify.result import CaseResult
 
 
@@ -36,7 +35,7 @@ def run(model, quick=True):
         prob.q.x.scatter_forward()
 
     at(0.0)
-    R = assemble_residual(prob)
+    R = prob.assemble_residual()
     A = petsc_matrix(prob.jacobian_form)
     dolfinx.fem.petsc.assemble_matrix(A, prob.jacobian_form)
     A.assemble()
@@ -49,7 +48,7 @@ def run(model, quick=True):
     energies, residuals = {}, {}
     for s in (-2, -1, 1, 2):
         at(s * eps)
-        energies[s], residuals[s] = prob.energy(), assemble_residual(prob)
+        energies[s], residuals[s] = prob.energy(), prob.assemble_residual()
     at(0.0)
     weights = {-2: 1.0, -1: -8.0, 1: 8.0, 2: -1.0}  # (8 (f1 - f-1) - (f2 - f-2)) / 12 e
     fd_grad = sum(w * energies[s] for s, w in weights.items()) / (12 * eps)

@@ -1,16 +1,11 @@
-"""Residual vectors and norms used by the verification cases."""
+"""Residual norms used by the verification cases."""
 
 from __future__ import annotations
 
 
-
-def assemble_residual(problem):
-    """Residual vector at the current state (see ShellProblem.assemble_residual)."""
-    return problem.assemble_residual()
-
-
 def residual_norm(problem):
-    b = assemble_residual(problem)
+    """Euclidean norm of the residual at the current state (collective)."""
+    b = problem.assemble_residual()
     n = b.norm()
     b.destroy()
     return n

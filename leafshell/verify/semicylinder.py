@@ -47,21 +47,13 @@ def load_deflection(model, n=20, steps=10, **model_options):
     prob = problem(model, n, **model_options)
     P_ref, _ = reference_curve()
     targets = np.linspace(0, 1, steps + 1)[1:]
-    out = {}
-
-    def record(lam, res):
-        out[lam] = None
-
     its = 0
     ws = []
-    lam_done = 0.0
     for lam in sorted(set(np.round(np.concatenate([targets, P_ref[1:] / P_MAX]), 12))):
         its += load_loop(prob, [lam])
-        lam_done = lam
         if np.any(np.isclose(lam * P_MAX, P_ref[1:])):
             u = interpolate_vector(prob.u, prob.mesh)
             ws.append((lam * P_MAX, -evaluate(u, [[0.0, L]])[0][2]))
-    del lam_done, record
     P, w = np.array(ws).T
     return P, w, its, time.perf_counter() - t0
 
