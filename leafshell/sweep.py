@@ -34,13 +34,28 @@ COLUMNS = ("eps0_c", "eps0_final", "energy", "kappa_x", "w_max_over_W", "fold_an
 
 @dataclass
 class Sweep:
-    """base: shared LeafConfig keys; grid: {key: [values]} (order kept); out: folder."""
+    """base: shared LeafConfig keys; grid: {key: [values]} (order kept); out: folder.
+    points: an explicit list of {key: value} runs instead of every combination of the grid
+    (for grids that are not products, e.g. E_v chosen per thickness); grid then only names
+    the keys (see from_points)."""
 
     base: dict
     grid: dict
     out: Path
     ranks_per_run: int = 1
     runs: list = field(default_factory=list)
+    points: list | None = None
+
+    @classmethod
+    def from_points(cls, base: dict, points: list, out, ranks_per_run: int = 1) -> "Sweep":
+        """A sweep over the given runs (each a dict of the same LeafConfig keys)."""
+        if not points:
+            raise ValueError("sweep: no points")
+        keys = list(points[0])
+        if any(list(p) != keys for p in points):
+            raise ValueError("sweep: every point needs the same keys in the same order")
+        grid = {k: sorted({p[k] for p in points}) for k in keys}
+        return cls(base, grid, Path(out), ranks_per_run, points=list(points))
 
     def __post_init__(self):
         if not self.grid:
@@ -51,8 +66,9 @@ class Sweep:
         if not (isinstance(self.ranks_per_run, int) and self.ranks_per_run >= 1):
             raise ValueError(f"sweep: ranks_per_run must be a positive integer, got {self.ranks_per_run!r}")
         keys = list(self.grid)
-        for combo in itertools.product(*(self.grid[k] for k in keys)):
-            point = dict(zip(keys, combo))
+        points = self.points if self.points is not None else \
+            [dict(zip(keys, combo)) for combo in itertools.product(*(self.grid[k] for k in keys))]
+        for point in points:
             cfg = leaf_config.from_dict({**self.base, **point})  # every run is checked before any starts
             self.runs.append((point, cfg, self.out / run_name(point)))
 
@@ -77,7 +93,8 @@ def load(path) -> Sweep:
                  s.get("ranks_per_run", 1))
 
 
-def _finished(run_dir: Path, cfg) -> bool:
+def finished(run_dir: Path, cfg) -> bool:
+    """True if run_dir holds a summary written with the configuration cfg."""
     summary, config = run_dir / "summary.json", run_dir / "config.toml"
     if not (summary.exists() and config.exists()):
         return False
@@ -106,7 +123,7 @@ def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
     for i, (point, cfg, run_dir) in enumerate(sweep.runs):
         if i % n_groups != group:
             continue
-        if _finished(run_dir, cfg):
+        if finished(run_dir, cfg):
             status[i] = "skipped"
             continue
         try:

@@ -76,3 +76,23 @@ def test_interrupted_arclength_run_resumes_on_the_same_path(arclength_path, tmp_
     lam_r = [r.parameter for r in path_r.records]
     assert np.allclose(lam_r, lam_a, rtol=1e-8)
     assert path_r.records[-1].energy == pytest.approx(path_a.records[-1].energy, rel=1e-8)
+
+
+@pytest.mark.parametrize("method", ["natural", "arclength"])
+def test_stations_are_landed_on_exactly(method):
+    stations = (0.55, 1.7, 2.95)
+    prob = roof.problem()
+    opts = ContinuationOptions(method=method, stations=stations, **OPTS)
+    path = Continuation(prob, prob.load_factor, options=opts, name="load").run(STOP)
+    loads = [r.parameter for r in path.records]
+    for s in stations:
+        assert min(abs(v - s) for v in loads) <= 1e-12 * s, (s, loads)
+    assert loads[-1] == pytest.approx(STOP, rel=1e-12)
+
+
+def test_natural_path_passes_the_snap_by_energy_descent():
+    prob, path = follow("natural")
+    descended = [r for r in path.records if "energy descent" in r.note]
+    assert descended, [r.note for r in path.records]
+    # the state descent finds is a stable equilibrium on the far branch
+    assert all(r.negative == 0 and r.stable for r in descended)

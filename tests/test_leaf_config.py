@@ -28,6 +28,10 @@ from leafshell.leaf import config as lc
     ("seed=C;seed_amplitude=0.1;seed_as=geometry;model=fvk", "geometric imperfection needs a curved reference"),
     ("eps0_start=0.2", "eps0_start: must lie in"),
     ("continuation=riks", "unknown value 'riks'"),
+    ("mesh_grading=0", "mesh_grading: must be a positive number"),
+    ("bisect_rtol=-1e-3", "bisect_rtol: must be a positive number"),
+    ("eps0_stations=[0.05, 0.2]", "eps0_stations: each must lie in"),
+    ("eps0_stations=[0.0]", "eps0_stations: each must lie in"),
 ])
 def test_bad_values_are_refused(override, message):
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):

@@ -64,6 +64,7 @@ class LeafSpec:
     vein_layers: int
     order: int
     outline: np.ndarray | None = None
+    grading: float = GRADING
 
     @property
     def R_max(self) -> float:
@@ -160,7 +161,7 @@ def _vein_size(h_vein, h_lamina, r_max, n) -> float:
 
 
 def leaf_spec(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=None, taper=None, outline=None,
-              cells_across_vein=_MIN_ACROSS, order=1) -> LeafSpec:
+              cells_across_vein=_MIN_ACROSS, order=1, grading=GRADING) -> LeafSpec:
     """Check the leaf parameters of :func:`leaf_mesh` and return them as a :class:`LeafSpec`.
 
     Raises ValueError with the reason for anything gmsh could not mesh as asked. No gmsh call.
@@ -173,12 +174,14 @@ def leaf_spec(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     shape, W, L, x_base, x_tip, pts = _frame(shape, W, L, outline)
     r_base, r_tip, tapered = _radii(R, taper)
     h_lamina = _length("h_lamina", h_lamina)
+    grading = _length("grading", grading)
     _check_fit(shape, W, r_base, r_tip, x_base, x_tip, pts)
     n = int(cells_across_vein)
     r_max = max(r_base, r_tip)
     h_v = _vein_size(h_vein, h_lamina, r_max, n)
     layers = max(n, math.ceil(2 * r_max / h_v * (1 - 1e-12)))
-    return LeafSpec(shape, W, L, r_base, r_tip, tapered, x_base, x_tip, h_lamina, h_v, n, layers, int(order), pts)
+    return LeafSpec(shape, W, L, r_base, r_tip, tapered, x_base, x_tip, h_lamina, h_v, n, layers, int(order), pts,
+                    grading)
 
 
 # ----------------------------------------------------------------------------- gmsh model
@@ -425,7 +428,7 @@ def _radius_expr(spec: LeafSpec) -> str:
 
 def _set_size_field(spec: LeafSpec, vein: list[int]) -> None:
     """Background size: h_vein in the strip (scaled with R(x), down to TIP_FLOOR, if tapered) and
-    within R(x) of it, then growing by GRADING per unit distance up to h_lamina."""
+    within R(x) of it, then growing by spec.grading per unit distance up to h_lamina."""
     import gmsh
 
     model, fld = gmsh.model, gmsh.model.mesh.field
@@ -440,7 +443,7 @@ def _set_size_field(spec: LeafSpec, vein: list[int]) -> None:
     s = _num(h_target) if not spec.tapered else \
         f"({_num(h_target)}*max({r}/{_num(spec.R_max)}, {_num(TIP_FLOOR)}))"
     size = fld.add("MathEval")
-    fld.setString(size, "F", f"min({_num(spec.h_lamina)}, {s} + {_num(GRADING)}*max(F{dist} - {r}, 0))")
+    fld.setString(size, "F", f"min({_num(spec.h_lamina)}, {s} + {_num(spec.grading)}*max(F{dist} - {r}, 0))")
     fld.setAsBackgroundMesh(size)
     gmsh.option.setNumber("Mesh.MeshSizeMax", spec.h_lamina)
 
@@ -563,7 +566,7 @@ class LeafMesh:
 
 
 def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=None, taper=None, outline=None,
-              cells_across_vein=_MIN_ACROSS, comm=MPI.COMM_WORLD, order=1) -> LeafMesh:
+              cells_across_vein=_MIN_ACROSS, comm=MPI.COMM_WORLD, order=1, grading=GRADING) -> LeafMesh:
     """Triangle mesh of a leaf: lamina (cell tag LAMINA=1) with the midvein strip |y| < R(x) (MIDVEIN=2).
 
     W, L: width (y) and length (x) of the rectangle, or the axes of the ellipse (shape="ellipse");
@@ -574,7 +577,7 @@ def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
 
     h_lamina: mesh size far from the midvein. h_vein: size in and within R of the strip (default
     2 R / cells_across_vein; in a tapered strip 2 R_max / cells_across_vein, scaled with R(x));
-    sizes grow by GRADING per unit distance in between. The strip is split into
+    sizes grow by ``grading`` (default GRADING) per unit distance in between. The strip is split into
     ceil(2 R_max / h_vein) >= cells_across_vein layers by guide lines y = c R(x) that are mesh
     edges (untagged), so every line across the strip crosses at least that many cells.
     order: geometric order (1 or 2).
@@ -585,6 +588,6 @@ def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     for its physics (e.g. the boundary layer next to the midvein).
     """
     spec = leaf_spec(W=W, L=L, R=R, shape=shape, h_lamina=h_lamina, h_vein=h_vein, taper=taper,
-                     outline=outline, cells_across_vein=cells_across_vein, order=order)
+                     outline=outline, cells_across_vein=cells_across_vein, order=order, grading=grading)
     mesh, cell_tags, facet_tags = _gmsh_to_dolfinx(spec, comm)
     return LeafMesh(mesh, cell_tags, facet_tags, spec.W, spec.L, spec.R, spec.taper, spec.shape, spec)

@@ -25,9 +25,13 @@ class LeafConfig:
 
     midvein: 'cylinder' (strip equivalent to a cylinder of radius R, modulus E_v) or 'strip'
     (explicit strip_thickness, strip_modulus). profile: 'step' or 'tanh' (zeta0).
-    h_lamina: mesh size away from the midvein; cells_across_vein (>= 4).
+    h_lamina: mesh size away from the midvein; cells_across_vein (>= 4); mesh_grading: growth
+    of the mesh size per unit distance from the midvein (a ratio, mm/mm).
     eps0_start: shrinkage of the first state (solved from the seeded state); eps0_max: final
-    shrinkage; step/max_step: continuation steps in eps0; continuation: 'natural' (with branch
+    shrinkage; step/max_step: continuation steps in eps0; eps0_stations: strains the path lands
+    on exactly (besides its adaptive steps), e.g. those of a figure; bisect_rtol: relative
+    width of the bracket eps0_c is bisected to; newton_max_update: largest displacement
+    change (mm) of one Newton update, longer ones are scaled down (0: no limit); continuation: 'natural' (with branch
     switching) or 'arclength' (passes limit points, no switching).
     seed: 'none', 'C', 'S', 'random' or 'eigenmode' (the softest Hessian mode of the flat leaf
     at eps0 = seed_eps0, 0: the first step), of amplitude seed_amplitude (mm, max |w|);
@@ -53,15 +57,19 @@ class LeafConfig:
     model: str = "koiter"
     h_lamina: float = 1.0
     cells_across_vein: int = 4
+    mesh_grading: float = 0.2
     eps0_start: float = 0.0
     eps0_max: float = 0.1
     continuation: str = "natural"
     step: float = 0.002
     max_step: float = 0.01
+    bisect_rtol: float = 1e-3
+    newton_max_update: float = 0.0
     seed: str = "none"
     seed_amplitude: float = 0.0
     seed_as: str = "state"
     seed_eps0: float = 0.0
+    eps0_stations: list = field(default_factory=list)
     sample_nx: int = 81
     sample_ny: int = 41
     surfaces_every: int = 1
@@ -76,7 +84,7 @@ def _fail(key, msg):
 
 def validate(c: LeafConfig) -> LeafConfig:
     """Raise ValueError for any bad value; returns c."""
-    for k in ("W", "L", "h", "R", "E_l", "E_v", "h_lamina", "step", "max_step"):
+    for k in ("W", "L", "h", "R", "E_l", "E_v", "h_lamina", "mesh_grading", "step", "max_step", "bisect_rtol"):
         v = getattr(c, k)
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             _fail(k, f"must be a positive number, got {v!r}")
@@ -107,6 +115,11 @@ def validate(c: LeafConfig) -> LeafConfig:
     if c.seed != "none" and c.seed_as == "state" and c.eps0_start == 0.0:
         _fail("seed_as", "a state seed relaxes back to the flat leaf at eps0 = 0: give eps0_start > 0 "
                          "(the seed then picks the branch) or seed_as = 'geometry'")
+    if not (math.isfinite(c.newton_max_update) and c.newton_max_update >= 0):
+        _fail("newton_max_update", f"must be >= 0 (0: no limit), got {c.newton_max_update}")
+    bad = [v for v in c.eps0_stations if not (isinstance(v, (int, float)) and 0.0 < v <= c.eps0_max)]
+    if bad:
+        _fail("eps0_stations", f"each must lie in (0, eps0_max = {c.eps0_max}], got {bad}")
     if not 0.0 <= c.seed_eps0 < 1.0:
         _fail("seed_eps0", f"must lie in [0, 1), got {c.seed_eps0}")
     return c

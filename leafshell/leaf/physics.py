@@ -34,6 +34,12 @@ def stiffness_ratio(*, R, E_v, E_l, h, W) -> float:
     return (E_v * math.pi * R**4 / 4.0) / (E_l * h**3 * W / 12.0)
 
 
+def strip_stiffness_ratio(*, R, strip_thickness, strip_modulus, E_l, h, W) -> float:
+    """B_v / B_l of an explicit strip (width 2R, thickness t, modulus E'): (E' t^3 2R / 12) /
+    (E_l h^3 W / 12), equal to stiffness_ratio for the cylinder-equivalent strip."""
+    return (strip_modulus * strip_thickness**3 * 2 * R) / (E_l * h**3 * W)
+
+
 @dataclass
 class LeafPhysics:
     """UFL targets and material of a leaf on a mesh with LAMINA/MIDVEIN cell tags.

@@ -66,7 +66,7 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
     prob = leaf.problem
     say = print if comm.rank == 0 and progress else (lambda *a, **k: None)
     say(f"leaf: {leaf.mesh.describe()}")
-    say(f"      model {config.model}, {prob.num_dofs} dofs; B_v/B_l = (E_v pi R^4/4) / (E_l h^3 W/12) = "
+    say(f"      model {config.model}, {prob.num_dofs} dofs; B_v/B_l = {leaf.stiffness_formula} = "
         f"{leaf.stiffness_ratio:.4g}")
     files = RunFiles(out, comm)
     if not restart:
@@ -90,7 +90,9 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
 
     opts = ContinuationOptions(step=config.step, max_step=config.max_step, target_its=8,
                                switch_amplitude=(1e-3 * config.h * 10, 0.5 * config.W),
-                               checkpoint_dir=str(out), progress=progress, method=config.continuation)
+                               checkpoint_dir=str(out), progress=progress, method=config.continuation,
+                               stations=tuple(float(v) for v in config.eps0_stations),
+                               bisect_rtol=config.bisect_rtol, newton_max_update=config.newton_max_update or None)
     leaf.eps0.value = config.eps0_start
     cont = Continuation(prob, leaf.eps0, options=opts, on_state=on_state, name="eps0")
     try:

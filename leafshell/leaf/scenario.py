@@ -8,7 +8,7 @@ import numpy as np
 
 from leafshell.geometry.leaf_mesh import leaf_mesh
 from leafshell.leaf.config import LeafConfig
-from leafshell.leaf.physics import leaf_physics, stiffness_ratio
+from leafshell.leaf.physics import leaf_physics, stiffness_ratio, strip_stiffness_ratio
 from leafshell.shell import ReferenceSurface, ShellProblem
 from leafshell.shell.conditions import FreeFloating
 from leafshell.shell.state_fields import coordinate_noise
@@ -29,8 +29,18 @@ class Leaf:
 
     @property
     def stiffness_ratio(self) -> float:
+        """B_v/B_l of the midvein (cylinder or explicit strip), see stiffness_formula."""
         c = self.config
+        if c.midvein == "strip":
+            return strip_stiffness_ratio(R=c.R, strip_thickness=c.strip_thickness, strip_modulus=c.strip_modulus,
+                                         E_l=c.E_l, h=c.h, W=c.W)
         return stiffness_ratio(R=c.R, E_v=c.E_v, E_l=c.E_l, h=c.h, W=c.W)
+
+    @property
+    def stiffness_formula(self) -> str:
+        if self.config.midvein == "strip":
+            return "(E_strip t^3 2R/12) / (E_l h^3 W/12)"
+        return "(E_v pi R^4/4) / (E_l h^3 W/12)"
 
 
 def build_leaf(config: LeafConfig, comm=None) -> Leaf:
@@ -40,7 +50,7 @@ def build_leaf(config: LeafConfig, comm=None) -> Leaf:
     c = config
     comm = comm or MPI.COMM_WORLD
     shape = c.shape if c.shape != "outline" else "rectangle"
-    kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, comm=comm)
+    kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, grading=c.mesh_grading, comm=comm)
     if c.shape == "outline":
         kw.update(outline=np.asarray(c.outline, dtype=float))
     else:

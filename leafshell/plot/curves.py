@@ -18,7 +18,8 @@ def _data(path_data) -> dict:
     return path_data
 
 
-def _save(fig, path_png) -> Path:
+def save_figure(fig, path_png) -> Path:
+    """Save a matplotlib Figure (Agg) atomically: write a temporary file, then rename."""
     path_png = Path(path_png)
     path_png.parent.mkdir(parents=True, exist_ok=True)
     tmp = path_png.with_name("." + path_png.stem + ".tmp.png")
@@ -74,7 +75,7 @@ def plot_curves(path_data, path_png, *, W=None, critical=None, title=None) -> Pa
             ax.legend(frameon=False, fontsize=9)
     if title:
         fig.suptitle(title)
-    return _save(fig, path_png)
+    return save_figure(fig, path_png)
 
 
 def edge_profile(x, y, X, W=None):
@@ -134,4 +135,4 @@ def plot_edge_profiles(path_data, png, *, n_profiles=5, stable_only=True, W=None
     ax.legend(frameon=False, fontsize=9)
     if title:
         ax.set_title(title)
-    return _save(fig, png)
+    return save_figure(fig, png)

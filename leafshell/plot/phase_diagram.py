@@ -10,11 +10,12 @@ STYLE = {"flat": ("o", "0.6"), "C-curl": ("s", "tab:blue"), "S-curl": ("D", "tab
          "folded": ("^", "tab:orange"), "folded-wavy": ("*", "tab:red")}
 
 
-def plot_phase_diagram(rows, keys, png) -> Path | None:
-    """Scatter of the rows over keys[0] (x; B_v/B_l if present in the rows) and keys[1] (y, or
-    a single line), marker and colour by final mode, hollow when the final state is unstable
-    and a cross for failed runs. Log axes when a key's values are positive and span > 10x.
-    Returns the path, or None when there is nothing to draw."""
+def plot_phase_diagram(rows, keys, png, *, title="final mode of each run", labels=None) -> Path | None:
+    """Scatter of the rows over keys[0] (x) and keys[1] (y, or a single line): any row field
+    (grid keys or summary columns such as B_v_over_B_l), marker and colour by final mode,
+    hollow when the final state is unstable and a cross for failed runs. Log axes when a
+    key's values are positive and span > 10x. labels: {key: axis label}. Returns the path,
+    or None when there is nothing to draw."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -47,12 +48,13 @@ def plot_phase_diagram(rows, keys, png) -> Path | None:
         vals = [r[key] for r in rows if isinstance(r.get(key), (int, float))]
         if vals and min(vals) > 0 and max(vals) > 10 * min(vals):
             set_scale("log")
-    ax.set_xlabel(xkey)
-    ax.set_ylabel(ykey or "")
+    labels = labels or {}
+    ax.set_xlabel(labels.get(xkey, xkey))
+    ax.set_ylabel(labels.get(ykey, ykey or ""))
     if ykey is None:
         ax.set_yticks([])
     ax.legend(fontsize=8, loc="best")
-    ax.set_title("final mode of each run")
+    ax.set_title(title)
     fig.tight_layout()
     png = Path(png)
     png.parent.mkdir(parents=True, exist_ok=True)

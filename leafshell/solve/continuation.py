@@ -64,9 +64,13 @@ class ContinuationOptions:
     method: 'natural' (Newton at fixed parameter; branch switching) or 'arclength'
     (pseudo-arclength, passes limit points; states past one are reported unstable, and
     critical points are recorded but not switched at); max_steps: bound on accepted steps;
-    descent: when Newton fails on a step, try an energy descent from the last state before
-    cutting the step (finds the state a fold of the branch snaps to); newton_max_it: Newton
-    iterations per step before it counts as failed (-leafshell_snes_max_it overrides)."""
+    descent: when Newton fails on a step no larger than descent_step (default max_step / 8),
+    try an energy descent from the last state before cutting the step (finds the state a fold
+    of the branch snaps to); a failed larger step is halved first, which is cheaper when the
+    step was merely too long; newton_max_it: Newton iterations per step before it counts as
+    failed (-leafshell_snes_max_it overrides); newton_max_update: step-length limit of each
+    Newton update (largest entry, units of the unknowns; None: off; see NewtonSolver); stations: parameter values the path lands on
+    exactly (e.g. the strains of a figure), besides its adaptive steps."""
 
     step: float = 0.01
     min_step: float = 1e-6
@@ -84,7 +88,10 @@ class ContinuationOptions:
     max_steps: int = 1000
     descent: bool = True
     descent_max_it: int = 60
+    descent_step: float | None = None
+    stations: tuple = ()
     newton_max_it: int = 25
+    newton_max_update: float | None = None
 
 
 @dataclass
@@ -143,7 +150,8 @@ class Continuation:
         self.opts = options or ContinuationOptions()
         self.on_state = on_state
         self.name = name
-        self.solver = NewtonSolver(problem, options={"snes_max_it": self.opts.newton_max_it, **(newton_options or {})})
+        self.solver = NewtonSolver(problem, options={"snes_max_it": self.opts.newton_max_it, **(newton_options or {})},
+                                   max_update=self.opts.newton_max_update)
         self.hessian = Hessian(problem)
         self.path = Path()
         self._t0 = time.perf_counter()
@@ -245,11 +253,12 @@ class Continuation:
                 else:
                     self._accept(rec)
             advance = self._advance_arclength if o.method == "arclength" else self._advance
-            while not self.stopped and self.value < stop * (1 - 1e-12) - 1e-15:
-                if len(self.path.records) >= o.max_steps:
-                    raise ContinuationError(f"{o.max_steps} steps reached at {self.name} = {self.value:.6g} "
-                                            f"before {stop:g}", self.path)
-                advance(stop)
+            for target in sorted(s for s in o.stations if self.value < s < stop) + [stop]:
+                while not self.stopped and self.value < target * (1 - 1e-12) - 1e-15:
+                    if len(self.path.records) >= o.max_steps:
+                        raise ContinuationError(f"{o.max_steps} steps reached at {self.name} = {self.value:.6g} "
+                                                f"before {stop:g}", self.path)
+                    advance(target)
         finally:
             self.progress.close()
         return self.path
@@ -276,7 +285,8 @@ class Continuation:
             try:
                 res = self._solve_at(trial, self._predict(trial))
             except NotConverged:
-                if not o.descent:
+                descent_step = o.descent_step if o.descent_step is not None else o.max_step / 8
+                if not o.descent or trial - lam > descent_step * (1 + 1e-9):
                     raise
                 res = self._descend_at(trial, q_lo)  # globalised: energy descent, then Newton
                 note = "reached by energy descent (Newton alone failed)"

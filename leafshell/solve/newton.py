@@ -56,10 +56,19 @@ _REASONS = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinsta
 
 class NewtonSolver:
     """SNES Newton on ``problem`` (a ShellProblem). options: overrides of DEFAULTS (PETSc names
-    without the prefix); command-line options under ``prefix`` win over both."""
+    without the prefix); command-line options under ``prefix`` win over both.
 
-    def __init__(self, problem, *, prefix: str = "leafshell_", options: dict | None = None):
+    max_update: if given, every Newton update is scaled down so that its largest entry is at
+    most max_update (in the units of the unknowns: mm for displacements): a step-length limit
+    that keeps Newton from leaping across the energy landscape from a poor predictor, where
+    the linearisation means nothing; near the solution updates are small and untouched, so
+    convergence stays quadratic."""
+
+    def __init__(self, problem, *, prefix: str = "leafshell_", options: dict | None = None,
+                 max_update: float | None = None):
         self.problem = problem
+        self.max_update = max_update
+        self.limited_updates = 0
         self.prefix = prefix
         self.b = petsc_vector(problem.residual_form)
         self.A = petsc_matrix(problem.jacobian_form)
@@ -70,6 +79,10 @@ class NewtonSolver:
         self.snes.setFunction(self._residual, self.b)
         self.snes.setJacobian(self._jacobian, self.A)
         self.snes.setObjective(self._objective)
+        if max_update is not None:
+            if not max_update > 0:
+                raise ValueError(f"max_update must be positive, got {max_update!r}")
+            self.snes.setLineSearchPreCheck(self._limit_update)
         self.snes.setFromOptions()
         self.snes.getKSP().setFromOptions()
         self.snes.getKSP().getPC().setFromOptions()
@@ -93,6 +106,13 @@ class NewtonSolver:
         u = self.problem.q
         x.copy(function_vector(u))
         u.x.scatter_forward()
+
+    def _limit_update(self, x, y):
+        """Line-search pre-check: scale the update y (collective)."""
+        size = y.norm(PETSc.NormType.INFINITY)
+        if size > self.max_update:
+            y.scale(self.max_update / size)
+            self.limited_updates += 1
 
     def _objective(self, snes, x):
         self._update(x)

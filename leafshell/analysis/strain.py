@@ -1,0 +1,56 @@
+"""Mid-surface strains and membrane stresses of a sampled leaf (paper Fig. 3C, D).
+
+From the deformed positions X (nx, ny, 3) on the structured parameter grid (x, y) of a
+SurfaceSample, by central differences: the metric a = grad(X)^T grad(X) and
+
+- the stretch strain along x, eps_x = sqrt(a_11) - 1 (dimensionless; -eps0 in a lamina
+  that shrank freely, 0 in an unstretched midvein),
+- the elastic membrane strain e = (a - eta^2 I) / (2 eta^2) against the target metric
+  eta^2 I (eta = 1 - eps0 in the lamina, 1 in the midvein |y| < R),
+- the plane-stress membrane stress sigma = E / (1 - nu^2) ((1 - nu) e + nu tr(e) I) in
+  the units of E (MPa for the leaf), positive in tension.
+
+Accuracy is that of the grid (second order in its spacing): a field varying over less than
+two grid spacings (the midvein boundary layer) is smeared. NaN where the grid leaves the
+domain.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class MembraneFields:
+    """eps_x, sigma_xx, sigma_yy: (nx, ny) arrays on the sample grid (x, y)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    eps_x: np.ndarray
+    sigma_xx: np.ndarray
+    sigma_yy: np.ndarray
+
+
+def metric(x, y, X) -> np.ndarray:
+    """a_ij (nx, ny, 2, 2) of the deformed grid X (nx, ny, 3) over the parameters (x, y)."""
+    dX = np.gradient(np.asarray(X, float), np.asarray(x, float), np.asarray(y, float), axis=(0, 1))
+    g = np.stack(dX, axis=-1)  # (nx, ny, 3, 2): columns dX/dx, dX/dy
+    return np.einsum("...ki,...kj->...ij", g, g)
+
+
+def membrane_fields(x, y, X, *, eps0, R, E_lamina, E_vein, nu) -> MembraneFields:
+    """Strain along x and membrane stresses of a leaf with a step shrinkage profile
+    (eta = 1 - eps0 for |y| >= R, 1 inside). E_lamina, E_vein: moduli (stress units)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    a = metric(x, y, X)
+    vein = np.abs(y)[None, :] < R
+    eta = np.where(vein, 1.0, 1.0 - eps0) * np.ones((x.size, 1))
+    e = (a - (eta ** 2)[..., None, None] * np.eye(2)) / (2 * eta ** 2)[..., None, None]
+    E = np.where(vein, E_vein, E_lamina) * np.ones((x.size, 1))
+    c = E / (1 - nu ** 2)
+    tr = e[..., 0, 0] + e[..., 1, 1]
+    sxx = c * ((1 - nu) * e[..., 0, 0] + nu * tr)
+    syy = c * ((1 - nu) * e[..., 1, 1] + nu * tr)
+    return MembraneFields(x, y, np.sqrt(a[..., 0, 0]) - 1.0, sxx, syy)
