@@ -12,7 +12,8 @@ SurfaceSample, by central differences: the metric a = grad(X)^T grad(X) and
 
 Accuracy is that of the grid (second order in its spacing): a field varying over less than
 two grid spacings (the midvein boundary layer) is smeared. NaN where the grid leaves the
-domain.
+domain, and the stresses are NaN on grid rows whose y-difference stencil straddles the
+midvein edge |y| = R (the target metric jumps there, so the difference means nothing).
 """
 
 from __future__ import annotations
@@ -53,4 +54,10 @@ def membrane_fields(x, y, X, *, eps0, R, E_lamina, E_vein, nu) -> MembraneFields
     tr = e[..., 0, 0] + e[..., 1, 1]
     sxx = c * ((1 - nu) * e[..., 0, 0] + nu * tr)
     syy = c * ((1 - nu) * e[..., 1, 1] + nu * tr)
+    inside = np.abs(y) < R
+    straddle = np.zeros(y.size, dtype=bool)
+    straddle[1:-1] = (inside[:-2] != inside[1:-1]) | (inside[2:] != inside[1:-1])
+    straddle[0], straddle[-1] = inside[0] != inside[1], inside[-1] != inside[-2]
+    sxx[:, straddle] = np.nan
+    syy[:, straddle] = np.nan
     return MembraneFields(x, y, np.sqrt(a[..., 0, 0]) - 1.0, sxx, syy)

@@ -30,8 +30,9 @@ class LeafConfig:
     eps0_start: shrinkage of the first state (solved from the seeded state); eps0_max: final
     shrinkage; step/max_step: continuation steps in eps0; eps0_stations: strains the path lands
     on exactly (besides its adaptive steps), e.g. those of a figure; bisect_rtol: relative
-    width of the bracket eps0_c is bisected to; newton_max_update: largest displacement
-    change (mm) of one Newton update, longer ones are scaled down (0: no limit); continuation: 'natural' (with branch
+    width of the bracket eps0_c is bisected to; newton_step_limit: largest displacement
+    change of one Newton update as a fraction of W (longer updates are scaled down; 0: no
+    limit), which keeps Newton from leaping away from a poor predictor near soft modes; continuation: 'natural' (with branch
     switching) or 'arclength' (passes limit points, no switching).
     seed: 'none', 'C', 'S', 'random' or 'eigenmode' (the softest Hessian mode of the flat leaf
     at eps0 = seed_eps0, 0: the first step), of amplitude seed_amplitude (mm, max |w|);
@@ -64,7 +65,7 @@ class LeafConfig:
     step: float = 0.002
     max_step: float = 0.01
     bisect_rtol: float = 1e-3
-    newton_max_update: float = 0.0
+    newton_step_limit: float = 0.025
     seed: str = "none"
     seed_amplitude: float = 0.0
     seed_as: str = "state"
@@ -115,8 +116,8 @@ def validate(c: LeafConfig) -> LeafConfig:
     if c.seed != "none" and c.seed_as == "state" and c.eps0_start == 0.0:
         _fail("seed_as", "a state seed relaxes back to the flat leaf at eps0 = 0: give eps0_start > 0 "
                          "(the seed then picks the branch) or seed_as = 'geometry'")
-    if not (math.isfinite(c.newton_max_update) and c.newton_max_update >= 0):
-        _fail("newton_max_update", f"must be >= 0 (0: no limit), got {c.newton_max_update}")
+    if not (math.isfinite(c.newton_step_limit) and c.newton_step_limit >= 0):
+        _fail("newton_step_limit", f"must be >= 0 (0: no limit), got {c.newton_step_limit}")
     bad = [v for v in c.eps0_stations if not (isinstance(v, (int, float)) and 0.0 < v <= c.eps0_max)]
     if bad:
         _fail("eps0_stations", f"each must lie in (0, eps0_max = {c.eps0_max}], got {bad}")

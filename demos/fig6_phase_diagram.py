@@ -1,0 +1,79 @@
+"""Fig. 6: phase diagram of the final shape over B_v/B_l and h/W (an MPI task farm).
+
+Each point is a leaf (L/W = 2) shrunk to eps0 = 0.1 and classified (flat, C-curl, S-curl,
+folded, folded-wavy; leafshell.analysis.classify). The paper varies B_v/B_l through the
+midvein radius at E_v/E_l = 1000/30; here every midvein is a strip of width 0.05 W carrying
+the bending and stretching stiffness of the paper's cylinder of that B_v/B_l
+(leafshell.demo_support.paper_midvein), so one mesh size serves every point.
+
+    mpiexec -n 2 python demos/fig6_phase_diagram.py [--ranks-per-run 1] [--out results/fig6]
+    python demos/fig6_phase_diagram.py --coarse
+
+Full mode: B_v/B_l in {0.3, 1, 3, 10, 30, 100} x h/W in {1e-3, 2.5e-3, 5e-3, 1e-2} (24 leaves,
+resumable: rerun to continue). Coarse mode: B_v/B_l in {0.3, 100} at h/W = 1e-2 to
+eps0 = 0.02 on the coarse leaf, asserting: both stable, the soft midvein curls, the stiff
+one folds. Writes fig6.png, sweep.csv, one folder per point.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import leafshell  # noqa: F401  (orders the FEniCSx imports)
+from mpi4py import MPI
+
+from leafshell import demo_support as ds
+from leafshell.sweep import Sweep, run_sweep
+
+RATIOS = (0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
+THICKNESS = (1e-3, 2.5e-3, 5e-3, 1e-2)
+COARSE_RATIOS, COARSE_THICKNESS = (0.3, 100.0), (1e-2,)
+KEYS = ("h", "strip_thickness", "strip_modulus")
+
+
+def sweep(coarse: bool, out: Path, ranks_per_run: int) -> Sweep:
+    ratios, thickness = (COARSE_RATIOS, COARSE_THICKNESS) if coarse else (RATIOS, THICKNESS)
+    points = []
+    for hw in thickness:
+        for b in ratios:
+            if coarse:
+                base_cfg = ds.coarse_leaf(h=hw * 10.0, eps0_max=0.02)
+            else:
+                base_cfg = ds.validate(ds.LeafConfig(h=hw * 10.0, R=0.25, mesh_grading=0.5, eps0_max=0.1))
+            c = ds.paper_midvein(base_cfg, b)
+            points.append({k: getattr(c, k) for k in KEYS})
+    base = (ds.coarse_leaf(eps0_max=0.02) if coarse else ds.LeafConfig(R=0.25, mesh_grading=0.5)).as_dict()
+    base = {k: v for k, v in base.items() if k not in KEYS}
+    base.update(midvein="strip")
+    return Sweep.from_points(base, points, out, ranks_per_run)
+
+
+def main(argv=None) -> int:
+    p = ds.parser(__doc__, "fig6")
+    p.add_argument("--ranks-per-run", type=int, default=1, help="ranks per leaf (the world is split into groups)")
+    args = p.parse_args(argv)
+    comm = MPI.COMM_WORLD
+    out = Path(args.out)
+    rows = run_sweep(sweep(args.coarse, out, args.ranks_per_run), comm=comm, progress=not args.quiet)
+    for r in rows:
+        r["h_over_W"] = r["h"] / 10.0
+    if comm.rank == 0:
+        from leafshell.plot.phase_diagram import plot_phase_diagram
+
+        plot_phase_diagram(rows, ["B_v_over_B_l", "h_over_W"], out / "fig6.png", title="Fig. 6: final mode at the last eps0",
+                           labels={"B_v_over_B_l": "$B_v/B_l$", "h_over_W": "h/W"})
+        for r in rows:
+            print(f"  B_v/B_l {r.get('B_v_over_B_l') or float('nan'):8.3g}  h/W {r['h_over_W']:.4g}: "
+                  f"{r.get('mode')} (stable {r.get('stable')}, {r['status']})")
+        print(f"wrote {out / 'fig6.png'}")
+    checks = ds.Checks()
+    checks.expect(all(r["status"] != "failed" and r.get("stable") for r in rows), "every point ran and ends stable")
+    soft = min(rows, key=lambda r: r["B_v_over_B_l"] or 0)
+    stiff = max(rows, key=lambda r: r["B_v_over_B_l"] or 0)
+    checks.expect(soft.get("mode") in ("C-curl", "S-curl"), f"softest midvein curls: {soft.get('mode')}")
+    checks.expect(stiff.get("mode") in ("folded", "folded-wavy"), f"stiffest midvein folds: {stiff.get('mode')}")
+    return ds.finish(checks, args.coarse, comm)
+
+
+if __name__ == "__main__":
+    ds.main_exit(main)
