@@ -28,6 +28,8 @@ from leafshell.leaf import config as lc
     ("seed=C;seed_amplitude=0.1;seed_as=geometry;model=fvk", "geometric imperfection needs a curved reference"),
     ("eps0_start=0.2", "eps0_start: must lie in"),
     ("continuation=riks", "unknown value 'riks'"),
+    ("penalty=-1", "penalty: must be >= 0"),
+    ("penalty=5;model=naghdi", "naghdi has no interior penalty"),
     ("mesh_grading=0", "mesh_grading: must be a positive number"),
     ("bisect_rtol=-1e-3", "bisect_rtol: must be a positive number"),
     ("eps0_stations=[0.05, 0.2]", "eps0_stations: each must lie in"),

@@ -25,6 +25,7 @@ class LeafConfig:
 
     midvein: 'cylinder' (strip equivalent to a cylinder of radius R, modulus E_v) or 'strip'
     (explicit strip_thickness, strip_modulus). profile: 'step' or 'tanh' (zeta0).
+    penalty: interior-penalty parameter of koiter/fvk (0: the default, 10 for P2).
     h_lamina: mesh size away from the midvein; cells_across_vein (>= 4); mesh_grading: growth
     of the mesh size per unit distance from the midvein (a ratio, mm/mm).
     eps0_start: shrinkage of the first state (solved from the seeded state); eps0_max: final
@@ -32,7 +33,8 @@ class LeafConfig:
     on exactly (besides its adaptive steps), e.g. those of a figure; bisect_rtol: relative
     width of the bracket eps0_c is bisected to; newton_step_limit: largest displacement
     change of one Newton update as a fraction of W (longer updates are scaled down; 0: no
-    limit), which keeps Newton from leaping away from a poor predictor near soft modes; continuation: 'natural' (with branch
+    limit), which keeps Newton from leaping away from a poor predictor near soft modes;
+    newton_max_it: Newton iterations before a step counts as failed (and is cut); continuation: 'natural' (with branch
     switching) or 'arclength' (passes limit points, no switching).
     seed: 'none', 'C', 'S', 'random' or 'eigenmode' (the softest Hessian mode of the flat leaf
     at eps0 = seed_eps0, 0: the first step), of amplitude seed_amplitude (mm, max |w|);
@@ -56,6 +58,7 @@ class LeafConfig:
     profile: str = "step"
     zeta0: float = 0.0
     model: str = "koiter"
+    penalty: float = 0.0
     h_lamina: float = 1.0
     cells_across_vein: int = 4
     mesh_grading: float = 0.2
@@ -66,6 +69,7 @@ class LeafConfig:
     max_step: float = 0.01
     bisect_rtol: float = 1e-3
     newton_step_limit: float = 0.025
+    newton_max_it: int = 25
     seed: str = "none"
     seed_amplitude: float = 0.0
     seed_as: str = "state"
@@ -99,12 +103,18 @@ def validate(c: LeafConfig) -> LeafConfig:
                          ("seed", SEEDS), ("seed_as", SEED_AS), ("continuation", CONTINUATIONS)):
         if getattr(c, key) not in choices:
             _fail(key, f"unknown value {getattr(c, key)!r}; choose one of {', '.join(choices)}")
+    if not (math.isfinite(c.penalty) and c.penalty >= 0):
+        _fail("penalty", f"must be >= 0 (0: the model's default), got {c.penalty}")
+    if c.penalty > 0 and c.model == "naghdi":
+        _fail("penalty", "naghdi has no interior penalty (koiter and fvk do)")
     if c.midvein == "strip" and not (c.strip_thickness > 0 and c.strip_modulus > 0):
         _fail("strip_thickness", "an explicit midvein strip needs strip_thickness > 0 and strip_modulus > 0")
     if c.profile == "tanh" and not c.zeta0 > 0:
         _fail("zeta0", "the tanh profile needs zeta0 > 0")
     if c.shape == "outline" and len(c.outline) < 3:
         _fail("outline", "shape 'outline' needs at least 3 points [[x, y], ...]")
+    if c.newton_max_it < 2:
+        _fail("newton_max_it", f"must be at least 2, got {c.newton_max_it}")
     if c.cells_across_vein < 4:
         _fail("cells_across_vein", f"need at least 4 elements across the midvein, got {c.cells_across_vein}")
     if c.seed != "none" and not c.seed_amplitude > 0:

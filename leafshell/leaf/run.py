@@ -92,7 +92,8 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
                                switch_amplitude=(1e-3 * config.h * 10, 0.5 * config.W),
                                checkpoint_dir=str(out), progress=progress, method=config.continuation,
                                stations=tuple(float(v) for v in config.eps0_stations),
-                               bisect_rtol=config.bisect_rtol, newton_max_update=config.newton_step_limit * config.W or None)
+                               bisect_rtol=config.bisect_rtol, newton_max_update=config.newton_step_limit * config.W or None,
+                               newton_max_it=config.newton_max_it)
     leaf.eps0.value = config.eps0_start
     cont = Continuation(prob, leaf.eps0, options=opts, on_state=on_state, name="eps0")
     try:

@@ -67,7 +67,8 @@ def build_leaf(config: LeafConfig, comm=None) -> Leaf:
         phys = leaf_physics(lm.mesh, lm.cell_tags, h=c.h, E_l=c.E_l, nu=c.nu, R=c.R,
                             E_v=c.E_v if c.midvein == "cylinder" else None, profile=c.profile,
                             zeta0=c.zeta0 or None, reference=reference, **strip)
-        prob = ShellProblem(lm.mesh, material=phys.material, model=c.model, cell_tags=lm.cell_tags,
+        options = {"penalty": c.penalty} if c.penalty > 0 else {}
+        prob = ShellProblem(lm.mesh, material=phys.material, model=c.model, model_options=options, cell_tags=lm.cell_tags,
                             facet_tags=lm.facet_tags, region_names=lm.region_names, abar=phys.abar,
                             bbar=phys.bbar, conditions=[support], reference=reference)
         return Leaf(c, lm, phys, prob)

@@ -64,10 +64,11 @@ class ContinuationOptions:
     method: 'natural' (Newton at fixed parameter; branch switching) or 'arclength'
     (pseudo-arclength, passes limit points; states past one are reported unstable, and
     critical points are recorded but not switched at); max_steps: bound on accepted steps;
-    descent: when Newton fails on a step no larger than descent_step (default max_step / 8),
-    try an energy descent from the last state before cutting the step (finds the state a fold
-    of the branch snaps to); a failed larger step is halved first, which is cheaper when the
-    step was merely too long; newton_max_it: Newton iterations per step before it counts as
+    descent: when Newton fails on a step, try an energy descent from the last state before
+    cutting the step (finds the state a fold of the branch snaps to); descent_step: if set,
+    only for steps up to this size, longer failed steps being halved first (on the Fig. 3
+    leaf that stalled near a fold at eps0 = 0.042, where tiny steps leave the descent too
+    little to go on: off by default); newton_max_it: Newton iterations per step before it counts as
     failed (-leafshell_snes_max_it overrides); newton_max_update: step-length limit of each
     Newton update (largest entry, units of the unknowns; None: off; see NewtonSolver); stations: parameter values the path lands on
     exactly (e.g. the strains of a figure), besides its adaptive steps."""
@@ -285,8 +286,7 @@ class Continuation:
             try:
                 res = self._solve_at(trial, self._predict(trial))
             except NotConverged:
-                descent_step = o.descent_step if o.descent_step is not None else o.max_step / 8
-                if not o.descent or trial - lam > descent_step * (1 + 1e-9):
+                if not o.descent or (o.descent_step is not None and trial - lam > o.descent_step * (1 + 1e-9)):
                     raise
                 res = self._descend_at(trial, q_lo)  # globalised: energy descent, then Newton
                 note = "reached by energy descent (Newton alone failed)"

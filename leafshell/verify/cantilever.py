@@ -27,16 +27,23 @@ def exact_tip(lam: float) -> np.ndarray:
     return np.array([L * (np.sin(th) / th - 1), L * (1 - np.cos(th)) / th])
 
 
-def problem(model, nx, ny, **model_options):
+def problem(model, nx, ny, thickness=T, **model_options):
+    """The clamped strip with its end moment at unit load factor M_max. A thickness other than
+    T keeps the bending stiffness E t^3 (E scaled by (T/t)^3), so the loads and residuals stay
+    of one size and only the membrane/shear to bending ratio changes (the locking test); the
+    exact arcs do not depend on it."""
     mesh, ft = rectangle((0.0, 0.0), (L, B), nx, ny)
-    return ShellProblem(mesh, material=Material(T, E, 0.0), model=model, model_options=model_options, facet_tags=ft,
-                        conditions=[Clamped(LEFT)], loads=[EdgeMoment(RIGHT, axis=(0.0, -1.0, 0.0), moment=M_MAX / B)])
+    modulus = E * (T / thickness) ** 3
+    m_max = 2 * np.pi * modulus * (B * thickness**3 / 12) / L
+    return ShellProblem(mesh, material=Material(thickness, modulus, 0.0), model=model, model_options=model_options,
+                        facet_tags=ft, conditions=[Clamped(LEFT)],
+                        loads=[EdgeMoment(RIGHT, axis=(0.0, -1.0, 0.0), moment=m_max / B)])
 
 
-def tip_errors(model, nx, ny, lams, steps_per_unit=20, **model_options):
+def tip_errors(model, nx, ny, lams, steps_per_unit=20, thickness=T, **model_options):
     """Tip position error / L at each lam in ``lams`` (increasing). Returns (errors, seconds)."""
     t0 = time.perf_counter()
-    prob = problem(model, nx, ny, **model_options)
+    prob = problem(model, nx, ny, thickness=thickness, **model_options)
     errs = []
     for lam in lams:
         n = max(1, int(round((lam - float(prob.load_factor.value)) * steps_per_unit)))
