@@ -163,11 +163,13 @@ def figure(results, png):
         rows = results["penalty"]
         ax.semilogx([r["alpha"] for r in rows], [r["eps0_c"] for r in rows], "o-")
         for r in rows:
-            if "failure" in r:
+            if "failure" in r or r.get("negative_at_rest", 0) > 0:
                 ax.axvline(r["alpha"], color="red", ls=":", lw=1)
+                ax.annotate(f"{r.get('negative_at_rest', '?')} negative\ndirections\nat rest", (r["alpha"], 0.5),
+                            xycoords=("data", "axes fraction"), color="red", fontsize=8, ha="center")
         ax.axvline(10.0, color="0.5", ls="--", lw=1, label="default 10")
         ax.set(xlabel="interior penalty alpha", ylabel="eps0_c",
-               title="2. penalty too small (koiter P2, coarse fold leaf; red: failed)")
+               title="2. penalty too small (koiter P2, coarse fold leaf)")
         ax.legend(fontsize=8)
     ax = axes[1, 0]
     if "stability" in results:
@@ -192,8 +194,12 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--out", default="benchmarks/results/failure_modes")
     p.add_argument("--only", nargs="*", type=int, default=[1, 2, 3, 4])
+    p.add_argument("--replot", action="store_true", help="redraw the figure from OUT/failure_modes.json")
     args = p.parse_args(argv)
     out = Path(args.out)
+    if args.replot:
+        figure(json.loads((out / "failure_modes.json").read_text()), out / "failure_modes.png")
+        return
     cases = {1: ("locking", locking), 2: ("penalty", penalty), 3: ("stability", no_stability_check),
              4: ("steps", large_steps)}
     results = {}

@@ -19,7 +19,6 @@ Writes fig5.png and fig5.csv.
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import leafshell  # noqa: F401  (orders the FEniCSx imports)
@@ -76,11 +75,7 @@ def main(argv=None) -> int:
     ec = np.array([r["eps0_c"] or np.nan for r in rows if r["case"] in thick])
     crit_slope = float(np.polyfit(np.log(hw), np.log(ec), 1)[0]) if np.isfinite(ec).all() else float("nan")
     if comm.rank == 0:
-        out.mkdir(parents=True, exist_ok=True)
-        with open(out / "fig5.csv", "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+        ds.write_csv(rows, out / "fig5.csv")
         figure(out, runs, paths, stiff, thick, hw, ec, crit_slope)
         for r in rows:
             print(f"  {r['case']:>12}: B_v/B_l {r['B_v_over_B_l']:8.4g}  eps0_c {r['eps0_c']}  kappa_x "

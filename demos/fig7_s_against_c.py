@@ -20,7 +20,6 @@ Writes fig7.png and fig7.csv.
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import leafshell  # noqa: F401  (orders the FEniCSx imports)
@@ -73,11 +72,7 @@ def main(argv=None) -> int:
                              gap=(ss["energy"] - sc["energy"]) / sc["energy"], mode_C=sc["mode"], mode_S=ss["mode"],
                              stable=bool(sc["stable"] and ss["stable"])))
     if comm.rank == 0:
-        out.mkdir(parents=True, exist_ok=True)
-        with open(out / "fig7.csv", "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+        ds.write_csv(rows, out / "fig7.csv")
         figure(out, rows)
         for r in rows:
             print(f"  {r['series']:>14} B_v/B_l {r['B_v_over_B_l']:7.3g}: E_C {r['E_C']:.5g} ({r['mode_C']}), "

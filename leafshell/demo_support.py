@@ -129,6 +129,19 @@ def run_cases(cases: dict, out: Path, *, comm=None, progress=True) -> dict:
     return summaries
 
 
+def write_csv(rows: list, path) -> Path:
+    """rows (dicts with the same keys) as a CSV table at path (folders made); serial."""
+    import csv
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    return path
+
+
 def finish(checks: Checks, coarse: bool, comm=None) -> int:
     """Print the checks; in coarse mode return 1 (the exit status) if any failed."""
     from mpi4py import MPI
