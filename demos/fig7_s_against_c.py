@@ -13,8 +13,10 @@ R/W = 0.025 (E_v varied).
 Full mode: h/W = 0.01 and 0.005, B_v/B_l in {0.1, 0.3, 1, 3, 10, 30}, both seeds (24 leaves)
 plus the E_v series at h/W = 0.005 (12 more). Coarse mode: h/W = 0.01, B_v/B_l = 0.3 and 30,
 eps0 = 0.03, asserting: every leaf ends stable in its seed's mode (else the comparison says
-nothing), and the relative energy gap (E_S - E_C)/E_C is positive at the stiff midvein and larger there than
-at the soft one (the paper: the C-mode is preferred, increasingly so with B_v/B_l).
+nothing), and the relative energy gap (E_S - E_C)/E_C is positive at the stiff midvein and
+larger there than at the soft one (the paper: the C-mode is preferred, increasingly so with
+B_v/B_l). Failed steps are halved before an energy descent is tried (descent_step), so that
+no leaf is rolled from its seed's branch into the other mode by a descent.
 Writes fig7.png and fig7.csv.
 """
 
@@ -29,6 +31,9 @@ from mpi4py import MPI
 from leafshell import demo_support as ds
 
 RATIOS = (0.1, 0.3, 1.0, 3.0, 10.0, 30.0)
+# each leaf must stay on its seed's branch: a failed step is halved before an energy descent
+# (which could roll an S-leaf into the C-mode) is tried
+BRANCH_DESCENT_STEP = 0.00125
 COARSE_RATIOS = (0.3, 30.0)
 
 
@@ -39,14 +44,16 @@ def cases(coarse: bool) -> dict:
     if coarse:
         for b in COARSE_RATIOS:
             for seed in seeds:
-                base = ds.coarse_leaf(eps0_max=0.03, seed=seed, seed_as="geometry", seed_amplitude=0.1)
+                base = ds.coarse_leaf(eps0_max=0.03, seed=seed, seed_as="geometry", seed_amplitude=0.1,
+                                     descent_step=BRANCH_DESCENT_STEP)
                 out[("hW=0.01", b, seed)] = ds.paper_midvein(base, b)
         return out
     for hw in (0.01, 0.005):
         for b in RATIOS:
             for seed in seeds:
                 base = ds.validate(ds.LeafConfig(h=hw * 10.0, R=0.25, mesh_grading=0.5, eps0_max=0.05, seed=seed,
-                                                 seed_as="geometry", seed_amplitude=hw * 10.0))
+                                                 seed_as="geometry", seed_amplitude=hw * 10.0,
+                                                 descent_step=BRANCH_DESCENT_STEP))
                 out[(f"hW={hw:g}", b, seed)] = ds.paper_midvein(base, b)
                 if hw == 0.005:
                     out[("E_v, hW=0.005", b, seed)] = ds.with_ratio(base, b)

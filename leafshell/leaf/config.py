@@ -34,7 +34,11 @@ class LeafConfig:
     width of the bracket eps0_c is bisected to; newton_step_limit: largest displacement
     change of one Newton update as a fraction of W (longer updates are scaled down; 0: no
     limit), which keeps Newton from leaping away from a poor predictor near soft modes;
-    newton_max_it: Newton iterations before a step counts as failed (and is cut); continuation: 'natural' (with branch
+    newton_max_it: Newton iterations before a step counts as failed (and is cut);
+    descent_step: 0 (default) tries an energy descent whenever Newton fails on a step (it
+    finds the state a fold snaps to, but may also leave a branch Newton merely lost); > 0
+    only for failed steps up to this size (in eps0), longer ones being halved first, which
+    follows a chosen branch (e.g. a seeded S-mode) more faithfully; continuation: 'natural' (with branch
     switching) or 'arclength' (passes limit points, no switching).
     seed: 'none', 'C', 'S', 'random' or 'eigenmode' (the softest Hessian mode of the flat leaf
     at eps0 = seed_eps0, 0: the first step), of amplitude seed_amplitude (mm, max |w|);
@@ -70,6 +74,7 @@ class LeafConfig:
     bisect_rtol: float = 1e-3
     newton_step_limit: float = 0.025
     newton_max_it: int = 25
+    descent_step: float = 0.0
     seed: str = "none"
     seed_amplitude: float = 0.0
     seed_as: str = "state"
@@ -113,6 +118,8 @@ def validate(c: LeafConfig) -> LeafConfig:
         _fail("zeta0", "the tanh profile needs zeta0 > 0")
     if c.shape == "outline" and len(c.outline) < 3:
         _fail("outline", "shape 'outline' needs at least 3 points [[x, y], ...]")
+    if not (math.isfinite(c.descent_step) and c.descent_step >= 0):
+        _fail("descent_step", f"must be >= 0 (0: descent on any failed step), got {c.descent_step}")
     if c.newton_max_it < 2:
         _fail("newton_max_it", f"must be at least 2, got {c.newton_max_it}")
     if c.cells_across_vein < 4:

@@ -93,7 +93,7 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
                                checkpoint_dir=str(out), progress=progress, method=config.continuation,
                                stations=tuple(float(v) for v in config.eps0_stations),
                                bisect_rtol=config.bisect_rtol, newton_max_update=config.newton_step_limit * config.W or None,
-                               newton_max_it=config.newton_max_it)
+                               newton_max_it=config.newton_max_it, descent_step=config.descent_step or None)
     leaf.eps0.value = config.eps0_start
     cont = Continuation(prob, leaf.eps0, options=opts, on_state=on_state, name="eps0")
     try:
