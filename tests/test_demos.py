@@ -36,3 +36,24 @@ def test_coarse_demo_on_two_ranks(tmp_path, mpirun):
     printed = mpirun(2, str(DEMOS / f"{TWO_RANKS}.py"), "--coarse", "--quiet", "--out", str(tmp_path))
     assert "check FAILED" not in printed and printed.count("check ok") >= 4, printed
     assert (tmp_path / FIGURE[TWO_RANKS]).stat().st_size > 0
+
+
+def test_full_mode_configurations_are_valid(tmp_path):
+    """The full modes are too big for the tests; their leaves must at least be well formed."""
+    configs = [load("fig3_fem_leaf").config(False)]
+    configs += list(load("fig1d_four_leaves").cases(False).values())
+    configs += list(load("fig4_curl_and_fold").cases(False).values())
+    stiff, thick = load("fig5_scaling").cases(False)
+    configs += [*stiff.values(), *thick.values()]
+    configs += list(load("fig7_s_against_c").cases(False).values())
+    sweep = load("fig6_phase_diagram").sweep(False, tmp_path, 1)
+    assert len(sweep.runs) == 24
+    configs += [cfg for _, cfg, _ in sweep.runs]
+    from leafshell.geometry.leaf_mesh import leaf_spec
+    from leafshell.leaf.scenario import Leaf  # noqa: F401  (the scenario imports cleanly)
+
+    for c in configs:  # the mesh parameters pass the checks gmsh would otherwise trip over
+        taper = (c.R, c.taper_tip) if c.taper_tip >= 0 else None
+        leaf_spec(W=c.W, L=c.L, R=None if taper else c.R, taper=taper, shape=c.shape, h_lamina=c.h_lamina,
+                  cells_across_vein=c.cells_across_vein, grading=c.mesh_grading)
+    assert len(configs) == 1 + 4 + 2 + 6 + 36 + 24
