@@ -100,16 +100,18 @@ def figure(out, runs, paths, stiff, thick, hw, ec, crit_slope):
 
     fig = Figure(figsize=(15, 4.5), layout="constrained")
     ax_b, ax_c, ax_d = (fig.add_subplot(1, 3, k) for k in (1, 2, 3))
-    for name in stiff:
+    def buckled(name):
+        """eps0 and |kappa_x| of the stable post-buckling states (the flat ones carry only noise)."""
         d = paths[name]
-        stable = np.asarray(d["stable"], bool)
-        ax_b.loglog(np.asarray(d["parameter"])[stable], np.abs(d["measures"]["kappa_x"])[stable], "o-", ms=3,
-                    label=f"{name}, B_v/B_l = {runs[name]['B_v_over_B_l']:.3g}")
+        eps, kx = np.asarray(d["parameter"]), np.abs(d["measures"]["kappa_x"])
+        keep = np.asarray(d["stable"], bool) & (eps > (runs[name]["eps0_c"] or np.inf))
+        return eps[keep], kx[keep]
+
+    for name in stiff:
+        ax_b.loglog(*buckled(name), "o-", ms=3, label=f"{name}, B_v/B_l = {runs[name]['B_v_over_B_l']:.3g}")
     ax_b.set(title=r"B: $\kappa_x$ against $\epsilon_0$", xlabel=r"$\epsilon_0$", ylabel=r"$\kappa_x$ (1/mm)")
     for name, cfg in thick.items():
-        d = paths[name]
-        stable = np.asarray(d["stable"], bool)
-        e, kx = np.asarray(d["parameter"])[stable], np.abs(d["measures"]["kappa_x"])[stable]
+        e, kx = buckled(name)
         ax_c.loglog(e * W ** 2 / cfg.h ** 2, kx * W ** (7 / 3) * cfg.h ** (-4 / 3), "o-", ms=3, label=name)
     ax_c.set(title="C: collapse", xlabel=r"$\epsilon_0 W^2 h^{-2}$", ylabel=r"$\kappa_x W^{7/3} h^{-4/3}$")
     ax_d.loglog(hw, ec, "o", label="computed")
