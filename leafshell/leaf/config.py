@@ -38,8 +38,8 @@ class LeafConfig:
     descent_step: 0 (default) tries an energy descent whenever Newton fails on a step (it
     finds the state a fold snaps to, but may also leave a branch Newton merely lost); > 0
     only for failed steps up to this size (in eps0), longer ones being halved first, which
-    follows a chosen branch (e.g. a seeded S-mode) more faithfully; continuation: 'natural' (with branch
-    switching) or 'arclength' (passes limit points, no switching).
+    follows a chosen branch (e.g. a seeded S-mode) more faithfully; continuation: 'natural'
+    (with branch switching) or 'arclength' (passes limit points, no switching).
     seed: 'none', 'C', 'S', 'random' or 'eigenmode' (the softest Hessian mode of the flat leaf
     at eps0 = seed_eps0, 0: the first step), of amplitude seed_amplitude (mm, max |w|);
     seed_as: 'state' (a perturbation of the initial state) or 'geometry' (an imperfection of

@@ -68,10 +68,11 @@ class ContinuationOptions:
     cutting the step (finds the state a fold of the branch snaps to); descent_step: if set,
     only for steps up to this size, longer failed steps being halved first (on the Fig. 3
     leaf that stalled near a fold at eps0 = 0.042, where tiny steps leave the descent too
-    little to go on: off by default); newton_max_it: Newton iterations per step before it counts as
-    failed (-leafshell_snes_max_it overrides); newton_max_update: step-length limit of each
-    Newton update (largest entry, units of the unknowns; None: off; see NewtonSolver); stations: parameter values the path lands on
-    exactly (e.g. the strains of a figure), besides its adaptive steps."""
+    little to go on: off by default); newton_max_it: Newton iterations per step before it
+    counts as failed (-leafshell_snes_max_it overrides); newton_max_update: step-length limit
+    of each Newton update (largest entry, units of the unknowns; None: off; see
+    NewtonSolver); stations: parameter values the path lands on exactly (e.g. the strains of
+    a figure), besides its adaptive steps."""
 
     step: float = 0.01
     min_step: float = 1e-6
