@@ -91,14 +91,13 @@ def _fold_leaf():
 
 def _follow(cfg, **options):
     from leafshell.leaf.scenario import build_leaf
-    from leafshell.solve.continuation import Continuation, ContinuationOptions
+    from leafshell.leaf.options import continuation_options
+    from leafshell.solve.continuation import Continuation
 
     leaf = build_leaf(cfg)
-    opts = dict(step=cfg.step, max_step=cfg.max_step, target_its=8, progress=False, bisect_rtol=cfg.bisect_rtol,
-                newton_max_update=cfg.newton_step_limit * cfg.W)
-    opts.update(options)
     t0 = time.perf_counter()
-    cont = Continuation(leaf.problem, leaf.eps0, options=ContinuationOptions(**opts), name="eps0")
+    cont = Continuation(leaf.problem, leaf.eps0, options=continuation_options(cfg, progress=False, **options),
+                        name="eps0")
     try:
         path = cont.run(cfg.eps0_max)
         error = None

@@ -31,6 +31,8 @@ from leafshell.leaf import config as lc
     ("penalty=-1", "penalty: must be >= 0"),
     ("descent_step=-0.1", "descent_step: must be >= 0"),
     ("newton_max_it=1", "newton_max_it: must be at least 2"),
+    ("newton_divergence=0.5", "newton_divergence: must be > 1"),
+    ("newton_divergence=inf", "newton_divergence: must be > 1"),
     ("newton_step_limit=-1", "newton_step_limit: must be >= 0"),
     ("penalty=5;model=naghdi", "naghdi has no interior penalty"),
     ("mesh_grading=0", "mesh_grading: must be a positive number"),

@@ -29,6 +29,8 @@ def test_kill_and_restart_gives_the_same_path(tmp_path):
     res = leafshell_run(ref)
     assert res.returncode == 0, res.stderr
     ref_path = json.loads((ref / "checkpoint.json").read_text())["path"]["records"]
+    summary = json.loads((ref / "summary.json").read_text())  # factorisations are part of the solve time
+    assert 0 < summary["factorisation_seconds"] < summary["solve_seconds"] < summary["seconds"]
 
     cut = tmp_path / "killed"
     proc = subprocess.Popen([sys.executable, "-m", "leafshell", "run", *ARGS, "--out", str(cut)],

@@ -35,6 +35,9 @@ class LeafConfig:
     change of one Newton update as a fraction of W (longer updates are scaled down; 0: no
     limit), which keeps Newton from leaping away from a poor predictor near soft modes;
     newton_max_it: Newton iterations before a step counts as failed (and is cut);
+    newton_divergence: a step counts as failed as soon as Newton's residual norm exceeds this
+    multiple of its first one (0: off), so a diverging attempt hands over to the energy
+    descent early;
     descent_step: 0 (default) tries an energy descent whenever Newton fails on a step (it
     finds the state a fold snaps to, but may also leave a branch Newton merely lost); > 0
     only for failed steps up to this size (in eps0), longer ones being halved first, which
@@ -74,6 +77,7 @@ class LeafConfig:
     bisect_rtol: float = 1e-3
     newton_step_limit: float = 0.025
     newton_max_it: int = 25
+    newton_divergence: float = 100.0
     descent_step: float = 0.0
     seed: str = "none"
     seed_amplitude: float = 0.0
@@ -122,6 +126,8 @@ def validate(c: LeafConfig) -> LeafConfig:
         _fail("descent_step", f"must be >= 0 (0: descent on any failed step), got {c.descent_step}")
     if c.newton_max_it < 2:
         _fail("newton_max_it", f"must be at least 2, got {c.newton_max_it}")
+    if not (math.isfinite(c.newton_divergence) and (c.newton_divergence == 0 or c.newton_divergence > 1)):
+        _fail("newton_divergence", f"must be > 1 (or 0: off), got {c.newton_divergence}")
     if c.cells_across_vein < 4:
         _fail("cells_across_vein", f"need at least 4 elements across the midvein, got {c.cells_across_vein}")
     if c.seed != "none" and not c.seed_amplitude > 0:

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 from leafshell.leaf.config import LeafConfig
 from leafshell.leaf.scenario import build_leaf
-from leafshell.solve.continuation import Continuation, ContinuationOptions
+from leafshell.leaf.options import continuation_options
+from leafshell.solve.continuation import Continuation
 
 
 @dataclass
@@ -35,8 +36,8 @@ def critical_strain(config: LeafConfig, *, comm=None, step=None, rtol=1e-3, prog
     t0 = time.perf_counter()
     leaf = build_leaf(config, comm)
     step = step or config.step
-    opts = ContinuationOptions(step=step, max_step=max(step, config.max_step), target_its=8, bisect_rtol=rtol,
-                               switch=False, stop_at_instability=True, progress=progress)
+    opts = continuation_options(config, step=step, max_step=max(step, config.max_step), bisect_rtol=rtol,
+                                stations=(), switch=False, stop_at_instability=True, progress=progress)
     cont = Continuation(leaf.problem, leaf.eps0, options=opts, name="eps0")
     path = cont.run(config.eps0_max)
     crit = path.critical[0] if path.critical else None

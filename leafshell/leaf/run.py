@@ -18,7 +18,9 @@ from leafshell.io.run_files import RunFiles
 from leafshell.leaf.config import LeafConfig
 from leafshell.leaf.scenario import build_leaf
 from leafshell.shell.probe import evaluate
-from leafshell.solve.continuation import Continuation, ContinuationOptions
+from leafshell.leaf.options import continuation_options
+from leafshell.solve.continuation import Continuation
+from leafshell.solve.factor_clock import FactorClock
 
 
 class SurfaceSampler:
@@ -74,9 +76,10 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
     files.write_config({"leaf": config.as_dict()})
     sampler = SurfaceSampler(leaf, config.sample_nx, config.sample_ny)
     files.open_vtx([sampler.u])
-    state = {"last": None}
+    state = {"last": None, "output_seconds": 0.0}
 
     def on_state(problem, rec):
+        t_out = time.perf_counter()
         sample = sampler.sample()
         m = measure_all(sample)
         mode = classify(m, sample)
@@ -86,20 +89,20 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
         files.append_state(record, sample if keep else None)
         files.write_vtx(float(rec.parameter))
         state["last"] = (rec, m, mode)
+        state["output_seconds"] += time.perf_counter() - t_out
         return {"mode": mode, "kappa_x": m["kappa_x"], "w_max_over_W": m["w_max_over_W"]}
 
-    opts = ContinuationOptions(step=config.step, max_step=config.max_step, target_its=8,
-                               switch_amplitude=(1e-3 * config.h * 10, 0.5 * config.W),
-                               checkpoint_dir=str(out), progress=progress, method=config.continuation,
-                               stations=tuple(float(v) for v in config.eps0_stations),
-                               bisect_rtol=config.bisect_rtol, newton_max_update=config.newton_step_limit * config.W or None,
-                               newton_max_it=config.newton_max_it, descent_step=config.descent_step or None)
+    opts = continuation_options(config, checkpoint_dir=str(out), progress=progress)
     leaf.eps0.value = config.eps0_start
     cont = Continuation(prob, leaf.eps0, options=opts, on_state=on_state, name="eps0")
+    factor_clock = FactorClock(comm)
+    t_run = time.perf_counter()
     try:
         path = cont.run(config.eps0_max, restart=restart)
     finally:
         files.close()
+    solve_seconds = comm.allreduce(time.perf_counter() - t_run - state["output_seconds"], op=MPI.MAX)
+    factor_seconds = factor_clock.seconds()
     rec, m, mode = state["last"]
     reactions, scale = prob.support_reactions()
     summary = {
@@ -120,6 +123,8 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
         "support_reaction_max": reactions,
         "residual_scale": scale,
         "seconds": time.perf_counter() - t0,
+        "solve_seconds": solve_seconds,
+        "factorisation_seconds": factor_seconds,
         "critical_parameter": path.critical[0]["parameter"] if path.critical else None,
     }
     files.write_summary(summary)
@@ -130,5 +135,7 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
         say(f"results in {out}: " + ", ".join(p.name for p in written) + ", path.h5, summary.json, displacement.bp")
         say(f"eps0_c = {summary['eps0_c']}, final eps0 = {rec.parameter:.4g}: mode {mode}, "
             f"kappa_x = {m['kappa_x']:.4g} /mm, w_max/W = {m['w_max_over_W']:.4g}, stable = {rec.stable}")
+        say(f"solve time {solve_seconds:.1f} s (measurements and output excluded), of it factorisations "
+            f"{factor_seconds:.1f} s: ratio {solve_seconds / max(factor_seconds, 1e-300):.2f}")
     comm.barrier()
     return summary

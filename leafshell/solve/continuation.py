@@ -69,7 +69,10 @@ class ContinuationOptions:
     only for steps up to this size, longer failed steps being halved first (on the Fig. 3
     leaf that stalled near a fold at eps0 = 0.042, where tiny steps leave the descent too
     little to go on: off by default); newton_max_it: Newton iterations per step before it
-    counts as failed (-leafshell_snes_max_it overrides); newton_max_update: step-length limit
+    counts as failed (-leafshell_snes_max_it overrides); newton_divergence: Newton counts as
+    failed as soon as its residual norm exceeds this multiple of its first one (None: off;
+    on the leaves the failed attempts before an energy descent grow their residual 1e2-1e5
+    fold, converging ones never grow it); newton_max_update: step-length limit
     of each Newton update (largest entry, units of the unknowns; None: off; see
     NewtonSolver); stations: parameter values the path lands on exactly (e.g. the strains of
     a figure), besides its adaptive steps."""
@@ -93,6 +96,7 @@ class ContinuationOptions:
     descent_step: float | None = None
     stations: tuple = ()
     newton_max_it: int = 25
+    newton_divergence: float | None = None
     newton_max_update: float | None = None
 
 
@@ -152,7 +156,10 @@ class Continuation:
         self.opts = options or ContinuationOptions()
         self.on_state = on_state
         self.name = name
-        self.solver = NewtonSolver(problem, options={"snes_max_it": self.opts.newton_max_it, **(newton_options or {})},
+        newton = {"snes_max_it": self.opts.newton_max_it}
+        if self.opts.newton_divergence is not None:
+            newton["snes_divergence_tolerance"] = self.opts.newton_divergence
+        self.solver = NewtonSolver(problem, options={**newton, **(newton_options or {})},
                                    max_update=self.opts.newton_max_update)
         self.hessian = Hessian(problem)
         self.path = Path()

@@ -35,7 +35,14 @@ def _gradient(problem, b):
     return b
 
 
-def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=1e-2, report=None) -> DescentResult:
+# A bolder start (1e-4, 0.1) saves a third of the iterations on a leaf past two folds, but
+# its first, almost-Newton steps can leap into another basin (a seeded S-curl rolled into a
+# C): the small first steps follow the energy downhill from where the state is.
+SIGMA0 = 1e-2  # first shift, relative to diag(H)
+SHRINK = 0.25  # sigma *= SHRINK after a full (alpha = 1) step, *= 2 after a shortened one
+
+
+def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=SHRINK, report=None) -> DescentResult:
     """Decrease the energy of ``problem`` from its current state (collective).
 
     Stops when |g| <= rtol |g_0| with sigma below 1e-8, or after max_it iterations."""
@@ -49,16 +56,19 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=1e-2, report=Non
     g0 = _gradient(problem, b).norm()
     gnorm = g0
     it = 0
+    shifted = None  # one matrix for every shift, so MUMPS reuses its symbolic analysis
     for it in range(1, max_it + 1):
         A = hessian.assemble()
         d = A.getDiagonal()
         d.abs()
         while True:  # shift until positive definite
-            shifted = A.copy()
+            if shifted is None:
+                shifted = A.copy()
+            else:
+                A.copy(shifted, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
             shifted.setDiagonal(_axpy_copy(A.getDiagonal(), sigma, d), addv=PETSc.InsertMode.INSERT_VALUES)
             if factor_inertia(ksp, shifted).stable:
                 break
-            shifted.destroy()
             sigma = max(10.0 * sigma, 1e-6)
         _gradient(problem, b)
         b.scale(-1.0)
@@ -75,7 +85,6 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=1e-2, report=Non
                 accepted = True
                 break
             alpha *= 0.5
-        shifted.destroy()
         d.destroy()
         if not accepted:
             q.x.array[:] = q0
@@ -83,14 +92,15 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=1e-2, report=Non
             sigma *= 10.0
             continue
         energy = e_new
-        sigma = sigma * 0.25 if alpha == 1.0 else sigma * 2.0
+        sigma = sigma * shrink if alpha == 1.0 else sigma * 2.0
         gnorm = _gradient(problem, b).norm()
         if report:
             report(it, energy, gnorm, sigma, alpha)
         if gnorm <= rtol * g0 and sigma < 1e-8:
             break
-    for obj in (b, dx, ksp):
-        obj.destroy()
+    for obj in (b, dx, ksp, shifted):
+        if obj is not None:
+            obj.destroy()
     return DescentResult(it, energy, gnorm, sigma, bool(gnorm <= rtol * max(g0, 1e-300)))
 
 

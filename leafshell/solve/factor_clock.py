@@ -1,0 +1,53 @@
+"""Wall time spent in sparse factorisations (MUMPS LU and LDL^T), read from PETSc's event log.
+
+Use it to see how much of a solve the factorisations are: FactorClock() starts PETSc's
+logging (if it is not on yet) and remembers the event times; seconds() is the time since
+then in the symbolic and numeric factorisation events of PETSc (LU and Cholesky, whichever
+solver package does them). Times are per rank; seconds() returns the largest over ``comm``
+(collective). Events logged before the clock was made are not counted.
+"""
+
+from __future__ import annotations
+
+from petsc4py import PETSc
+
+FACTOR_EVENTS = ("MatLUFactorSym", "MatLUFactorNum", "MatCholFctrSym", "MatCholFctrNum")
+_started = False
+
+
+def _start_logging() -> None:
+    global _started
+    if not _started:
+        PETSc.Log.begin()
+        _started = True
+
+
+def _event_times() -> dict:
+    return {name: PETSc.Log.Event(name).getPerfInfo()["time"] for name in FACTOR_EVENTS}
+
+
+def _event_seconds() -> float:
+    return sum(_event_times().values())
+
+
+class FactorClock:
+    """Seconds in factorisations since construction (see the module docstring)."""
+
+    def __init__(self, comm):
+        _start_logging()
+        self.comm = comm
+        self._t0 = _event_seconds()
+        self._by_event0 = _event_times()
+
+    def seconds(self) -> float:
+        """Factorisation wall seconds since construction, the maximum over ranks (collective)."""
+        from mpi4py import MPI
+
+        return float(self.comm.allreduce(_event_seconds() - self._t0, op=MPI.MAX))
+
+    def by_event(self) -> dict:
+        """{PETSc event name: seconds since construction}, the maximum over ranks (collective)."""
+        from mpi4py import MPI
+
+        now = _event_times()
+        return {k: float(self.comm.allreduce(now[k] - self._by_event0[k], op=MPI.MAX)) for k in FACTOR_EVENTS}
