@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from leafshell.analysis.classify import MODES
+from leafshell.plot.curves import save_figure
 
 STYLE = {"flat": ("o", "0.6"), "C-curl": ("s", "tab:blue"), "S-curl": ("D", "tab:purple"),
          "folded": ("^", "tab:orange"), "folded-wavy": ("*", "tab:red")}
@@ -56,8 +57,7 @@ def plot_phase_diagram(rows, keys, png, *, title="final mode of each run", label
     ax.legend(fontsize=8, loc="best")
     ax.set_title(title)
     fig.tight_layout()
-    png = Path(png)
-    png.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(png, dpi=150)
-    plt.close(fig)
-    return png
+    try:
+        return save_figure(fig, png)  # atomic: never a half-written picture
+    finally:
+        plt.close(fig)

@@ -1,0 +1,110 @@
+"""Work against precision on the Fig. 3 leaf: kappa_x and w_max/W at eps0 = 0.1, and eps0_c.
+
+Runs the default leaf (koiter P2, dried to eps0 = 0.1 with the stability check at every
+state) on three meshes and takes the finest as the reference:
+
+  coarse   mesh_grading 1, h_lamina 2         (~27e3 dofs)
+  default  the built-in default               (~42e3 dofs)
+  fine     6 cells across the midvein, h_lamina 0.75 (~84e3 dofs)
+
+Each run goes to OUT/leaf_precision/NAME and is skipped when it finished before with the
+same configuration (so the hour-long fine run can be done once, or ahead with
+`leafshell run --set cells_across_vein=6 --set h_lamina=0.75 --out OUT/leaf_precision/fine`).
+The errors are relative to the fine run; the times are each run's own wall seconds (runs
+are minutes to hours long, so they cannot be interleaved: compare them as rough ratios).
+Every leaf must end stable and in the same mode as the reference, else the comparison is
+refused (exit code 1). Writes OUT/leaf_precision.csv and .png.
+
+    python benchmarks/leaf_precision.py [--out results/benchmarks] [--only coarse default]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import leafshell  # noqa: F401
+from mpi4py import MPI
+
+from leafshell import demo_support as ds
+from leafshell.leaf import config as lc
+
+LEVELS = {"coarse": ["mesh_grading=1.0", "h_lamina=2.0"], "default": [],
+          "fine": ["cells_across_vein=6", "h_lamina=0.75"]}
+QUANTITIES = ("kappa_x", "w_max_over_W", "eps0_c")
+
+
+def errors(summaries: dict, reference: str = "fine") -> list[dict]:
+    """One row per run: dofs, seconds, the quantities and their relative errors against the
+    reference run. ValueError if a run ends unstable or in another mode than the reference."""
+    ref = summaries[reference]
+    rows = []
+    for name, s in summaries.items():
+        if not s["stable"] or s["mode"] != ref["mode"]:
+            raise ValueError(f"{name} ends {s['mode']} (stable {s['stable']}), the reference {ref['mode']}: "
+                             f"the meshes followed different paths, no error can be read off")
+        row = {"run": name, "dofs": s["dofs"], "seconds": s["seconds"], "mode": s["mode"], "steps": s["steps"]}
+        for q in QUANTITIES:
+            row[q] = s[q]
+            row[f"error_{q}"] = abs(s[q] / ref[q] - 1)
+        rows.append(row)
+    return rows
+
+
+def plot(rows, png, reference="fine"):
+    from leafshell.plot.curves import save_figure
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    pts = sorted((r for r in rows if r["run"] != reference), key=lambda r: r["seconds"])
+    for q, marker in zip(QUANTITIES, "os^"):
+        t = [r["seconds"] for r in pts]
+        e = [max(r[f"error_{q}"], 1e-16) for r in pts]
+        ax.loglog(t, e, marker + "-", label=q)
+        for r, ti, ei in zip(pts, t, e):
+            ax.annotate(f"{r['run']} ({r['dofs']} dofs)", (ti, ei), fontsize=7, textcoords="offset points",
+                        xytext=(4, 4))
+    ref = next(r for r in rows if r["run"] == reference)
+    ax.set_xlabel("wall time of the run (s)")
+    ax.set_ylabel(f"relative error against {reference} ({ref['dofs']} dofs)")
+    ax.set_title("Fig. 3 leaf (koiter P2) at eps0 = 0.1", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, png)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="results/benchmarks")
+    ap.add_argument("--only", nargs="+", choices=list(LEVELS), help="run these levels only (no comparison)")
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    names = args.only or list(LEVELS)
+    cases = {name: lc.load(None, LEVELS[name]) for name in names}
+    summaries = ds.run_cases(cases, out / "leaf_precision")
+    if args.only:
+        return 0
+    say = print if MPI.COMM_WORLD.rank == 0 else (lambda *a, **k: None)
+    try:
+        rows = errors(summaries)
+    except ValueError as exc:
+        say(f"refused: {exc}")
+        return 1
+    for r in rows:
+        say(f"{r['run']:8s} {r['dofs']:7d} dofs {r['seconds']:8.0f} s  " +
+              "  ".join(f"{q} {r[q]:.6g} (err {r[f'error_{q}']:.2e})" for q in QUANTITIES))
+    if MPI.COMM_WORLD.rank == 0:
+        ds.write_csv(rows, out / "leaf_precision.csv")
+        plot(rows, out / "leaf_precision.png")
+    say(f"wrote {out / 'leaf_precision.csv'}, {out / 'leaf_precision.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
