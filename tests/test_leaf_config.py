@@ -32,6 +32,7 @@ from leafshell.leaf import config as lc
     ("descent_step=-0.1", "descent_step: must be >= 0"),
     ("newton_max_it=1", "newton_max_it: must be at least 2"),
     ("newton_divergence=0.5", "newton_divergence: must be > 1"),
+    ("vein_cell_aspect=0.5", "vein_cell_aspect: must be a number >= 1"),
     ("newton_divergence=inf", "newton_divergence: must be > 1"),
     ("newton_step_limit=-1", "newton_step_limit: must be >= 0"),
     ("penalty=5;model=naghdi", "naghdi has no interior penalty"),

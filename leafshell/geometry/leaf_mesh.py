@@ -65,6 +65,7 @@ class LeafSpec:
     order: int
     outline: np.ndarray | None = None
     grading: float = GRADING
+    vein_aspect: float = 1.0
 
     @property
     def R_max(self) -> float:
@@ -161,7 +162,7 @@ def _vein_size(h_vein, h_lamina, r_max, n) -> float:
 
 
 def leaf_spec(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=None, taper=None, outline=None,
-              cells_across_vein=_MIN_ACROSS, order=1, grading=GRADING) -> LeafSpec:
+              cells_across_vein=_MIN_ACROSS, order=1, grading=GRADING, vein_aspect=1.0) -> LeafSpec:
     """Check the leaf parameters of :func:`leaf_mesh` and return them as a :class:`LeafSpec`.
 
     Raises ValueError with the reason for anything gmsh could not mesh as asked. No gmsh call.
@@ -175,13 +176,16 @@ def leaf_spec(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     r_base, r_tip, tapered = _radii(R, taper)
     h_lamina = _length("h_lamina", h_lamina)
     grading = _length("grading", grading)
+    vein_aspect = _length("vein_aspect", vein_aspect)
+    if vein_aspect < 1:
+        raise ValueError(f"vein_aspect (cell length along the midvein / across it) must be >= 1, got {vein_aspect!r}")
     _check_fit(shape, W, r_base, r_tip, x_base, x_tip, pts)
     n = int(cells_across_vein)
     r_max = max(r_base, r_tip)
     h_v = _vein_size(h_vein, h_lamina, r_max, n)
     layers = max(n, math.ceil(2 * r_max / h_v * (1 - 1e-12)))
     return LeafSpec(shape, W, L, r_base, r_tip, tapered, x_base, x_tip, h_lamina, h_v, n, layers, int(order), pts,
-                    grading)
+                    grading, vein_aspect)
 
 
 # ----------------------------------------------------------------------------- gmsh model
@@ -426,15 +430,49 @@ def _radius_expr(spec: LeafSpec) -> str:
     return f"({_num(spec.R_base)} + ({_num(spec.R_tip - spec.R_base)})*{t})"
 
 
-def _set_size_field(spec: LeafSpec, vein: list[int]) -> None:
-    """Background size: h_vein in the strip (scaled with R(x), down to TIP_FLOOR, if tapered) and
-    within R(x) of it, then growing by spec.grading per unit distance up to h_lamina."""
+def _stretch_vein_cells(spec: LeafSpec, vein: list[int]) -> float | None:
+    """Make every strip layer a structured band of cells vein_aspect times longer (along the
+    strip) than wide: transfinite layers, one cell across each. Only when every layer is a
+    four-sided band whose two long sides have about the same length (a constant-width strip
+    through a rectangle or an ellipse); returns the cell length along the strip, or None
+    (nothing set: the strip is meshed isotropically)."""
+    import gmsh
+
+    if spec.vein_aspect <= 1 or spec.tapered:
+        return None
+    model = gmsh.model
+    width = 2 * spec.R_max / spec.vein_layers
+    long_, short = set(), set()
+    for t in vein:
+        curves = sorted(_curves(model.getBoundary([(2, t)], combined=False, oriented=False)))
+        if len(curves) != 4:
+            return None
+        sides = sorted(curves, key=_curve_length)
+        if _curve_length(sides[1]) > 2 * width or _curve_length(sides[2]) < 0.95 * _curve_length(sides[3]):
+            return None
+        short.update(sides[:2])
+        long_.update(sides[2:])
+    h_along = spec.h_vein * spec.vein_aspect
+    nodes = max(2, math.ceil(max(_curve_length(c) for c in long_) / h_along)) + 1
+    for c in long_:
+        model.mesh.setTransfiniteCurve(c, nodes)
+    for c in short:
+        model.mesh.setTransfiniteCurve(c, 2)
+    for t in vein:
+        model.mesh.setTransfiniteSurface(t, arrangement="Alternate")
+    return max(_curve_length(c) for c in long_) / (nodes - 1)
+
+
+def _set_size_field(spec: LeafSpec, vein: list[int], h_edge: float | None = None) -> None:
+    """Background size: h_vein (or h_edge, the cell length of a stretched strip) in the strip
+    (scaled with R(x), down to TIP_FLOOR, if tapered) and within R(x) of it, then growing by
+    spec.grading per unit distance up to h_lamina."""
     import gmsh
 
     model, fld = gmsh.model, gmsh.model.mesh.field
     curves = sorted(_curves(model.getBoundary([(2, t) for t in vein], combined=True, oriented=False)))
     longest = max(_curve_length(c) for c in curves)
-    h_target = spec.h_vein
+    h_target = h_edge or spec.h_vein
     h_min = h_target * (TIP_FLOOR if spec.tapered else 1.0)
     dist = fld.add("Distance")
     fld.setNumbers(dist, "CurvesList", curves)
@@ -462,7 +500,7 @@ def build_model(spec: LeafSpec) -> None:
     domain = _add_domain(spec)
     lamina, vein = _split_regions(spec, domain)
     _tag_physical(lamina, vein)
-    _set_size_field(spec, vein)
+    _set_size_field(spec, vein, _stretch_vein_cells(spec, vein))
     gmsh.model.mesh.generate(2)
     if spec.order > 1:
         gmsh.model.mesh.setOrder(spec.order)
@@ -566,7 +604,8 @@ class LeafMesh:
 
 
 def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=None, taper=None, outline=None,
-              cells_across_vein=_MIN_ACROSS, comm=MPI.COMM_WORLD, order=1, grading=GRADING) -> LeafMesh:
+              cells_across_vein=_MIN_ACROSS, comm=MPI.COMM_WORLD, order=1, grading=GRADING,
+              vein_aspect=1.0) -> LeafMesh:
     """Triangle mesh of a leaf: lamina (cell tag LAMINA=1) with the midvein strip |y| < R(x) (MIDVEIN=2).
 
     W, L: width (y) and length (x) of the rectangle, or the axes of the ellipse (shape="ellipse");
@@ -580,6 +619,10 @@ def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     sizes grow by ``grading`` (default GRADING) per unit distance in between. The strip is split into
     ceil(2 R_max / h_vein) >= cells_across_vein layers by guide lines y = c R(x) that are mesh
     edges (untagged), so every line across the strip crosses at least that many cells.
+    vein_aspect > 1: the layers of a constant-width strip through a rectangle or an ellipse
+    become structured bands of cells vein_aspect times longer along the strip than across it,
+    and the lamina next to the strip starts from that longer size (far fewer cells; a tapered
+    strip or an outline whose layers are not four-sided bands stays isotropic).
     order: geometric order (1 or 2).
 
     Facets: EDGE=1 on the outer boundary, INTERFACE=2 on y = +-R(x) (interior facets). Ghost mode
@@ -588,6 +631,7 @@ def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     for its physics (e.g. the boundary layer next to the midvein).
     """
     spec = leaf_spec(W=W, L=L, R=R, shape=shape, h_lamina=h_lamina, h_vein=h_vein, taper=taper,
-                     outline=outline, cells_across_vein=cells_across_vein, order=order, grading=grading)
+                     outline=outline, cells_across_vein=cells_across_vein, order=order, grading=grading,
+                     vein_aspect=vein_aspect)
     mesh, cell_tags, facet_tags = _gmsh_to_dolfinx(spec, comm)
     return LeafMesh(mesh, cell_tags, facet_tags, spec.W, spec.L, spec.R, spec.taper, spec.shape, spec)

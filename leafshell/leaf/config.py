@@ -27,7 +27,10 @@ class LeafConfig:
     (explicit strip_thickness, strip_modulus). profile: 'step' or 'tanh' (zeta0).
     penalty: interior-penalty parameter of koiter/fvk (0: the default, 10 for P2).
     h_lamina: mesh size away from the midvein; cells_across_vein (>= 4); mesh_grading: growth
-    of the mesh size per unit distance from the midvein (a ratio, mm/mm).
+    of the mesh size per unit distance from the midvein (a ratio, mm/mm); vein_cell_aspect
+    (>= 1): midvein cells that many times longer along the strip than across it (structured
+    layers; the lamina next to the strip starts from that length; tapered strips and
+    outlines whose layers are not four-sided bands stay isotropic).
     eps0_start: shrinkage of the first state (solved from the seeded state); eps0_max: final
     shrinkage; step/max_step: continuation steps in eps0; eps0_stations: strains the path lands
     on exactly (besides its adaptive steps), e.g. those of a figure; bisect_rtol: relative
@@ -69,6 +72,7 @@ class LeafConfig:
     h_lamina: float = 1.0
     cells_across_vein: int = 4
     mesh_grading: float = 0.2
+    vein_cell_aspect: float = 1.0
     eps0_start: float = 0.0
     eps0_max: float = 0.1
     continuation: str = "natural"
@@ -102,6 +106,9 @@ def validate(c: LeafConfig) -> LeafConfig:
         v = getattr(c, k)
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             _fail(k, f"must be a positive number, got {v!r}")
+    if not (isinstance(c.vein_cell_aspect, (int, float)) and math.isfinite(c.vein_cell_aspect)
+            and c.vein_cell_aspect >= 1):
+        _fail("vein_cell_aspect", f"must be a number >= 1, got {c.vein_cell_aspect!r}")
     if c.R >= c.W / 2:
         _fail("R", f"midvein half-width R = {c.R} must be below W/2 = {c.W / 2}")
     if not -1.0 < c.nu < 0.5:

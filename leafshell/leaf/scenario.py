@@ -50,7 +50,8 @@ def build_leaf(config: LeafConfig, comm=None) -> Leaf:
     c = config
     comm = comm or MPI.COMM_WORLD
     shape = c.shape if c.shape != "outline" else "rectangle"
-    kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, grading=c.mesh_grading, comm=comm)
+    kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, grading=c.mesh_grading,
+              vein_aspect=c.vein_cell_aspect, comm=comm)
     if c.shape == "outline":
         kw.update(outline=np.asarray(c.outline, dtype=float))
     else:
