@@ -40,7 +40,7 @@ def leaf_config(h_over_W, h_lamina, cells_across_vein=4, fixed_ratio=False):
     h = h_over_W * FIG3["W"]
     guess = 80.0 * h_over_W**2  # eq. CritStrainScaling with the prefactor seen at Fig. 3
     return validate(LeafConfig(**{**FIG3, "h": h, "R": radius(h_over_W, fixed_ratio)}, h_lamina=h_lamina,
-                               cells_across_vein=cells_across_vein, eps0_max=10 * guess,
+                               cells_across_vein=cells_across_vein, vein_cell_aspect=1.0, eps0_max=10 * guess,
                                step=guess / 4, max_step=guess / 2))
 
 

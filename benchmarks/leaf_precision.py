@@ -1,21 +1,24 @@
 """Work against precision on the Fig. 3 leaf: kappa_x and w_max/W at eps0 = 0.1, and eps0_c.
 
 Runs the default leaf (koiter P2, dried to eps0 = 0.1 with the stability check at every
-state) on three meshes and takes the finest as the reference:
+state) on these meshes (4 cells across the midvein unless said):
 
-  coarse   mesh_grading 1, h_lamina 2         (~27e3 dofs)
-  default  the built-in default               (~42e3 dofs)
-  fine     6 cells across the midvein, h_lamina 0.75 (~84e3 dofs)
+  stretched8  midvein cells 8 times longer along the strip than across  (~4e3 dofs)
+  stretched4  4 times: the built-in default                             (~7e3 dofs)
+  stretched2  2 times                                                    (~16e3 dofs)
+  isotropic   isotropic cells (the default before stretched cells)      (~42e3 dofs)
+  fine        isotropic, 6 cells across, h_lamina 0.75                  (~84e3 dofs)
 
-Each run goes to OUT/leaf_precision/NAME and is skipped when it finished before with the
-same configuration (so the hour-long fine run can be done once, or ahead with
-`leafshell run --set cells_across_vein=6 --set h_lamina=0.75 --out OUT/leaf_precision/fine`).
-The errors are relative to the fine run; the times are each run's own wall seconds (runs
-are minutes to hours long, so they cannot be interleaved: compare them as rough ratios).
+and compares the --levels (default: all but fine) with the --reference (default
+isotropic, whose eps0_c is within 0.19 % of a mesh with every cell halved). Each run goes
+to OUT/leaf_precision/NAME and is skipped when it finished before with the same
+configuration, so the long ones can be run once (or ahead, e.g. `leafshell run --set
+vein_cell_aspect=1 --out OUT/leaf_precision/isotropic`). The times are each run's own wall
+seconds (runs of minutes to hours cannot be interleaved: compare them as rough ratios).
 Every leaf must end stable and in the same mode as the reference, else the comparison is
 refused (exit code 1). Writes OUT/leaf_precision.csv and .png.
 
-    python benchmarks/leaf_precision.py [--out results/benchmarks] [--only coarse default]
+    python benchmarks/leaf_precision.py [--out results/benchmarks] [--levels ...] [--reference NAME]
 """
 
 from __future__ import annotations
@@ -30,12 +33,13 @@ from mpi4py import MPI
 from leafshell import demo_support as ds
 from leafshell.leaf import config as lc
 
-LEVELS = {"coarse": ["mesh_grading=1.0", "h_lamina=2.0"], "default": [],
-          "fine": ["cells_across_vein=6", "h_lamina=0.75"]}
+LEVELS = {"stretched8": ["vein_cell_aspect=8"], "stretched4": ["vein_cell_aspect=4"],
+          "stretched2": ["vein_cell_aspect=2"], "isotropic": ["vein_cell_aspect=1"],
+          "fine": ["vein_cell_aspect=1", "cells_across_vein=6", "h_lamina=0.75"]}
 QUANTITIES = ("kappa_x", "w_max_over_W", "eps0_c")
 
 
-def errors(summaries: dict, reference: str = "fine") -> list[dict]:
+def errors(summaries: dict, reference: str) -> list[dict]:
     """One row per run: dofs, seconds, the quantities and their relative errors against the
     reference run. ValueError if a run ends unstable or in another mode than the reference."""
     ref = summaries[reference]
@@ -52,7 +56,7 @@ def errors(summaries: dict, reference: str = "fine") -> list[dict]:
     return rows
 
 
-def plot(rows, png, reference="fine"):
+def plot(rows, png, reference):
     from leafshell.plot.curves import save_figure
     import matplotlib
 
@@ -82,17 +86,19 @@ def plot(rows, png, reference="fine"):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="results/benchmarks")
-    ap.add_argument("--only", nargs="+", choices=list(LEVELS), help="run these levels only (no comparison)")
+    ap.add_argument("--levels", nargs="+", choices=list(LEVELS), default=[k for k in LEVELS if k != "fine"])
+    ap.add_argument("--reference", choices=list(LEVELS), default="isotropic")
+    ap.add_argument("--no-compare", action="store_true", help="only run the levels")
     args = ap.parse_args(argv)
     out = Path(args.out)
-    names = args.only or list(LEVELS)
+    names = list(dict.fromkeys(args.levels + [args.reference]))
     cases = {name: lc.load(None, LEVELS[name]) for name in names}
     summaries = ds.run_cases(cases, out / "leaf_precision")
-    if args.only:
+    if args.no_compare:
         return 0
     say = print if MPI.COMM_WORLD.rank == 0 else (lambda *a, **k: None)
     try:
-        rows = errors(summaries)
+        rows = errors(summaries, args.reference)
     except ValueError as exc:
         say(f"refused: {exc}")
         return 1
@@ -101,7 +107,7 @@ def main(argv=None) -> int:
               "  ".join(f"{q} {r[q]:.6g} (err {r[f'error_{q}']:.2e})" for q in QUANTITIES))
     if MPI.COMM_WORLD.rank == 0:
         ds.write_csv(rows, out / "leaf_precision.csv")
-        plot(rows, out / "leaf_precision.png")
+        plot(rows, out / "leaf_precision.png", args.reference)
     say(f"wrote {out / 'leaf_precision.csv'}, {out / 'leaf_precision.png'}")
     return 0
 

@@ -81,8 +81,10 @@ def paper_midvein(c: LeafConfig, B_ratio: float, E_ratio: float = 1000.0 / E_L) 
 
 def coarse_leaf(**changes) -> LeafConfig:
     """A leaf cheap enough for the tests: L/W = 2, h/W = 0.01, R/W = 0.1 (a wide midvein
-    band: 4 cells across the strip, mesh grading 1), ~7e3 dofs; ``changes`` override any key."""
+    band: 4 cells across the strip, isotropic cells, mesh grading 1), ~7e3 dofs; ``changes``
+    override any key."""
     base = dict(W=10.0, L=20.0, h=0.1, R=1.0, E_l=E_L, E_v=1000.0, h_lamina=2.0, mesh_grading=1.0,
+                vein_cell_aspect=1.0,
                 step=0.004, max_step=0.01, bisect_rtol=0.02, sample_nx=41, sample_ny=21)
     return validate(LeafConfig(**{**base, **changes}))
 

@@ -72,7 +72,7 @@ class LeafConfig:
     h_lamina: float = 1.0
     cells_across_vein: int = 4
     mesh_grading: float = 0.2
-    vein_cell_aspect: float = 1.0
+    vein_cell_aspect: float = 4.0
     eps0_start: float = 0.0
     eps0_max: float = 0.1
     continuation: str = "natural"

@@ -66,7 +66,7 @@ def switch_branch(problem, solver, hessian, modes, *, a_min, a_max, report=None)
             problem.q.x.array[:] = q_u + sign * a * v
             minimize(problem, hessian, max_it=60, rtol=1e-3)
             try:
-                res = solver.solve()
+                res = solver.solve(divergence_test=False)  # a polish from a descent
                 converged = True
             except NotConverged as exc:
                 res, converged = exc.result, False

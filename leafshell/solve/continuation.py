@@ -208,12 +208,12 @@ class Continuation:
     def _inertia(self):
         return self.hessian.inertia() if self.opts.stability else None
 
-    def _solve_at(self, value, q_start):
+    def _solve_at(self, value, q_start, divergence_test=True):
         """Newton at ``value`` from q_start; returns NewtonResult or raises NotConverged (state restored)."""
         self.problem.q.x.array[:] = q_start
         self._set(value)
         try:
-            return self.solver.solve()
+            return self.solver.solve(divergence_test=divergence_test)
         except NotConverged:
             self.problem.q.x.array[:] = q_start
             raise
@@ -325,7 +325,8 @@ class Continuation:
         self.problem.q.x.array[:] = q_start
         self._set(value)
         d = minimize(self.problem, self.hessian, max_it=self.opts.descent_max_it, rtol=1e-6)
-        res = self._solve_at(value, self.problem.q.x.array.copy())
+        # no divergence test: from the descent's tiny residual any wobble would read as 100-fold growth
+        res = self._solve_at(value, self.problem.q.x.array.copy(), divergence_test=False)
         res.iterations += d.iterations
         return res
 

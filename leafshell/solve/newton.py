@@ -13,6 +13,8 @@ from petsc4py import PETSc
 
 from leafshell.compat import apply_dirichlet, dolfinx, function_vector, petsc_matrix, petsc_vector
 
+UNLIMITED_DIVERGENCE = 1e30  # a divergence tolerance that never triggers (every PETSc version)
+
 DEFAULTS = {
     "snes_type": "newtonls",
     "snes_linesearch_type": "basic",  # full Newton steps; bt/cp (which see the objective) via options
@@ -20,7 +22,7 @@ DEFAULTS = {
     "snes_atol": 1e-10,
     "snes_stol": 1e-9,  # |dx| <= stol |x|: with quadratic convergence the error is then ~1e-18 |x|
     "snes_max_it": 40,
-    "snes_divergence_tolerance": 1e30,  # off: overshooting first iterates are normal on shells
+    "snes_divergence_tolerance": UNLIMITED_DIVERGENCE,  # off: overshooting first iterates are normal on shells
     "ksp_type": "preonly",
     "pc_type": "lu",
     "pc_factor_mat_solver_type": "mumps",
@@ -135,15 +137,22 @@ class NewtonSolver:
         self.assembly_count += 1
 
     # ------------------------------------------------------------------------
-    def solve(self, *, check: bool = True) -> NewtonResult:
+    def solve(self, *, check: bool = True, divergence_test: bool = True) -> NewtonResult:
         """Solve from the current state problem.q. Dirichlet values are imposed on the initial
-        guess. Raises NotConverged when check and SNES did not converge (the state is then
-        whatever the last iterate was: the caller must restore it if needed)."""
+        guess. divergence_test=False switches SNES's divergence tolerance off for this solve.
+        Raises NotConverged when check and SNES did not converge (the state is then whatever
+        the last iterate was: the caller must restore it if needed)."""
         q = self.problem.q
         apply_dirichlet(q.x.array, self.problem.bcs)
         q.x.scatter_forward()
         function_vector(q).copy(self.x)
-        self.snes.solve(None, self.x)
+        dtol = self.snes.getDivergenceTolerance()
+        if not divergence_test:
+            self.snes.setDivergenceTolerance(UNLIMITED_DIVERGENCE)
+        try:
+            self.snes.solve(None, self.x)
+        finally:
+            self.snes.setDivergenceTolerance(dtol)
         self._update(self.x)
         reason = self.snes.getConvergedReason()
         res = NewtonResult(
