@@ -1,4 +1,4 @@
-"""Work against precision on the Fig. 3 leaf: kappa_x and w_max/W at eps0 = 0.1, and eps0_c.
+"""Work against precision on the Fig. 3 leaf: kappa_x, w_max/W, fold angle, energy at eps0 = 0.1, eps0_c.
 
 Runs the default leaf (koiter P2, dried to eps0 = 0.1 with the stability check at every
 state) on these meshes (4 cells across the midvein unless said):
@@ -15,8 +15,8 @@ to OUT/leaf_precision/NAME and is skipped when it finished before with the same
 configuration, so the long ones can be run once (or ahead, e.g. `leafshell run --set
 vein_cell_aspect=1 --out OUT/leaf_precision/isotropic`). The times are each run's own wall
 seconds (runs of minutes to hours cannot be interleaved: compare them as rough ratios).
-Every leaf must end stable and in the same mode as the reference, else the comparison is
-refused (exit code 1). Writes OUT/leaf_precision.csv and .png.
+A leaf that ends unstable or in another mode than the reference (folded with or without
+edge waves counting as one) followed another path: it is listed, without errors. Writes OUT/leaf_precision.csv and .png.
 
     python benchmarks/leaf_precision.py [--out results/benchmarks] [--levels ...] [--reference NAME]
 """
@@ -36,24 +36,31 @@ from leafshell.leaf import config as lc
 LEVELS = {"stretched8": ["vein_cell_aspect=8"], "stretched4": ["vein_cell_aspect=4"],
           "stretched2": ["vein_cell_aspect=2"], "isotropic": ["vein_cell_aspect=1"],
           "fine": ["vein_cell_aspect=1", "cells_across_vein=6", "h_lamina=0.75"]}
-QUANTITIES = ("kappa_x", "w_max_over_W", "eps0_c")
+QUANTITIES = ("kappa_x", "w_max_over_W", "fold_angle", "energy", "eps0_c")
 
 
 def errors(summaries: dict, reference: str) -> list[dict]:
     """One row per run: dofs, seconds, the quantities and their relative errors against the
-    reference run. ValueError if a run ends unstable or in another mode than the reference."""
+    reference run (None for a run that ends unstable or in another family of modes than the
+    reference, folded and folded-wavy being one family: its path differs, no error can be
+    read off). ValueError if the reference itself ends unstable."""
     ref = summaries[reference]
+    if not ref["stable"]:
+        raise ValueError(f"the reference {reference} ends unstable")
     rows = []
     for name, s in summaries.items():
-        if not s["stable"] or s["mode"] != ref["mode"]:
-            raise ValueError(f"{name} ends {s['mode']} (stable {s['stable']}), the reference {ref['mode']}: "
-                             f"the meshes followed different paths, no error can be read off")
-        row = {"run": name, "dofs": s["dofs"], "seconds": s["seconds"], "mode": s["mode"], "steps": s["steps"]}
+        same = s["stable"] and _family(s["mode"]) == _family(ref["mode"])
+        row = {"run": name, "dofs": s["dofs"], "seconds": s["seconds"], "mode": s["mode"], "steps": s["steps"],
+               "comparable": same}
         for q in QUANTITIES:
             row[q] = s[q]
-            row[f"error_{q}"] = abs(s[q] / ref[q] - 1)
+            row[f"error_{q}"] = abs(s[q] / ref[q] - 1) if same else None
         rows.append(row)
     return rows
+
+
+def _family(mode: str) -> str:
+    return mode.removesuffix("-wavy")
 
 
 def plot(rows, png, reference):
@@ -64,7 +71,7 @@ def plot(rows, png, reference):
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 4))
-    pts = sorted((r for r in rows if r["run"] != reference), key=lambda r: r["seconds"])
+    pts = sorted((r for r in rows if r["run"] != reference and r["comparable"]), key=lambda r: r["seconds"])
     for q, marker in zip(QUANTITIES, "os^"):
         t = [r["seconds"] for r in pts]
         e = [max(r[f"error_{q}"], 1e-16) for r in pts]
@@ -103,8 +110,9 @@ def main(argv=None) -> int:
         say(f"refused: {exc}")
         return 1
     for r in rows:
-        say(f"{r['run']:8s} {r['dofs']:7d} dofs {r['seconds']:8.0f} s  " +
-              "  ".join(f"{q} {r[q]:.6g} (err {r[f'error_{q}']:.2e})" for q in QUANTITIES))
+        say(f"{r['run']:10s} {r['dofs']:7d} dofs {r['seconds']:8.0f} s  {r['mode']:11s} " +
+            ("  ".join(f"{q} {r[q]:.6g} (err {r[f'error_{q}']:.2e})" for q in QUANTITIES) if r["comparable"]
+             else "another mode than the reference: no error"))
     if MPI.COMM_WORLD.rank == 0:
         ds.write_csv(rows, out / "leaf_precision.csv")
         plot(rows, out / "leaf_precision.png", args.reference)
