@@ -70,21 +70,20 @@ def plot(rows, png, reference):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(7.5, 4))
     pts = sorted((r for r in rows if r["run"] != reference and r["comparable"]), key=lambda r: r["seconds"])
-    for q, marker in zip(QUANTITIES, "os^"):
-        t = [r["seconds"] for r in pts]
-        e = [max(r[f"error_{q}"], 1e-16) for r in pts]
-        ax.loglog(t, e, marker + "-", label=q)
-        for r, ti, ei in zip(pts, t, e):
-            ax.annotate(f"{r['run']} ({r['dofs']} dofs)", (ti, ei), fontsize=7, textcoords="offset points",
-                        xytext=(4, 4))
+    t = [r["seconds"] for r in pts]
+    for q, marker in zip(QUANTITIES, "osv^D"):
+        ax.loglog(t, [max(r[f"error_{q}"], 1e-16) for r in pts], marker + "-", label=q)
+    for r, ti in zip(pts, t):
+        ax.annotate(f"{r['run']}\n{r['dofs']} dofs", (ti, 0.98), xycoords=("data", "axes fraction"), fontsize=7,
+                    ha="center", va="top")
     ref = next(r for r in rows if r["run"] == reference)
     ax.set_xlabel("wall time of the run (s)")
     ax.set_ylabel(f"relative error against {reference} ({ref['dofs']} dofs)")
     ax.set_title("Fig. 3 leaf (koiter P2) at eps0 = 0.1", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     save_figure(fig, png)
     plt.close(fig)
