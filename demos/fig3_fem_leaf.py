@@ -36,7 +36,9 @@ def config(coarse: bool):
     if coarse:
         return ds.with_ratio(ds.coarse_leaf(eps0_max=COARSE_STRAINS[-1], eps0_stations=list(COARSE_STRAINS)),
                              FIG3_RATIO)
-    return ds.validate(ds.LeafConfig(eps0_stations=list(STRAINS)))
+    # isotropic midvein cells: the default's stretched ones fold the late lamina differently
+    # (docs/performance.md, "The leaf against its mesh")
+    return ds.validate(ds.LeafConfig(eps0_stations=list(STRAINS), vein_cell_aspect=1.0))
 
 
 def fields_at(data, cfg, surface):
