@@ -65,16 +65,27 @@ class Hessian:
     def lowest_modes(self, n=2, assemble=True, tol=1e-10, n_negative=None):
         """Eigenpairs (value, vector) of the Hessian at the current state nearest to zero
         (SLEPc, shift-invert at 0): the ``n`` closest plus, when given, enough to include the
-        ``n_negative`` negative ones; sorted ascending. Vectors are dof arrays (owned + ghost
-        entries) normalised to max |v| = 1 with a positive largest entry, zero on Dirichlet dofs."""
-        from slepc4py import SLEPc
-
+        ``n_negative`` negative ones (the search widens, up to 4 times by 4, while soft positive
+        modes crowd them out); sorted ascending. Vectors are dof arrays (owned + ghost
+        entries) normalised to max |v| = 1 with a positive largest entry, zero on Dirichlet dofs.
+        The caller must check how many negative pairs came back."""
         if assemble:
             self.assemble()
+        want = n_negative or 0
+        nev = max(n, want + 2)
+        for _ in range(4):
+            modes = self._nearest_zero(nev, tol)
+            if sum(m[0] < 0 for m in modes) >= want or nev >= self.A.getSize()[0] // 2:
+                break
+            nev *= 4
+        return modes
+
+    def _nearest_zero(self, nev, tol):
+        from slepc4py import SLEPc
+
         eps = SLEPc.EPS().create(self.problem.comm)
         eps.setOperators(self.A)
         eps.setProblemType(SLEPc.EPS.ProblemType.HEP)
-        nev = max(n, (n_negative or 0) + 2)
         eps.setDimensions(nev, max(2 * nev + 1, nev + 8))
         eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
         eps.setTarget(0.0)
