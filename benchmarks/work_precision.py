@@ -1,7 +1,9 @@
 """Work against precision: wall time against error for each model, mesh and degree.
 
 (a) the clamped semi-cylinder (Sze et al. 2004) at P = 2000 against 1.71505, reached by
-    adaptive load continuation (no stability check: the path is stable) from P = 0;
+    adaptive load continuation (no stability check: the path is stable) from P = 0, and
+    for naghdi also by one Newton solve at the full load with each update's largest entry
+    capped at R/2 ("naghdi 1 step": only the end state is wanted, and the path is stable);
 (b) the end-moment cantilever at M = M_max (a closed circle) against the exact tip.
 fvk is not run: it needs a flat reference (a) and small slopes (b).
 Times are wall seconds from building the problem (warm form cache) to the converged end
@@ -27,22 +29,26 @@ from leafshell.verify import cantilever, semicylinder
 W_REF = 1.71505
 
 
-def follow(prob, step, max_step):
+def follow(prob, step, max_step, **options):
     opts = ContinuationOptions(step=step, max_step=max_step, target_its=8, stability=False, switch=False,
-                               progress=False)
+                               progress=False, **options)
     cont = Continuation(prob, prob.load_factor, options=opts, name="load")
     path = cont.run(1.0)
     return sum(r.newton_its for r in path.records), len(path.records) - 1
 
 
-def semicylinder_case(model, n, **opts):
+ONE_STEP = dict(newton_max_it=60, descent=False, newton_max_update=0.5 * semicylinder.R)
+
+
+def semicylinder_case(model, n, one_step=False, **opts):
     t0 = time.perf_counter()
     prob = semicylinder.problem(model, n, **opts)
-    its, steps = follow(prob, 0.25, 1.0)
+    its, steps = follow(prob, 1.0, 1.0, **ONE_STEP) if one_step else follow(prob, 0.25, 1.0)
     u = interpolate_vector(prob.u, prob.mesh)
     w = -evaluate(u, [[0.0, semicylinder.L]])[0][2]
-    return dict(case="semicylinder", model=model, mesh=f"{n}x{n}", dofs=prob.num_dofs, steps=steps, newton_its=its,
-                seconds=time.perf_counter() - t0, value=w, error=abs(w - W_REF) / W_REF, **opts)
+    return dict(case="semicylinder", model=model + (" 1 step" if one_step else ""), mesh=f"{n}x{n}",
+                dofs=prob.num_dofs, steps=steps, newton_its=its, seconds=time.perf_counter() - t0, value=w,
+                error=abs(w - W_REF) / W_REF, **opts)
 
 
 def cantilever_case(model, nx, ny, **opts):
@@ -81,6 +87,8 @@ def main():
         semicylinder_case(model, ns[0])
         for n in ns:
             add(semicylinder_case(model, n))
+    for n in semi["naghdi"]:
+        add(semicylinder_case("naghdi", n, one_step=True))
     semicylinder_case("koiter", 10, degree=3)
     for n in semi["koiter"][:2]:
         add(semicylinder_case("koiter", n, degree=3))
@@ -117,7 +125,9 @@ def main():
         ax.grid(True, which="both", alpha=0.3)
         ax.legend()
     fig.tight_layout()
-    fig.savefig(out / "work_precision.png", dpi=150)
+    from leafshell.plot.curves import save_figure
+
+    save_figure(fig, out / "work_precision.png")
     print(f"wrote {out / 'work_precision.csv'}, {out / 'work_precision.png'}")
 
 
