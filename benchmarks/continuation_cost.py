@@ -13,13 +13,13 @@ itself in OUT/continuation_cost_run/.
 from __future__ import annotations
 
 import argparse
-import csv
 import shutil
 from pathlib import Path
 
 import leafshell  # noqa: F401
 from mpi4py import MPI
 
+from leafshell.demo_support import write_csv
 from leafshell.leaf import config as lc
 from leafshell.leaf.run import run_leaf
 from leafshell.solve.factor_clock import FactorClock
@@ -52,11 +52,9 @@ def main():
         say(f"  {k:48s} {v:9.2f} s  ({v / total:5.1%})")
     say(f"total solve {total:.2f} s; ratio to the factorisations alone: {total / (lu + ldl):.2f}")
     if comm.rank == 0:
-        with open(out / "continuation_cost.csv", "w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(["piece", "seconds", "dofs", "ranks", "states", "eps0_final"])
-            for k, v in rows:
-                w.writerow([k, f"{v:.6g}", summary["dofs"], comm.size, summary["steps"], summary["eps0_final"]])
+        write_csv([{"piece": k, "seconds": f"{v:.6g}", "dofs": summary["dofs"], "ranks": comm.size,
+                    "states": summary["steps"], "eps0_final": summary["eps0_final"]} for k, v in rows],
+                  out / "continuation_cost.csv")
         _plot(rows, total, summary, out / "continuation_cost.png")
 
 

@@ -16,7 +16,8 @@ configuration, so the long ones can be run once (or ahead, e.g. `leafshell run -
 vein_cell_aspect=1 --out OUT/leaf_precision/isotropic`). The times are each run's own wall
 seconds (runs of minutes to hours cannot be interleaved: compare them as rough ratios).
 A leaf that ends unstable or in another mode than the reference (folded with or without
-edge waves counting as one) followed another path: it is listed, without errors. Writes OUT/leaf_precision.csv and .png.
+edge waves counting as one) followed another path: it is listed, without errors. Writes
+OUT/leaf_precision.csv and .png.
 
     python benchmarks/leaf_precision.py [--out results/benchmarks] [--levels ...] [--reference NAME]
 """

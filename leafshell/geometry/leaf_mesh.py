@@ -452,15 +452,15 @@ def _stretch_vein_cells(spec: LeafSpec, vein: list[int]) -> float | None:
             return None
         short.update(sides[:2])
         long_.update(sides[2:])
-    h_along = spec.h_vein * spec.vein_aspect
-    nodes = max(2, math.ceil(max(_curve_length(c) for c in long_) / h_along)) + 1
+    longest = max(_curve_length(c) for c in long_)
+    nodes = max(2, math.ceil(longest / (spec.h_vein * spec.vein_aspect))) + 1
     for c in long_:
         model.mesh.setTransfiniteCurve(c, nodes)
     for c in short:
         model.mesh.setTransfiniteCurve(c, 2)
     for t in vein:
         model.mesh.setTransfiniteSurface(t, arrangement="Alternate")
-    return max(_curve_length(c) for c in long_) / (nodes - 1)
+    return longest / (nodes - 1)
 
 
 def _set_size_field(spec: LeafSpec, vein: list[int], h_edge: float | None = None) -> None:

@@ -26,28 +26,27 @@ def _event_times() -> dict:
     return {name: PETSc.Log.Event(name).getPerfInfo()["time"] for name in FACTOR_EVENTS}
 
 
-def _event_seconds() -> float:
-    return sum(_event_times().values())
-
-
 class FactorClock:
     """Seconds in factorisations since construction (see the module docstring)."""
 
     def __init__(self, comm):
         _start_logging()
         self.comm = comm
-        self._t0 = _event_seconds()
-        self._by_event0 = _event_times()
+        self._start = _event_times()
+
+    def _elapsed(self) -> dict:
+        """{event: seconds since construction} on this rank."""
+        now = _event_times()
+        return {k: now[k] - self._start[k] for k in FACTOR_EVENTS}
 
     def seconds(self) -> float:
         """Factorisation wall seconds since construction, the maximum over ranks (collective)."""
         from mpi4py import MPI
 
-        return float(self.comm.allreduce(_event_seconds() - self._t0, op=MPI.MAX))
+        return float(self.comm.allreduce(sum(self._elapsed().values()), op=MPI.MAX))
 
     def by_event(self) -> dict:
         """{PETSc event name: seconds since construction}, the maximum over ranks (collective)."""
         from mpi4py import MPI
 
-        now = _event_times()
-        return {k: float(self.comm.allreduce(now[k] - self._by_event0[k], op=MPI.MAX)) for k in FACTOR_EVENTS}
+        return {k: float(self.comm.allreduce(v, op=MPI.MAX)) for k, v in self._elapsed().items()}
