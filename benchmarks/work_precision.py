@@ -3,7 +3,8 @@
 (a) the clamped semi-cylinder (Sze et al. 2004) at P = 2000 against 1.71505, reached by
     adaptive load continuation (no stability check: the path is stable) from P = 0, and
     for naghdi also by one Newton solve at the full load with each update's largest entry
-    capped at R/2 ("naghdi 1 step": only the end state is wanted, and the path is stable);
+    capped at R/2 and MUMPS LDL^T for the symmetric Jacobian ("naghdi 1 step": only the end
+    state is wanted, and the path is stable);
 (b) the end-moment cantilever at M = M_max (a closed circle) against the exact tip.
 fvk is not run: it needs a flat reference (a) and small slopes (b).
 Times are wall seconds from building the problem (warm form cache) to the converged end
@@ -29,15 +30,18 @@ from leafshell.verify import cantilever, semicylinder
 W_REF = 1.71505
 
 
-def follow(prob, step, max_step, **options):
+def follow(prob, step, max_step, newton_options=None, **options):
     opts = ContinuationOptions(step=step, max_step=max_step, target_its=8, stability=False, switch=False,
                                progress=False, **options)
-    cont = Continuation(prob, prob.load_factor, options=opts, name="load")
+    cont = Continuation(prob, prob.load_factor, options=opts, newton_options=newton_options, name="load")
     path = cont.run(1.0)
     return sum(r.newton_its for r in path.records), len(path.records) - 1
 
 
-ONE_STEP = dict(newton_max_it=60, descent=False, newton_max_update=0.5 * semicylinder.R)
+# the Jacobian is the energy's Hessian, symmetric: MUMPS LDL^T instead of LU (about a quarter
+# faster on the capped solve's indefinite iterates)
+ONE_STEP = dict(newton_max_it=60, descent=False, newton_max_update=0.5 * semicylinder.R,
+                newton_options={"pc_type": "cholesky"})
 
 
 def semicylinder_case(model, n, one_step=False, **opts):

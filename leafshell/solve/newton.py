@@ -13,6 +13,8 @@ from petsc4py import PETSc
 
 from leafshell.compat import apply_dirichlet, dolfinx, function_vector, petsc_matrix, petsc_vector
 
+_PLACED = {}  # options-database entries put there by a NewtonSolver: {key: value as placed}
+
 UNLIMITED_DIVERGENCE = 1e30  # a divergence tolerance that never triggers (every PETSc version)
 
 DEFAULTS = {
@@ -91,17 +93,22 @@ class NewtonSolver:
         for k in self._ours:  # this solver's SNES settings must not leak into the next one's
             if k.startswith("snes_"):  # (factor options stay: MUMPS reads them at factorisation)
                 PETSc.Options().delValue(self.prefix + k)
+                _PLACED.pop(self.prefix + k, None)
         self.assembly_count = 0
 
     def _set_options(self, opts):
         """Put opts into the options database where the user has not set them (remembered in
-        self._ours, removed again once the solver has read them)."""
+        self._ours; the SNES ones are removed again once the solver has read them). An entry
+        an earlier solver placed (and nobody changed since) is not the user's: it is replaced."""
         db = PETSc.Options()
         self._ours = []
         for k, v in opts.items():
-            if not db.hasName(self.prefix + k):
-                db[self.prefix + k] = v
-                self._ours.append(k)
+            key = self.prefix + k
+            if db.hasName(key) and _PLACED.get(key) != db.getString(key):
+                continue  # the user's
+            db[key] = v
+            _PLACED[key] = db.getString(key)
+            self._ours.append(k)
 
     # SNES callbacks ---------------------------------------------------------
     def _update(self, x):

@@ -1,0 +1,180 @@
+"""The clamped semi-cylinder side by side with FEniCSx-Shells' Naghdi demo, on this machine.
+
+FEniCSx-Shells is not a package (no PyPI or Debian entry): give its demo script,
+demo/demo_nonlinear-naghdi-clamped-semicylinder.py of its repository, with --peer-demo.
+It is run unchanged except for its load steps: for each of --steps N its lines
+`PS_diff = 50.0` and `n_step = 40` become 2000/N and N (an error if either line is
+missing). Each run is a fresh Python process in a scratch folder (the peer writes its
+results into the working folder); the clock covers the script's body, after the imports.
+leafshell's rows are benchmarks/work_precision.py's naghdi cases on the same 20x20 mesh
+(one capped Newton solve, and the adaptive continuation), each in its own process too.
+
+Warm runs (the form cache filled by an untimed first run of each variant) are repeated
+--repeat times, the variants taking turns, and the median is reported; --cold adds one run
+of each with an empty form cache (compilation included). Prints a table and the ratio of
+each leafshell row to the peer's fastest run at -0.36 %, writes OUT/peer_side_by_side.csv
+and .png. The peer's code never enters this repository.
+
+    python benchmarks/peer_side_by_side.py --peer-demo PATH [--steps 40 20 10] [--repeat 3] [--cold]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+W_REF = 1.71505
+PEER_LOAD = 2000.0
+
+# the peer's body runs under this clock; its imports are loaded first (leafshell loads dolfinx
+# the way this installation needs, e.g. the PyPI build's solver libraries)
+PEER_RUNNER = """
+import json, re, runpy, sys, time, io, contextlib
+import leafshell, dolfinx, ufl, basix.ufl, matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot
+out = io.StringIO()
+t0 = time.perf_counter()
+with contextlib.redirect_stdout(out):
+    g = runpy.run_path(sys.argv[1], run_name="__main__")
+seconds = time.perf_counter() - t0
+V = g["naghdi_shell_FS"]
+its = [int(n) for n in re.findall(r"Number of iterations: (\\d+)", out.getvalue())]
+print(json.dumps(dict(seconds=seconds, w=-float(g["u3_list"][-1]), newton_its=sum(its), steps=len(its),
+                      dofs=V.dofmap.index_map.size_global * V.dofmap.index_map_bs)))
+"""
+
+OURS_RUNNER = """
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import work_precision as wp
+r = wp.semicylinder_case("naghdi", 20, one_step=sys.argv[2] == "1")
+print(json.dumps(dict(seconds=r["seconds"], w=r["value"], newton_its=r["newton_its"], steps=r["steps"],
+                      dofs=r["dofs"])))
+"""
+
+
+def peer_variant(source: str, steps: int) -> str:
+    """The peer demo's text with its load split into ``steps`` equal steps to P = 2000.
+    ValueError when the demo no longer has the two lines this relies on."""
+    out = source
+    for pattern, value in ((r"^PS_diff = [0-9.eE+-]+$", f"PS_diff = {PEER_LOAD / steps!r}"),
+                           (r"^n_step = \d+$", f"n_step = {steps}")):
+        out, n = re.subn(pattern, value, out, count=1, flags=re.M)
+        if n != 1:
+            raise ValueError(f"the peer demo has no line matching {pattern!r}: not the expected demo version")
+    return out
+
+
+def run_json(args: list, cwd, cache=None) -> dict:
+    """Run a runner process, return its last printed line as JSON (RuntimeError with its
+    stderr if it fails). cache: a form-cache folder (empty for a cold run)."""
+    env = dict(os.environ)
+    if cache is not None:
+        env["XDG_CACHE_HOME"] = str(cache)
+    p = subprocess.run([sys.executable, *args], cwd=cwd, env=env, capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RuntimeError(f"{' '.join(map(str, args[:1]))}... failed:\n{p.stderr[-3000:]}")
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--peer-demo", required=True, type=Path,
+                    help="FEniCSx-Shells' demo/demo_nonlinear-naghdi-clamped-semicylinder.py")
+    ap.add_argument("--steps", type=int, nargs="+", default=[40, 20, 10], help="the peer's load steps")
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--cold", action="store_true", help="also one run of each with an empty form cache")
+    ap.add_argument("--out", default="results/benchmarks")
+    args = ap.parse_args()
+    if not args.peer_demo.is_file():
+        ap.error(f"--peer-demo {args.peer_demo}: no such file")
+    if args.repeat < 1 or any(s < 1 for s in args.steps):
+        ap.error("--repeat and --steps must be >= 1")
+    source = args.peer_demo.read_text()
+    work = Path(tempfile.mkdtemp(prefix="peer_side_by_side_"))
+    variants = {}
+    for s in args.steps:
+        path = work / f"peer_{s}_steps.py"
+        path.write_text(peer_variant(source, s))
+        variants[f"FEniCSx-Shells, {s} steps"] = [str(path)]
+    variants["leafshell naghdi, 1 capped Newton solve"] = ["-c", OURS_RUNNER, str(HERE), "1"]
+    variants["leafshell naghdi, adaptive continuation"] = ["-c", OURS_RUNNER, str(HERE), "0"]
+
+    def run(name, cache=None):
+        cmd = variants[name]
+        return run_json(["-c", PEER_RUNNER, cmd[0]] if name.startswith("FEniCSx") else cmd, work, cache)
+
+    rows = {name: {"runs": []} for name in variants}
+    if args.cold:
+        for name in variants:
+            with tempfile.TemporaryDirectory(dir=work) as cache:
+                rows[name]["cold"] = run(name, cache)["seconds"]
+            print(f"cold  {name:42s} {rows[name]['cold']:7.2f} s", flush=True)
+    for name in variants:  # fills the form cache
+        run(name)
+    for k in range(args.repeat):
+        for name in variants:
+            r = run(name)
+            rows[name]["runs"].append(r["seconds"])
+            rows[name].update({q: r[q] for q in ("w", "newton_its", "steps", "dofs")})
+            print(f"run {k + 1} {name:42s} {r['seconds']:7.2f} s  its {r['newton_its']:4d}  w {r['w']:.5f}", flush=True)
+    table = []
+    for name, r in rows.items():
+        table.append(dict(variant=name, dofs=r["dofs"], steps=r["steps"], newton_its=r["newton_its"],
+                          seconds=statistics.median(r["runs"]), cold_seconds=r.get("cold"), w=r["w"],
+                          error=(r["w"] - W_REF) / W_REF))
+    peers = [t for t in table if t["variant"].startswith("FEniCSx") and round(100 * t["error"], 2) >= -0.36]
+    best = min(peers, key=lambda t: t["seconds"]) if peers else None
+    print(f"{'variant':44s} {'dofs':>6s} {'steps':>5s} {'its':>4s} {'s (median)':>10s} {'cold s':>7s} {'error':>8s}"
+          + ("  vs peer best" if best else ""))
+    for t in table:
+        cold = f"{t['cold_seconds']:7.2f}" if t["cold_seconds"] is not None else "      -"
+        ratio = f"  {t['seconds'] / best['seconds']:.3f}" if best else ""
+        print(f"{t['variant']:44s} {t['dofs']:6d} {t['steps']:5d} {t['newton_its']:4d} {t['seconds']:10.2f} {cold} "
+              f"{100 * t['error']:+7.3f}%{ratio}")
+    if best:
+        print(f"peer's fastest run at -0.36 % or better: {best['variant']} ({best['seconds']:.2f} s)")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    from leafshell.demo_support import write_csv
+
+    write_csv(table, out / "peer_side_by_side.csv")
+    plot(table, out / "peer_side_by_side.png")
+    print(f"wrote {out / 'peer_side_by_side.csv'}, {out / 'peer_side_by_side.png'}")
+
+
+def plot(table, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from leafshell.plot.curves import save_figure
+
+    fig, ax = plt.subplots(figsize=(8, 3.4))
+    names = [t["variant"] for t in table]
+    secs = [t["seconds"] for t in table]
+    colours = ["tab:grey" if n.startswith("FEniCSx") else "tab:blue" for n in names]
+    ax.barh(names, secs, color=colours)
+    for y, t in enumerate(table):
+        ax.text(t["seconds"], y, f" {t['seconds']:.1f} s, {t['newton_its']} its, {100 * t['error']:+.2f} %",
+                va="center", fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xlabel("wall seconds (median of the warm runs, side by side)")
+    ax.set_title("clamped semi-cylinder 20x20, naghdi, w(P = 2000) against 1.71505", fontsize=10)
+    ax.set_xlim(0, 1.35 * max(secs))
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+if __name__ == "__main__":
+    main()
