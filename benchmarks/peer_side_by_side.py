@@ -7,7 +7,8 @@ It is run unchanged except for its load steps: for each of --steps N its lines
 missing). Each run is a fresh Python process in a scratch folder (the peer writes its
 results into the working folder); the clock covers the script's body, after the imports.
 leafshell's rows are benchmarks/work_precision.py's naghdi cases on the same 20x20 mesh
-(one capped Newton solve, and the adaptive continuation), each in its own process too.
+(one capped Newton solve; that solve on the 10x10 mesh, then one on the 20x20 mesh from its
+interpolated state; the adaptive continuation), each in its own process too.
 
 Warm runs (the form cache filled by an untimed first run of each variant) are repeated
 --repeat times, the variants taking turns, and the median is reported; --cold adds one run
@@ -56,7 +57,8 @@ OURS_RUNNER = """
 import json, sys
 sys.path.insert(0, sys.argv[1])
 import work_precision as wp
-r = wp.semicylinder_case("naghdi", 20, one_step=sys.argv[2] == "1")
+r = (wp.semicylinder_sequenced("naghdi", 20) if sys.argv[2] == "2 meshes"
+     else wp.semicylinder_case("naghdi", 20, one_step=sys.argv[2] == "1 step"))
 print(json.dumps(dict(seconds=r["seconds"], w=r["value"], newton_its=r["newton_its"], steps=r["steps"],
                       dofs=r["dofs"])))
 """
@@ -106,8 +108,9 @@ def main():
         path = work / f"peer_{s}_steps.py"
         path.write_text(peer_variant(source, s))
         variants[f"FEniCSx-Shells, {s} steps"] = [str(path)]
-    variants["leafshell naghdi, 1 capped Newton solve"] = ["-c", OURS_RUNNER, str(HERE), "1"]
-    variants["leafshell naghdi, adaptive continuation"] = ["-c", OURS_RUNNER, str(HERE), "0"]
+    variants["leafshell naghdi, 1 capped Newton solve"] = ["-c", OURS_RUNNER, str(HERE), "1 step"]
+    variants["leafshell naghdi, 10x10 then 20x20"] = ["-c", OURS_RUNNER, str(HERE), "2 meshes"]
+    variants["leafshell naghdi, adaptive continuation"] = ["-c", OURS_RUNNER, str(HERE), "continuation"]
 
     def run(name, cache=None):
         cmd = variants[name]

@@ -4,7 +4,9 @@
     adaptive load continuation (no stability check: the path is stable) from P = 0, and
     for naghdi also by one Newton solve at the full load with each update's largest entry
     capped at R/2 and MUMPS LDL^T for the symmetric Jacobian ("naghdi 1 step": only the end
-    state is wanted, and the path is stable);
+    state is wanted, and the path is stable), and by that solve on the n/2 x n/2 mesh followed
+    by one on the n x n mesh from its interpolated state ("naghdi 2 meshes", m the even
+    number nearest n/2);
 (b) the end-moment cantilever at M = M_max (a closed circle) against the exact tip.
 fvk is not run: it needs a flat reference (a) and small slopes (b).
 Times are wall seconds from building the problem (warm form cache) to the converged end
@@ -24,7 +26,9 @@ import leafshell  # noqa: F401
 import numpy as np
 
 from leafshell.shell.probe import evaluate, interpolate_vector
+from leafshell.shell.transfer import transfer_state
 from leafshell.solve.continuation import Continuation, ContinuationOptions
+from leafshell.solve.newton import NewtonSolver
 from leafshell.verify import cantilever, semicylinder
 
 W_REF = 1.71505
@@ -53,6 +57,24 @@ def semicylinder_case(model, n, one_step=False, **opts):
     return dict(case="semicylinder", model=model + (" 1 step" if one_step else ""), mesh=f"{n}x{n}",
                 dofs=prob.num_dofs, steps=steps, newton_its=its, seconds=time.perf_counter() - t0, value=w,
                 error=abs(w - W_REF) / W_REF, **opts)
+
+
+def semicylinder_sequenced(model, n):
+    """The semi-cylinder by mesh sequencing: one capped Newton solve at the full load on a
+    mesh half as fine (m x m, m the even number nearest n/2: the load sits at the crown), its
+    state interpolated onto the n x n mesh, one capped Newton solve there."""
+    t0 = time.perf_counter()
+    coarse = semicylinder.problem(model, 2 * max(1, round(n / 4)))
+    its, _ = follow(coarse, 1.0, 1.0, **ONE_STEP)
+    prob = semicylinder.problem(model, n)
+    prob.load_factor.value = 1.0
+    transfer_state(coarse, prob)
+    res = NewtonSolver(prob, options=ONE_STEP["newton_options"], max_update=ONE_STEP["newton_max_update"]).solve()
+    u = interpolate_vector(prob.u, prob.mesh)
+    w = -evaluate(u, [[0.0, semicylinder.L]])[0][2]
+    return dict(case="semicylinder", model=model + " 2 meshes", mesh=f"{n}x{n}", dofs=prob.num_dofs, steps=2,
+                newton_its=its + res.iterations, seconds=time.perf_counter() - t0, value=w,
+                error=abs(w - W_REF) / W_REF)
 
 
 def cantilever_case(model, nx, ny, **opts):
@@ -93,6 +115,8 @@ def main():
             add(semicylinder_case(model, n))
     for n in semi["naghdi"]:
         add(semicylinder_case("naghdi", n, one_step=True))
+    for n in semi["naghdi"]:
+        add(semicylinder_sequenced("naghdi", n))
     semicylinder_case("koiter", 10, degree=3)
     for n in semi["koiter"][:2]:
         add(semicylinder_case("koiter", n, degree=3))
