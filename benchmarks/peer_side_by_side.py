@@ -31,9 +31,11 @@ import sys
 import tempfile
 from pathlib import Path
 
+from leafshell.demo_support import write_csv
+from leafshell.verify.semicylinder import P_MAX
+from work_precision import W_REF  # benchmarks/work_precision.py
+
 HERE = Path(__file__).resolve().parent
-W_REF = 1.71505
-PEER_LOAD = 2000.0
 
 # the peer's body runs under this clock; its imports are loaded first (leafshell loads dolfinx
 # the way this installation needs, e.g. the PyPI build's solver libraries)
@@ -68,7 +70,7 @@ def peer_variant(source: str, steps: int) -> str:
     """The peer demo's text with its load split into ``steps`` equal steps to P = 2000.
     ValueError when the demo no longer has the two lines this relies on."""
     out = source
-    for pattern, value in ((r"^PS_diff = [0-9.eE+-]+$", f"PS_diff = {PEER_LOAD / steps!r}"),
+    for pattern, value in ((r"^PS_diff = [0-9.eE+-]+$", f"PS_diff = {P_MAX / steps!r}"),
                            (r"^n_step = \d+$", f"n_step = {steps}")):
         out, n = re.subn(pattern, value, out, count=1, flags=re.M)
         if n != 1:
@@ -103,18 +105,18 @@ def main():
         ap.error("--repeat and --steps must be >= 1")
     source = args.peer_demo.read_text()
     work = Path(tempfile.mkdtemp(prefix="peer_side_by_side_"))
-    variants = {}
+    variants = {}  # {name: the runner's arguments}
     for s in args.steps:
         path = work / f"peer_{s}_steps.py"
         path.write_text(peer_variant(source, s))
-        variants[f"FEniCSx-Shells, {s} steps"] = [str(path)]
+        variants[f"FEniCSx-Shells, {s} steps"] = ["-c", PEER_RUNNER, str(path)]
+    peers = set(variants)
     variants["leafshell naghdi, 1 capped Newton solve"] = ["-c", OURS_RUNNER, str(HERE), "1 step"]
     variants["leafshell naghdi, 10x10 then 20x20"] = ["-c", OURS_RUNNER, str(HERE), "2 meshes"]
     variants["leafshell naghdi, adaptive continuation"] = ["-c", OURS_RUNNER, str(HERE), "continuation"]
 
     def run(name, cache=None):
-        cmd = variants[name]
-        return run_json(["-c", PEER_RUNNER, cmd[0]] if name.startswith("FEniCSx") else cmd, work, cache)
+        return run_json(variants[name], work, cache)
 
     rows = {name: {"runs": []} for name in variants}
     if args.cold:
@@ -135,8 +137,8 @@ def main():
         table.append(dict(variant=name, dofs=r["dofs"], steps=r["steps"], newton_its=r["newton_its"],
                           seconds=statistics.median(r["runs"]), cold_seconds=r.get("cold"), w=r["w"],
                           error=(r["w"] - W_REF) / W_REF))
-    peers = [t for t in table if t["variant"].startswith("FEniCSx") and round(100 * t["error"], 2) >= -0.36]
-    best = min(peers, key=lambda t: t["seconds"]) if peers else None
+    at_accuracy = [t for t in table if t["variant"] in peers and round(100 * t["error"], 2) >= -0.36]
+    best = min(at_accuracy, key=lambda t: t["seconds"]) if at_accuracy else None
     print(f"{'variant':44s} {'dofs':>6s} {'steps':>5s} {'its':>4s} {'s (median)':>10s} {'cold s':>7s} {'error':>8s}"
           + ("  vs peer best" if best else ""))
     for t in table:
@@ -148,14 +150,12 @@ def main():
         print(f"peer's fastest run at -0.36 % or better: {best['variant']} ({best['seconds']:.2f} s)")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    from leafshell.demo_support import write_csv
-
     write_csv(table, out / "peer_side_by_side.csv")
-    plot(table, out / "peer_side_by_side.png")
+    plot(table, peers, out / "peer_side_by_side.png")
     print(f"wrote {out / 'peer_side_by_side.csv'}, {out / 'peer_side_by_side.png'}")
 
 
-def plot(table, path):
+def plot(table, peers, path):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -166,14 +166,14 @@ def plot(table, path):
     fig, ax = plt.subplots(figsize=(8, 3.4))
     names = [t["variant"] for t in table]
     secs = [t["seconds"] for t in table]
-    colours = ["tab:grey" if n.startswith("FEniCSx") else "tab:blue" for n in names]
+    colours = ["tab:grey" if n in peers else "tab:blue" for n in names]
     ax.barh(names, secs, color=colours)
     for y, t in enumerate(table):
         ax.text(t["seconds"], y, f" {t['seconds']:.1f} s, {t['newton_its']} its, {100 * t['error']:+.2f} %",
                 va="center", fontsize=8)
     ax.invert_yaxis()
     ax.set_xlabel("wall seconds (median of the warm runs, side by side)")
-    ax.set_title("clamped semi-cylinder 20x20, naghdi, w(P = 2000) against 1.71505", fontsize=10)
+    ax.set_title(f"clamped semi-cylinder 20x20, naghdi, w(P = {P_MAX:g}) against {W_REF}", fontsize=10)
     ax.set_xlim(0, 1.35 * max(secs))
     fig.tight_layout()
     save_figure(fig, path)

@@ -52,11 +52,15 @@ def semicylinder_case(model, n, one_step=False, **opts):
     t0 = time.perf_counter()
     prob = semicylinder.problem(model, n, **opts)
     its, steps = follow(prob, 1.0, 1.0, **ONE_STEP) if one_step else follow(prob, 0.25, 1.0)
+    return _semicylinder_row(prob, model + (" 1 step" if one_step else ""), n, steps, its, t0, **opts)
+
+
+def _semicylinder_row(prob, label, n, steps, its, t0, **opts):
+    """The work-precision row of a solved semi-cylinder: the deflection under the load."""
     u = interpolate_vector(prob.u, prob.mesh)
     w = -evaluate(u, [[0.0, semicylinder.L]])[0][2]
-    return dict(case="semicylinder", model=model + (" 1 step" if one_step else ""), mesh=f"{n}x{n}",
-                dofs=prob.num_dofs, steps=steps, newton_its=its, seconds=time.perf_counter() - t0, value=w,
-                error=abs(w - W_REF) / W_REF, **opts)
+    return dict(case="semicylinder", model=label, mesh=f"{n}x{n}", dofs=prob.num_dofs, steps=steps, newton_its=its,
+                seconds=time.perf_counter() - t0, value=w, error=abs(w - W_REF) / W_REF, **opts)
 
 
 def semicylinder_sequenced(model, n):
@@ -70,11 +74,7 @@ def semicylinder_sequenced(model, n):
     prob.load_factor.value = 1.0
     transfer_state(coarse, prob)
     res = NewtonSolver(prob, options=ONE_STEP["newton_options"], max_update=ONE_STEP["newton_max_update"]).solve()
-    u = interpolate_vector(prob.u, prob.mesh)
-    w = -evaluate(u, [[0.0, semicylinder.L]])[0][2]
-    return dict(case="semicylinder", model=model + " 2 meshes", mesh=f"{n}x{n}", dofs=prob.num_dofs, steps=2,
-                newton_its=its + res.iterations, seconds=time.perf_counter() - t0, value=w,
-                error=abs(w - W_REF) / W_REF)
+    return _semicylinder_row(prob, model + " 2 meshes", n, 2, its + res.iterations, t0)
 
 
 def cantilever_case(model, nx, ny, **opts):
