@@ -10,9 +10,9 @@ STOP = 3.0
 OPTS = dict(step=0.1, max_step=0.5, min_step=1e-5, target_its=5, switch=False, progress=False)
 
 
-def follow(method, checkpoint_dir=None, restart=False, max_steps=1000):
+def follow(method, checkpoint_dir=None, restart=False, max_steps=1000, **options):
     prob = roof.problem()
-    opts = ContinuationOptions(method=method, checkpoint_dir=checkpoint_dir, max_steps=max_steps, **OPTS)
+    opts = ContinuationOptions(method=method, checkpoint_dir=checkpoint_dir, max_steps=max_steps, **OPTS, **options)
     cont = Continuation(prob, prob.load_factor, options=opts, name="load")
     return prob, cont.run(STOP, restart=restart)
 
@@ -91,7 +91,11 @@ def test_stations_are_landed_on_exactly(method):
 
 
 def test_natural_path_passes_the_snap_by_energy_descent():
-    prob, path = follow("natural")
+    # Newton at the first load beyond the maximum (2.7) jumps onto the far branch only in
+    # about 25 iterations, the default cap; with a cap of 15 it fails there, and the energy
+    # descent must carry the path across
+    prob, path = follow("natural", newton_max_it=15)
+    assert path.records[-1].parameter == pytest.approx(STOP, rel=1e-12)
     descended = [r for r in path.records if "energy descent" in r.note]
     assert descended, [r.note for r in path.records]
     # the state descent finds is a stable equilibrium on the far branch

@@ -60,3 +60,30 @@ def test_unknown_model_is_refused():
     mesh, _ = rectangle((0.0, 0.0), (1.0, 1.0), 2, 2)
     with pytest.raises(ValueError, match="unknown model 'kirchhoff'"):
         ShellProblem(mesh, material=Material(0.1, 1.0, 0.3), model="kirchhoff")
+
+
+def _plate_bending(facet_quadrature):
+    """fvk bending energy of a fixed P2 state whose slopes jump across every facet."""
+    from leafshell.shell.state_fields import interpolate_state
+
+    mesh, _ = rectangle((0.0, 0.0), (2.0, 1.0), 6, 3)
+    prob = ShellProblem(mesh, material=Material(0.1, 3.0, 0.3), model="fvk",
+                        model_options={"facet_quadrature": facet_quadrature})
+    # a cubic w: its P2 interpolant has slopes that jump across the facets
+    interpolate_state(prob, lambda x, k, n: np.stack([0 * x[0], 0 * x[0], 0.1 * x[0] ** 3 + 0.2 * x[0] * x[1] ** 2]))
+    return prob.energies()["bending"]["total"]
+
+
+@pytest.mark.mpi
+def test_two_points_per_facet_are_exact_for_p2_plate_bending():
+    # the facet terms of P2 fvk are polynomials of degree 2 along a facet: degree 3 (the
+    # default, two Gauss points) and degree 4 (three points) agree; one point does not
+    e3, e4, e1 = (_plate_bending(d) for d in (3, 4, 1))
+    assert e3 == pytest.approx(e4, rel=1e-12)
+    assert abs(e1 - e4) > 1e-6 * abs(e4)
+
+
+def test_bad_quadrature_is_refused():
+    mesh, _ = rectangle((0.0, 0.0), (1.0, 1.0), 2, 2)
+    with pytest.raises(ValueError, match="facet_quadrature must be a positive degree"):
+        ShellProblem(mesh, material=Material(0.1, 1.0, 0.3), model="koiter", model_options={"facet_quadrature": 0})

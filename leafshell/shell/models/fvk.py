@@ -40,7 +40,7 @@ class FvKModel(ip.DisplacementModel):
         gw = ufl.grad(q[2])
         jump_s = ufl.dot(gw("+"), nu_f("+")) + ufl.dot(gw("-"), nu_f("-"))
         M = ctx.moment(b)
-        out.facets.append(ip.interior_terms(ctx, M, jump_s, alpha, deg))
+        out.facets.append(ip.interior_terms(ctx, M, jump_s, alpha, self.facet_quadrature))
         for c in conditions:
             if isinstance(c, (Clamped, Symmetry)):
                 if isinstance(c, Symmetry) and abs(c.normal[2]) > 1e-12:

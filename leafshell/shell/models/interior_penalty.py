@@ -59,18 +59,25 @@ class DisplacementModel:
     """Shared part of the displacement-only models (koiter, fvk): a [P_degree]^3 state.
 
     degree: Lagrange degree (2 or 3); penalty: interior-penalty alpha (default by degree);
-    quadrature: cell and facet quadrature degree (default 2 * degree).
+    quadrature: cell and boundary-edge quadrature degree (default 2 * degree);
+    facet_quadrature: interior-facet quadrature degree (default 2 * degree - 1: degree points
+    per facet, exact for the linearised flat-plate facet terms, of degree 2 * degree - 2).
     """
 
     name = "displacement"
     has_shear = False
 
-    def __init__(self, degree: int = 2, penalty: float | None = None, quadrature: int | None = None):
+    def __init__(self, degree: int = 2, penalty: float | None = None, quadrature: int | None = None,
+                 facet_quadrature: int | None = None):
         if degree not in (2, 3):
             raise ValueError(f"{self.name} supports degree 2 or 3, got {degree}")
         self.degree = degree
         self.penalty = default_penalty(degree) if penalty is None else float(penalty)
         self.quadrature = 2 * degree if quadrature is None else int(quadrature)
+        self.facet_quadrature = 2 * degree - 1 if facet_quadrature is None else int(facet_quadrature)
+        for name, value in (("quadrature", self.quadrature), ("facet_quadrature", self.facet_quadrature)):
+            if value < 1:
+                raise ValueError(f"{self.name}: {name} must be a positive degree, got {value}")
 
     def element(self, mesh):
         import basix.ufl

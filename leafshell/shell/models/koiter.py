@@ -18,8 +18,8 @@ from leafshell.shell.tensors import curvature, metric, unit_normal
 class KoiterModel(ip.DisplacementModel):
     """Nonlinear Koiter shell with C0 interior penalty bending.
 
-    degree: Lagrange degree (2 or 3); penalty: interior-penalty alpha (default by degree);
-    quadrature: cell/facet quadrature degree (default 2*degree).
+    Options as DisplacementModel: degree (2 or 3), penalty, quadrature (cells and boundary
+    edges, default 2*degree), facet_quadrature (interior facets, default 2*degree - 1).
     """
 
     name = "koiter"
@@ -45,7 +45,7 @@ class KoiterModel(ip.DisplacementModel):
             n0 = ufl.avg(unit_normal(ctx.F0))
             jump_s -= ufl.dot(n0, ctx.F0("+") * nu_f("+")) + ufl.dot(n0, ctx.F0("-") * nu_f("-"))
         M = ctx.moment(b)
-        out.facets.append(ip.interior_terms(ctx, M, jump_s, alpha, deg))
+        out.facets.append(ip.interior_terms(ctx, M, jump_s, alpha, self.facet_quadrature))
         for c in conditions:
             slope = self.boundary_slope(ctx, n, c)
             if slope is not None:
