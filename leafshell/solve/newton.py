@@ -7,8 +7,10 @@ command line or in PETSc.Options() overrides the defaults set here.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import numpy as np
 from petsc4py import PETSc
 
 from leafshell.compat import apply_dirichlet, dolfinx, function_vector, petsc_matrix, petsc_vector
@@ -16,6 +18,11 @@ from leafshell.compat import apply_dirichlet, dolfinx, function_vector, petsc_ma
 _PLACED = {}  # options-database entries put there by a NewtonSolver: {key: value as placed}
 
 UNLIMITED_DIVERGENCE = 1e30  # a divergence tolerance that never triggers (every PETSc version)
+
+# An update whose 2-norm is below this fraction of the mesh's size changes no coordinate
+# beyond round-off: the state is converged however large the round-off residual is (a
+# state at 0 has |dx| <= stol |x| never, and stiff problems' round-off can exceed atol)
+ROUNDOFF_STEP = 1e-12
 
 DEFAULTS = {
     "snes_type": "newtonls",
@@ -32,6 +39,18 @@ DEFAULTS = {
     "mat_mumps_icntl_14": 80,
     "mat_mumps_icntl_24": 1,  # null-pivot detection (also needed for the inertia)
 }
+
+
+def _mesh_size(mesh) -> float:
+    """Diagonal of the mesh's bounding box (mesh units; collective)."""
+    from mpi4py import MPI
+
+    x = mesh.geometry.x
+    lo = x.min(axis=0) if len(x) else np.full(x.shape[1], np.inf)
+    hi = x.max(axis=0) if len(x) else np.full(x.shape[1], -np.inf)
+    mesh.comm.Allreduce(MPI.IN_PLACE, lo, op=MPI.MIN)
+    mesh.comm.Allreduce(MPI.IN_PLACE, hi, op=MPI.MAX)
+    return float(np.linalg.norm(hi - lo))
 
 
 class NotConverged(RuntimeError):
@@ -66,7 +85,11 @@ class NewtonSolver:
     most max_update (in the units of the unknowns: mm for displacements): a step-length limit
     that keeps Newton from leaping across the energy landscape from a poor predictor, where
     the linearisation means nothing; near the solution updates are small and untouched, so
-    convergence stays quadratic."""
+    convergence stays quadratic.
+
+    Convergence as PETSc's default test (|R| < atol; |R| <= rtol |R_0|; |dx| < stol |x|;
+    divergence tolerance), and also when |dx| <= ROUNDOFF_STEP times the mesh's size (an
+    update at the round-off of the coordinates; reported as CONVERGED_SNORM_RELATIVE)."""
 
     def __init__(self, problem, *, prefix: str = "leafshell_", options: dict | None = None,
                  max_update: float | None = None):
@@ -83,6 +106,8 @@ class NewtonSolver:
         self.snes.setFunction(self._residual, self.b)
         self.snes.setJacobian(self._jacobian, self.A)
         self.snes.setObjective(self._objective)
+        self.roundoff_step = ROUNDOFF_STEP * _mesh_size(problem.mesh)
+        self.snes.setConvergenceTest(self._converged)
         if max_update is not None:
             if not max_update > 0:
                 raise ValueError(f"max_update must be positive, got {max_update!r}")
@@ -111,6 +136,27 @@ class NewtonSolver:
             self._ours.append(k)
 
     # SNES callbacks ---------------------------------------------------------
+    def _converged(self, snes, it, norms):
+        """PETSc's default convergence test (SNESConvergedDefault) plus the round-off step."""
+        xnorm, ynorm, fnorm = norms
+        rtol, atol, stol, max_it = snes.getTolerances()
+        reason = PETSc.SNES.ConvergedReason
+        if it == 0:
+            self._fnorm0 = fnorm
+        if not math.isfinite(fnorm):
+            return reason.DIVERGED_FNORM_NAN
+        if fnorm < atol:
+            return reason.CONVERGED_FNORM_ABS
+        if it > 0:
+            if fnorm <= rtol * self._fnorm0:
+                return reason.CONVERGED_FNORM_RELATIVE
+            if ynorm < stol * xnorm or ynorm <= self.roundoff_step:
+                return reason.CONVERGED_SNORM_RELATIVE
+            dtol = snes.getDivergenceTolerance()
+            if 0 < dtol < UNLIMITED_DIVERGENCE and fnorm > dtol * self._fnorm0:
+                return reason.DIVERGED_DTOL
+        return reason.DIVERGED_MAX_IT if it >= max_it else reason.ITERATING
+
     def _update(self, x):
         u = self.problem.q
         x.copy(function_vector(u))
