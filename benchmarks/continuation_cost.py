@@ -50,6 +50,9 @@ def main():
         f"{summary['steps']} states, final mode {summary['mode']}, stable {summary['stable']}")
     for k, v in rows:
         say(f"  {k:48s} {v:9.2f} s  ({v / total:5.1%})")
+    n = clock.counts()
+    say(f"  numeric factorisations: {n['MatLUFactorNum']} LU (one per Newton Jacobian), "
+        f"{n['MatCholFctrNum']} LDL^T (one per Hessian)")
     say(f"total solve {total:.2f} s; ratio to the factorisations alone: {total / (lu + ldl):.2f}")
     if comm.rank == 0:
         write_csv([{"piece": k, "seconds": f"{v:.6g}", "dofs": summary["dofs"], "ranks": comm.size,

@@ -102,7 +102,8 @@ def main():
         ax.loglog(hw, ec[2] * (hw / hw[2]) ** 2, "k--", lw=0.8, label="slope 2")
         ax.set_xlabel("h / W")
         ax.set_ylabel(r"$\epsilon_0^c$")
-        ax.set_title(f"{held} fixed ({rows[0]['R_over_h']:.3g} at h/W = {hw[0]:g}), L/W = 2")
+        held_value = rows[0]["B_v_over_B_l" if args.fixed_ratio else "R_over_h"]
+        ax.set_title(f"{held} = {held_value:.4g} fixed, L/W = 2")
         ax.legend()
         fig.tight_layout()
         fig.savefig(out / f"{stem}.png", dpi=150)

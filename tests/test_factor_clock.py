@@ -41,4 +41,6 @@ def test_counts_factorisations_only():
         ksp.solve(b, x)  # triangular solves are not factorisation
         assert clock.seconds() == seen
         ksp.destroy()
+    numeric = {k: v for k, v in clock.counts().items() if k.endswith("Num")}
+    assert numeric == {"MatLUFactorNum": 1, "MatCholFctrNum": 1}
     assert FactorClock(MPI.COMM_SELF).seconds() == 0.0  # a new clock starts from zero

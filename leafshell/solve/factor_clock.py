@@ -26,6 +26,10 @@ def _event_times() -> dict:
     return {name: PETSc.Log.Event(name).getPerfInfo()["time"] for name in FACTOR_EVENTS}
 
 
+def _event_counts() -> dict:
+    return {name: PETSc.Log.Event(name).getPerfInfo()["count"] for name in FACTOR_EVENTS}
+
+
 class FactorClock:
     """Seconds in factorisations since construction (see the module docstring)."""
 
@@ -33,6 +37,7 @@ class FactorClock:
         _start_logging()
         self.comm = comm
         self._start = _event_times()
+        self._start_counts = _event_counts()
 
     def _elapsed(self) -> dict:
         """{event: seconds since construction} on this rank."""
@@ -50,3 +55,8 @@ class FactorClock:
         from mpi4py import MPI
 
         return {k: float(self.comm.allreduce(v, op=MPI.MAX)) for k, v in self._elapsed().items()}
+
+    def counts(self) -> dict:
+        """{PETSc event name: how many times it ran since construction} on this rank."""
+        now = _event_counts()
+        return {k: int(now[k] - self._start_counts[k]) for k in FACTOR_EVENTS}
