@@ -10,7 +10,8 @@ by Newton with the bordered system solved by block elimination (two solves, one
 factorisation of the Jacobian J = dR/dq): J a = -R, J b = -dR/dlam, then
 dlam = -(g + t_q.a) / (t_q.b + c2 t_l), dq = a + dlam b. dR/dlam is a central difference of
 the residual. Converged when |R| <= max(atol, rtol |R_0|) and |dq| <= stol |q| (the
-Newton solver's own criteria). The tangent at a converged point is (z, 1) normalised with
+Newton solver's tolerances; not its round-off step, meant for states at rest, which an
+arclength step never starts from). The tangent at a converged point is (z, 1) normalised with
 J z = -dR/dlam, oriented along the previous one; its t_l changes sign at a limit point.
 """
 

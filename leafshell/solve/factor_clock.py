@@ -22,12 +22,9 @@ def _start_logging() -> None:
         _started = True
 
 
-def _event_times() -> dict:
-    return {name: PETSc.Log.Event(name).getPerfInfo()["time"] for name in FACTOR_EVENTS}
-
-
-def _event_counts() -> dict:
-    return {name: PETSc.Log.Event(name).getPerfInfo()["count"] for name in FACTOR_EVENTS}
+def _event_perf(key: str) -> dict:
+    """{factorisation event: its PETSc performance entry ``key`` ("time", "count")} on this rank."""
+    return {name: PETSc.Log.Event(name).getPerfInfo()[key] for name in FACTOR_EVENTS}
 
 
 class FactorClock:
@@ -36,12 +33,12 @@ class FactorClock:
     def __init__(self, comm):
         _start_logging()
         self.comm = comm
-        self._start = _event_times()
-        self._start_counts = _event_counts()
+        self._start = _event_perf("time")
+        self._start_counts = _event_perf("count")
 
     def _elapsed(self) -> dict:
         """{event: seconds since construction} on this rank."""
-        now = _event_times()
+        now = _event_perf("time")
         return {k: now[k] - self._start[k] for k in FACTOR_EVENTS}
 
     def seconds(self) -> float:
@@ -58,5 +55,5 @@ class FactorClock:
 
     def counts(self) -> dict:
         """{PETSc event name: how many times it ran since construction} on this rank."""
-        now = _event_counts()
+        now = _event_perf("count")
         return {k: int(now[k] - self._start_counts[k]) for k in FACTOR_EVENTS}
