@@ -3,7 +3,7 @@
 (a) the clamped semi-cylinder (Sze et al. 2004) at P = 2000 against 1.71505, reached by
     adaptive load continuation (no stability check: the path is stable) from P = 0, and
     for naghdi also by one Newton solve at the full load with each update's largest entry
-    capped at R/2 and MUMPS LDL^T for the symmetric Jacobian ("naghdi 1 step": only the end
+    capped at R/2 ("naghdi 1 step": only the end
     state is wanted, and the path is stable), and by that solve on the n/2 x n/2 mesh followed
     by one on the n x n mesh from its interpolated state ("naghdi 2 meshes", m the even
     number nearest n/2);
@@ -42,10 +42,8 @@ def follow(prob, step, max_step, newton_options=None, **options):
     return sum(r.newton_its for r in path.records), len(path.records) - 1
 
 
-# the Jacobian is the energy's Hessian, symmetric: MUMPS LDL^T instead of LU (about a quarter
-# faster on the capped solve's indefinite iterates)
-ONE_STEP = dict(newton_max_it=60, descent=False, newton_max_update=0.5 * semicylinder.R,
-                newton_options={"pc_type": "cholesky"})
+# every Newton solve factors the symmetric Jacobian (the energy's Hessian) by MUMPS LDL^T
+ONE_STEP = dict(newton_max_it=60, descent=False, newton_max_update=0.5 * semicylinder.R, newton_options={})
 
 
 def semicylinder_case(model, n, one_step=False, **opts):

@@ -29,7 +29,7 @@ from pathlib import Path
 from leafshell.leaf import config as leaf_config
 
 COLUMNS = ("eps0_c", "eps0_final", "energy", "kappa_x", "w_max_over_W", "fold_angle", "mode", "stable", "B_v_over_B_l",
-           "dofs", "steps", "seconds")
+           "dofs", "steps", "failed_switch_attempts", "seconds")
 
 
 @dataclass

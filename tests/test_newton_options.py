@@ -1,4 +1,5 @@
-"""NewtonSolver's PETSc options: per-solver overrides take effect, the user's settings win."""
+"""NewtonSolver's PETSc options: per-solver overrides take effect, the user's settings win, and
+the Krylov-with-a-lagged-factor path agrees with exact Newton."""
 
 import numpy as np
 import pytest
@@ -8,8 +9,8 @@ from leafshell.solve.newton import NewtonSolver
 from leafshell.verify import cantilever
 
 
-def _factor_type(solver):
-    return solver.snes.getKSP().getPC().getType()
+def _max_it(solver):
+    return solver.snes.getTolerances()[3]
 
 
 @pytest.fixture
@@ -19,25 +20,34 @@ def problem():
 
 def test_an_override_takes_effect_after_a_default_solver(problem):
     first = NewtonSolver(problem)
-    second = NewtonSolver(problem, options={"pc_type": "cholesky"})
+    second = NewtonSolver(problem, options={"snes_max_it": 7})
     third = NewtonSolver(problem)
-    assert (_factor_type(first), _factor_type(second), _factor_type(third)) == ("lu", "cholesky", "lu")
-    # the Jacobian is symmetric (an energy Hessian): LDL^T and LU take the same Newton path
-    problem.load_factor.value = 0.05
-    lu = first.solve()
-    q_lu = problem.q.x.array.copy()
-    problem.q.x.array[:] = 0.0
-    ldlt = second.solve()
-    assert ldlt.iterations == lu.iterations
-    assert np.abs(problem.q.x.array - q_lu).max() <= 1e-9 * np.abs(q_lu).max()
+    assert (_max_it(first), _max_it(second), _max_it(third)) == (40, 7, 40)
 
 
 def test_the_users_option_wins_over_overrides(problem):
     db = PETSc.Options()
-    db["leafshell_pc_type"] = "cholesky"
+    db["leafshell_snes_max_it"] = 3
     try:
-        assert _factor_type(NewtonSolver(problem, options={"pc_type": "lu"})) == "cholesky"
-        assert _factor_type(NewtonSolver(problem)) == "cholesky"
+        assert _max_it(NewtonSolver(problem, options={"snes_max_it": 7})) == 3
+        assert _max_it(NewtonSolver(problem)) == 3
     finally:
-        db.delValue("leafshell_pc_type")
-    assert _factor_type(NewtonSolver(problem)) == "lu"
+        db.delValue("leafshell_snes_max_it")
+    assert _max_it(NewtonSolver(problem)) == 40
+
+
+def test_lagged_factor_and_exact_newton_reach_the_same_state(problem):
+    # the Jacobian is symmetric (an energy Hessian): both paths solve with its LDL^T
+    problem.load_factor.value = 0.05
+    exact = NewtonSolver(problem, reuse=False)
+    assert exact.snes.getKSP().getType() == "preonly"
+    assert exact.hessian.ksp.getPC().getType() == "cholesky"
+    res = exact.solve()
+    assert exact.hessian.factorisations == res.iterations  # one LDL^T per Newton iteration
+    q_exact = problem.q.x.array.copy()
+    problem.q.x.array[:] = 0.0
+    lagged = NewtonSolver(problem)
+    assert lagged.snes.getKSP().getType() == "gmres"
+    lagged.solve()
+    assert lagged.hessian.factorisations < exact.hessian.factorisations
+    assert np.abs(problem.q.x.array - q_exact).max() <= 1e-8 * np.abs(q_exact).max()

@@ -66,6 +66,7 @@ class LeafSpec:
     outline: np.ndarray | None = None
     grading: float = GRADING
     vein_aspect: float = 1.0
+    h_edge: float | None = None  # cell size at the outer edge (None: no edge refinement)
 
     @property
     def R_max(self) -> float:
@@ -162,7 +163,7 @@ def _vein_size(h_vein, h_lamina, r_max, n) -> float:
 
 
 def leaf_spec(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=None, taper=None, outline=None,
-              cells_across_vein=_MIN_ACROSS, order=1, grading=GRADING, vein_aspect=1.0) -> LeafSpec:
+              cells_across_vein=_MIN_ACROSS, order=1, grading=GRADING, vein_aspect=1.0, h_edge=None) -> LeafSpec:
     """Check the leaf parameters of :func:`leaf_mesh` and return them as a :class:`LeafSpec`.
 
     Raises ValueError with the reason for anything gmsh could not mesh as asked. No gmsh call.
@@ -177,6 +178,7 @@ def leaf_spec(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     h_lamina = _length("h_lamina", h_lamina)
     grading = _length("grading", grading)
     vein_aspect = _length("vein_aspect", vein_aspect)
+    h_edge = None if h_edge is None else min(_length("h_edge", h_edge), h_lamina)
     if vein_aspect < 1:
         raise ValueError(f"vein_aspect (cell length along the midvein / across it) must be >= 1, got {vein_aspect!r}")
     _check_fit(shape, W, r_base, r_tip, x_base, x_tip, pts)
@@ -185,7 +187,7 @@ def leaf_spec(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     h_v = _vein_size(h_vein, h_lamina, r_max, n)
     layers = max(n, math.ceil(2 * r_max / h_v * (1 - 1e-12)))
     return LeafSpec(shape, W, L, r_base, r_tip, tapered, x_base, x_tip, h_lamina, h_v, n, layers, int(order), pts,
-                    grading, vein_aspect)
+                    grading, vein_aspect, h_edge)
 
 
 # ----------------------------------------------------------------------------- gmsh model
@@ -481,7 +483,15 @@ def _set_size_field(spec: LeafSpec, vein: list[int], h_edge: float | None = None
     s = _num(h_target) if not spec.tapered else \
         f"({_num(h_target)}*max({r}/{_num(spec.R_max)}, {_num(TIP_FLOOR)}))"
     size = fld.add("MathEval")
-    fld.setString(size, "F", f"min({_num(spec.h_lamina)}, {s} + {_num(spec.grading)}*max(F{dist} - {r}, 0))")
+    expr = f"min({_num(spec.h_lamina)}, {s} + {_num(spec.grading)}*max(F{dist} - {r}, 0))"
+    if spec.h_edge is not None:  # and from h_edge at the outer edge, growing by the same grading
+        edge = fld.add("Distance")
+        outer = sorted(_curves(model.getBoundary(model.getEntities(2), combined=True, oriented=False)))
+        fld.setNumbers(edge, "CurvesList", outer)
+        total = sum(_curve_length(c) for c in outer)
+        fld.setNumber(edge, "Sampling", int(min(100000, math.ceil(4 * total / spec.h_edge) + 2)))
+        expr = f"min({expr}, {_num(spec.h_edge)} + {_num(spec.grading)}*F{edge})"
+    fld.setString(size, "F", expr)
     fld.setAsBackgroundMesh(size)
     gmsh.option.setNumber("Mesh.MeshSizeMax", spec.h_lamina)
 
@@ -605,7 +615,7 @@ class LeafMesh:
 
 def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=None, taper=None, outline=None,
               cells_across_vein=_MIN_ACROSS, comm=MPI.COMM_WORLD, order=1, grading=GRADING,
-              vein_aspect=1.0) -> LeafMesh:
+              vein_aspect=1.0, h_edge=None) -> LeafMesh:
     """Triangle mesh of a leaf: lamina (cell tag LAMINA=1) with the midvein strip |y| < R(x) (MIDVEIN=2).
 
     W, L: width (y) and length (x) of the rectangle, or the axes of the ellipse (shape="ellipse");
@@ -623,7 +633,8 @@ def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     become structured bands of cells vein_aspect times longer along the strip than across it,
     and the lamina next to the strip starts from that longer size (far fewer cells; a tapered
     strip or an outline whose layers are not four-sided bands stays isotropic).
-    order: geometric order (1 or 2).
+    order: geometric order (1 or 2). h_edge: if given, the cell size at the outer edge (where
+    edge waves live), growing by ``grading`` per unit distance from it up to h_lamina.
 
     Facets: EDGE=1 on the outer boundary, INTERFACE=2 on y = +-R(x) (interior facets). Ghost mode
     is shared_facet. Raises ValueError before any gmsh call for parameters that cannot work, and
@@ -632,6 +643,6 @@ def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     """
     spec = leaf_spec(W=W, L=L, R=R, shape=shape, h_lamina=h_lamina, h_vein=h_vein, taper=taper,
                      outline=outline, cells_across_vein=cells_across_vein, order=order, grading=grading,
-                     vein_aspect=vein_aspect)
+                     vein_aspect=vein_aspect, h_edge=h_edge)
     mesh, cell_tags, facet_tags = _gmsh_to_dolfinx(spec, comm)
     return LeafMesh(mesh, cell_tags, facet_tags, spec.W, spec.L, spec.R, spec.taper, spec.shape, spec)

@@ -26,13 +26,18 @@ class LeafConfig:
     midvein: 'cylinder' (strip equivalent to a cylinder of radius R, modulus E_v) or 'strip'
     (explicit strip_thickness, strip_modulus). profile: 'step' or 'tanh' (zeta0).
     penalty: interior-penalty parameter of koiter/fvk (0: the default, 10 for P2).
-    h_lamina: mesh size away from the midvein; cells_across_vein (>= 4); mesh_grading: growth
+    h_lamina: mesh size away from the midvein; h_edge: mesh size at the outer edge, growing by
+    mesh_grading inwards (0: no edge refinement; the run warns when the edge cells are too
+    coarse for the paper's edge waves at eps0_max and names the size that resolves them);
+    cells_across_vein (>= 4); mesh_grading: growth
     of the mesh size per unit distance from the midvein (a ratio, mm/mm); vein_cell_aspect
     (>= 1): midvein cells that many times longer along the strip than across it (structured
     layers; the lamina next to the strip starts from that length; tapered strips and
     outlines whose layers are not four-sided bands stay isotropic).
     eps0_start: shrinkage of the first state (solved from the seeded state); eps0_max: final
-    shrinkage; step/max_step: continuation steps in eps0; eps0_stations: strains the path lands
+    shrinkage; step/max_step: continuation steps in eps0; max_step_rel: no step longer than this
+    fraction of eps0 - eps0_start (0: off), so that past a critical strain near 0 (a thin leaf's
+    eps0_c is ~1e-4) the steps grow geometrically from its scale; eps0_stations: strains the path lands
     on exactly (besides its adaptive steps), e.g. those of a figure; bisect_rtol: relative
     width of the bracket eps0_c is bisected to; newton_step_limit: largest displacement
     change of one Newton update as a fraction of W (longer updates are scaled down; 0: no
@@ -70,6 +75,7 @@ class LeafConfig:
     model: str = "koiter"
     penalty: float = 0.0
     h_lamina: float = 1.0
+    h_edge: float = 0.0
     cells_across_vein: int = 4
     mesh_grading: float = 0.2
     vein_cell_aspect: float = 4.0
@@ -78,6 +84,7 @@ class LeafConfig:
     continuation: str = "natural"
     step: float = 0.002
     max_step: float = 0.01
+    max_step_rel: float = 0.5
     bisect_rtol: float = 1e-3
     newton_step_limit: float = 0.025
     newton_max_it: int = 25
@@ -129,6 +136,10 @@ def validate(c: LeafConfig) -> LeafConfig:
         _fail("zeta0", "the tanh profile needs zeta0 > 0")
     if c.shape == "outline" and len(c.outline) < 3:
         _fail("outline", "shape 'outline' needs at least 3 points [[x, y], ...]")
+    if not (isinstance(c.h_edge, (int, float)) and math.isfinite(c.h_edge) and c.h_edge >= 0):
+        _fail("h_edge", f"must be >= 0 (0: no edge refinement), got {c.h_edge!r}")
+    if not (isinstance(c.max_step_rel, (int, float)) and math.isfinite(c.max_step_rel) and c.max_step_rel >= 0):
+        _fail("max_step_rel", f"must be >= 0 (0: off), got {c.max_step_rel!r}")
     if not (math.isfinite(c.descent_step) and c.descent_step >= 0):
         _fail("descent_step", f"must be >= 0 (0: descent on any failed step), got {c.descent_step}")
     if c.newton_max_it < 2:

@@ -17,6 +17,6 @@ def continuation_options(config: LeafConfig, **overrides) -> ContinuationOptions
                    stations=tuple(float(v) for v in config.eps0_stations), bisect_rtol=config.bisect_rtol,
                    newton_max_update=config.newton_step_limit * config.W or None,
                    newton_max_it=config.newton_max_it, newton_divergence=config.newton_divergence or None,
-                   descent_step=config.descent_step or None)
+                   descent_step=config.descent_step or None, max_step_rel=config.max_step_rel or None)
     options.update(overrides)
     return ContinuationOptions(**options)

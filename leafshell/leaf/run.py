@@ -16,6 +16,7 @@ import numpy as np
 from leafshell.analysis import SurfaceSample, classify, measure_all
 from leafshell.io.run_files import RunFiles
 from leafshell.leaf.config import LeafConfig
+from leafshell.leaf.resolution import mesh_resolution
 from leafshell.leaf.scenario import build_leaf
 from leafshell.shell.probe import evaluate
 from leafshell.leaf.options import continuation_options
@@ -70,6 +71,9 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
     say(f"leaf: {leaf.mesh.describe()}")
     say(f"      model {config.model}, {prob.num_dofs} dofs; B_v/B_l = {leaf.stiffness_formula} = "
         f"{leaf.stiffness_ratio:.4g}")
+    res = mesh_resolution(leaf)
+    for w in res.warnings():
+        say(f"      warning: {w}")
     files = RunFiles(out, comm)
     if not restart:
         files.truncate(0)
@@ -126,6 +130,12 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
         "solve_seconds": solve_seconds,
         "factorisation_seconds": factor_seconds,
         "critical_parameter": path.critical[0]["parameter"] if path.critical else None,
+        "switch_attempts": len(path.switches),
+        "failed_switch_attempts": sum(not s.accepted for s in path.switches),
+        "edge_wavelength_estimate": res.edge_wavelength,
+        "edge_cell_size": res.edge_cell,
+        **cont.counts(),
+        "work_by_kind": path.work_by_kind(),
     }
     files.write_summary(summary)
     if comm.rank == 0:

@@ -51,7 +51,7 @@ def build_leaf(config: LeafConfig, comm=None) -> Leaf:
     comm = comm or MPI.COMM_WORLD
     shape = c.shape if c.shape != "outline" else "rectangle"
     kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, grading=c.mesh_grading,
-              vein_aspect=c.vein_cell_aspect, comm=comm)
+              vein_aspect=c.vein_cell_aspect, h_edge=c.h_edge or None, comm=comm)
     if c.shape == "outline":
         kw.update(outline=np.asarray(c.outline, dtype=float))
     else:

@@ -39,7 +39,9 @@ def plot_phase_diagram(rows, keys, png, *, title="final mode of each run", label
                 ax.scatter([r[xkey] for r in sel], [r[ykey] if ykey else 0 for r in sel], marker=marker, s=70,
                            facecolors=colour if stable else "none", edgecolors=colour,
                            label=mode if stable else f"{mode} (unstable)")
-    failed = [r for r in rows if r.get("status") == "failed"]
+    # a failed run has no summary: it is drawn only where its position is known (grid keys)
+    failed = [r for r in rows if r.get("status") == "failed" and r.get(xkey) is not None
+              and (ykey is None or r.get(ykey) is not None)]
     if failed:
         ax.scatter([r[xkey] for r in failed], [r[ykey] if ykey else 0 for r in failed], marker="x", c="k",
                    label="failed")

@@ -8,12 +8,15 @@ that split the energy by kind and tagged region. It assembles; solving is elsewh
 
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 import ufl
 from mpi4py import MPI
 from petsc4py import PETSc
 
 from leafshell.compat import dolfinx
+from leafshell.compat import jit_options as compat_jit_options
 from leafshell.shell import fields
 from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
 from leafshell.shell.loads import EdgeForce, EdgeMoment, PointForce, Pressure
@@ -50,6 +53,7 @@ class ShellProblem:
         self.conditions = tuple(conditions)
         self.loads = tuple(loads)
         self._check_tags()
+        jit_options = compat_jit_options(**(jit_options or {}))
         self.jit_options = jit_options
 
         x = ufl.SpatialCoordinate(mesh)
@@ -85,6 +89,10 @@ class ShellProblem:
         self.split_form = compile_(split)
         self.residual_form = compile_(residual)
         self.jacobian_form = compile_(jacobian)
+        self._jacobian_ufl = jacobian
+        self._constants = ufl.algorithms.analysis.extract_constants(jacobian)
+        self._action_forms = {}
+        self._scale_form = compile_(self.ctx.E * self.ctx.h * self.ctx.J * self.measure("dx", 2))
         self.bcs = self._dirichlet()
         self._point_dofs = self._locate_point_forces()
 
@@ -138,21 +146,26 @@ class ShellProblem:
         work = []
         for ld in self.loads:
             if isinstance(ld, EdgeForce):
-                w = ufl.dot(ufl.as_vector(ld.force), self.u), self.measure("ds", deg, ld.tag)
+                w = ufl.dot(self._constant(ld.force), self.u), self.measure("ds", deg, ld.tag)
             elif isinstance(ld, Pressure):
                 J0 = ufl.sqrt(ufl.det(metric(self.ctx.F0)))
-                w = ld.value * ufl.dot(unit_normal(self.ctx.F0), self.u) * J0, self.measure("dx", deg)
+                w = self._constant(ld.value) * ufl.dot(unit_normal(self.ctx.F0), self.u) * J0, self.measure("dx", deg)
             elif isinstance(ld, EdgeMoment):
                 ref = dolfinx.fem.Constant(self.mesh, dolfinx.default_scalar_type(0.0))
                 angle = self.model.edge_rotation(self.ctx, self.q, ld.axis, ref)
                 self._moment_refs.append((ref, self._edge_mean_forms(angle, ld.tag)))
-                w = ld.moment * angle, self.measure("ds", deg, ld.tag)
+                w = self._constant(ld.moment) * angle, self.measure("ds", deg, ld.tag)
             elif isinstance(ld, PointForce):
                 continue
             else:
                 raise TypeError(f"unsupported load {ld!r}")
             work.append(w)
         return work
+
+    def _constant(self, value):
+        """A load's number(s) as a dolfinx Constant: problems that differ only in their loads
+        share compiled forms."""
+        return dolfinx.fem.Constant(self.mesh, np.asarray(value, dtype=dolfinx.default_scalar_type))
 
     def _edge_mean_forms(self, expr, tag, degree=4):
         ds = self.measure("ds", degree, tag)
@@ -246,6 +259,43 @@ class ShellProblem:
         return out
 
     # ---------------------------------------------------------------- evaluation
+    def state_key(self) -> bytes:
+        """Digest of what the Jacobian depends on and a solve changes: the state q (this
+        rank's entries) and the values of the forms' Constants (load factor, shrinkage, ...).
+        Local: compare it on every rank (leafshell.solve.stability does)."""
+        h = hashlib.blake2b(self.q.x.array.tobytes(), digest_size=16)
+        for c in self._constants:
+            h.update(np.asarray(c.value).tobytes())
+        return h.digest()
+
+    def action_form(self, w):
+        """The compiled form of the Jacobian's action on the Function ``w`` (of V): assembling
+        it gives H(q) w without a matrix (compiled once per w)."""
+        key = id(w)
+        if key not in self._action_forms:
+            self._action_forms[key] = (w, dolfinx.fem.form(ufl.action(self._jacobian_ufl, w),
+                                                            jit_options=self.jit_options))
+        return self._action_forms[key][1]
+
+    def force_scale(self) -> float:
+        """The problem's own force scale (force units): the membrane stiffness integrated over
+        the reference surface, int E h dS, divided by the mesh's size. Absolute tolerances on
+        the residual are relative to it, so they hold in any units. Collective."""
+        from leafshell.solve.newton import mesh_size
+
+        stiffness = self.comm.allreduce(dolfinx.fem.assemble_scalar(self._scale_form))
+        return abs(stiffness) / mesh_size(self.mesh)
+
+    def elastic_energy(self) -> float:
+        """The stored elastic energy (stretching + bending + shear, no load work); never
+        negative for a coercive discretisation. Collective."""
+        self._weights.value[:] = 1.0
+        self._weights.value[KINDS.index("external")] = 0.0
+        try:
+            return self.comm.allreduce(dolfinx.fem.assemble_scalar(self.split_form))
+        finally:
+            self._weights.value[:] = 1.0
+
     def point_work(self) -> float:
         """Work of the point forces at unit load factor (collective)."""
         x = self.q.x.array

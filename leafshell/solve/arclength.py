@@ -7,7 +7,7 @@ from a converged point (q0, lam0) with unit tangent t = (t_q, t_l) solves
     R(q, lam) = 0,    <(q - q0, lam - lam0), t> = ds,
 
 by Newton with the bordered system solved by block elimination (two solves, one
-factorisation of the Jacobian J = dR/dq): J a = -R, J b = -dR/dlam, then
+LDL^T factorisation of the Jacobian J = dR/dq, the problem's Hessian): J a = -R, J b = -dR/dlam, then
 dlam = -(g + t_q.a) / (t_q.b + c2 t_l), dq = a + dlam b. dR/dlam is a central difference of
 the residual. Converged when |R| <= max(atol, rtol |R_0|) and |dq| <= stol |q| (the
 Newton solver's tolerances; not its round-off step, meant for states at rest, which an
@@ -23,7 +23,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from leafshell.compat import function_vector, petsc_vector
-from leafshell.solve.direct import mumps_ksp
 from leafshell.solve.newton import NewtonResult
 
 
@@ -43,9 +42,9 @@ class ArclengthSolver:
         self.problem, self.parameter, self.newton = problem, parameter, newton
         self.rtol, self.atol, self.stol, its = newton.snes.getTolerances()
         self.max_it = max_it or its
-        self.ksp = mumps_ksp(problem.comm, "lu", prefix)
+        self.hessian = newton.hessian
         self.c2 = None  # parameter weight, set from the first tangent
-        A = newton.A
+        A = self.hessian.A
         self.R, self.Rp, self.Rm = (petsc_vector(problem.residual_form) for _ in range(3))
         self.a, self.b = A.createVecRight(), A.createVecRight()
         self.x = function_vector(problem.q)
@@ -64,9 +63,7 @@ class ArclengthSolver:
         self.newton._residual(None, self.x, out)
 
     def _factor(self):
-        self.newton._jacobian(None, self.x, self.newton.A, self.newton.A)
-        self.ksp.setOperators(self.newton.A)
-        self.ksp.setUp()
+        self.hessian.factor()  # the Jacobian's LDL^T at the current state (reused if it is there)
 
     def _dR_dlam(self, lam):
         """Central difference of the residual in the parameter (into self.b's right-hand side)."""
@@ -79,8 +76,8 @@ class ArclengthSolver:
         return self.Rp
 
     def _solve(self, rhs, out):
-        self.ksp.solve(rhs, out)
-        reason = self.ksp.getConvergedReason()
+        self.hessian.solve(rhs, out)
+        reason = self.hessian.ksp.getConvergedReason()
         if reason < 0:
             raise RuntimeError(f"linear solve failed in the arclength corrector ({reason})")
         return out
@@ -173,5 +170,5 @@ class ArclengthSolver:
         return NewtonResult(False, -5, "DIVERGED_ARCLENGTH", it, res_norm, 2 * it)
 
     def destroy(self):
-        for obj in (self.ksp, self.R, self.Rp, self.Rm, self.a, self.b):
+        for obj in (self.R, self.Rp, self.Rm, self.a, self.b):
             obj.destroy()

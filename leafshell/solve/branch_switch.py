@@ -41,19 +41,25 @@ def energy_along(problem, q_u, v, amplitudes):
 
 
 def best_amplitude(problem, q_u, v, a_min, a_max):
-    """The amplitude a in [a_min, a_max] (doubling) with the lowest energy along q_u + a v."""
+    """The amplitude a in [a_min, a_max] (doubling) with the lowest finite energy along
+    q_u + a v (a non-finite energy, e.g. of a degenerate surface, is never chosen; a_min if
+    none is finite)."""
     amps = [a_min]
     while amps[-1] * 2 <= a_max:
         amps.append(amps[-1] * 2)
     energies = energy_along(problem, q_u, v, amps)
-    i = int(np.argmin(energies))
+    finite = np.where(np.isfinite(energies), energies, np.inf)
+    i = int(np.argmin(finite))
     return amps[i], float(energies[i])
 
 
-def switch_branch(problem, solver, hessian, modes, *, a_min, a_max, report=None):
+def switch_branch(problem, solver, hessian, modes, *, a_min, a_max, energy_tol=0.0, report=None):
     """Try each (eigenvalue, mode) and both signs; returns (accepted, attempts).
 
-    On acceptance problem.q holds the new stable state; otherwise it is restored to q_u.
+    An attempt is accepted when Newton converged, the state has no negative (or zero)
+    direction, a lower energy than q_u and an elastic energy not below -energy_tol (a
+    negative one means the discretisation is not coercive there). On acceptance problem.q
+    holds the new stable state; otherwise it is restored to q_u.
     """
     q_u = problem.q.x.array.copy()
     e_u = problem.energy()
@@ -73,8 +79,10 @@ def switch_branch(problem, solver, hessian, modes, *, a_min, a_max, report=None)
             if converged:
                 inertia = hessian.inertia()
                 energy = problem.energy()
-                ok = inertia.negative == 0 and energy < e_u
-                why = "accepted" if ok else ("still unstable" if inertia.negative else "energy not lower")
+                coercive = problem.elastic_energy() >= -energy_tol
+                ok = inertia.stable and energy < e_u and coercive
+                why = "accepted" if ok else ("negative elastic energy" if not coercive else
+                                             "still unstable" if not inertia.stable else "energy not lower")
                 att = SwitchAttempt(k, lam_k, sign, a, True, inertia.negative, energy, ok, why)
             else:
                 att = SwitchAttempt(k, lam_k, sign, a, False, -1, float("nan"), False, res.reason_name)

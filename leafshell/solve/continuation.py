@@ -20,9 +20,17 @@ from leafshell.solve import checkpoint
 from leafshell.solve.arclength import ArclengthSolver, Tangent
 from leafshell.solve.branch_switch import switch_branch
 from leafshell.solve.descent import minimize
-from leafshell.solve.newton import NewtonSolver, NotConverged
+from leafshell.solve.locate import CriticalBracket
+from leafshell.solve.newton import NewtonSolver, NotConverged, mesh_size
 from leafshell.solve.progress import Progress
 from leafshell.solve.stability import Hessian
+
+
+# an elastic energy below -ENERGY_TOL_REL times the problem's energy scale (force scale x
+# mesh size: the membrane stiffness integrated over the surface) is not round-off
+ENERGY_TOL_REL = 1e-14
+
+SWITCH_TRIES = 3  # switch points past a critical one: switch_offset, 4 and 16 times it
 
 
 class ContinuationError(RuntimeError):
@@ -31,6 +39,11 @@ class ContinuationError(RuntimeError):
     def __init__(self, message, path):
         super().__init__(message)
         self.path = path
+
+
+class DiscretisationError(ContinuationError):
+    """A state the discretisation cannot be trusted at: negative elastic energy, a stress-free
+    start with negative Hessian directions (not coercive), or a non-finite energy."""
 
 
 @dataclass
@@ -75,7 +88,18 @@ class ContinuationOptions:
     fold, converging ones never grow it); newton_max_update: step-length limit
     of each Newton update (largest entry, units of the unknowns; None: off; see
     NewtonSolver); stations: parameter values the path lands on exactly (e.g. the strains of
-    a figure), besides its adaptive steps."""
+    a figure), besides its adaptive steps; min_step: a step cut below min_step times the
+    distance travelled from the start (times the first step at the start) ends the path;
+    switch_offset: a branch switch starts at parameter_c + switch_offset (parameter_c -
+    start), just past the located critical point, where few directions are negative and the
+    buckled branch is near, then 4 and 16 times as far if no stable branch is found there
+    (never past the step that crossed it); max_step_rel: if set,
+    no step exceeds this multiple of the distance from the start (steps then grow
+    geometrically from a critical point near the start, whatever its scale); newton_reuse:
+    Newton solves with the last Hessian factor as a preconditioner (False: a factorisation
+    per Newton iteration); mode_search_reuse: SLEPc's shift-invert at 0 uses the Hessian's
+    factor (False: its own); predictor: 'tangent' (dq/dparameter from the state's factor, when
+    the stability check made it) or 'secant' (through the last two states of the branch)."""
 
     step: float = 0.01
     min_step: float = 1e-6
@@ -98,6 +122,11 @@ class ContinuationOptions:
     newton_max_it: int = 25
     newton_divergence: float | None = None
     newton_max_update: float | None = None
+    switch_offset: float = 0.25
+    max_step_rel: float | None = None
+    newton_reuse: bool = True
+    mode_search_reuse: bool = True
+    predictor: str = "tangent"
 
 
 @dataclass
@@ -111,6 +140,18 @@ class Path:
     def as_dict(self):
         return {"records": [asdict(r) for r in self.records], "critical": self.critical,
                 "switches": [asdict(s) for s in self.switches]}
+
+    def work_by_kind(self) -> dict:
+        """{record kind: {"states", "assemblies", "factorisations", ...}} summed over the records
+        (the work spent reaching each), steps reached by an energy descent as kind "descent"."""
+        out = {}
+        for r in self.records:
+            kind = "descent" if r.kind == "step" and "energy descent" in r.note else r.kind
+            row = out.setdefault(kind, {"states": 0})
+            row["states"] += 1
+            for k, v in r.extra.get("work", {}).items():
+                row[k] = row.get(k, 0) + v
+        return out
 
     @staticmethod
     def from_dict(d):
@@ -159,19 +200,33 @@ class Continuation:
         newton = {"snes_max_it": self.opts.newton_max_it}
         if self.opts.newton_divergence is not None:
             newton["snes_divergence_tolerance"] = self.opts.newton_divergence
-        self.solver = NewtonSolver(problem, options={**newton, **(newton_options or {})},
-                                   max_update=self.opts.newton_max_update)
-        self.hessian = Hessian(problem)
+        self.hessian = Hessian(problem, reuse_for_modes=self.opts.mode_search_reuse)
+        self.solver = NewtonSolver(problem, hessian=self.hessian, options={**newton, **(newton_options or {})},
+                                   max_update=self.opts.newton_max_update, reuse=self.opts.newton_reuse)
+        scale = problem.force_scale() * mesh_size(problem.mesh)
+        self.energy_tol = ENERGY_TOL_REL * scale  # elastic energies below -energy_tol are not coercive
         self.path = Path()
         self._t0 = time.perf_counter()
         self._previous = self._last = None
         self.stopped = False  # True when the path ended at an instability (stop_at_instability)
+        if self.opts.predictor not in ("tangent", "secant"):
+            raise ValueError(f"unknown predictor {self.opts.predictor!r} (tangent or secant)")
         if self.opts.method not in ("natural", "arclength"):
             raise ValueError(f"unknown continuation method {self.opts.method!r} (natural or arclength)")
         self.arclength = ArclengthSolver(problem, parameter, self.solver) if self.opts.method == "arclength" else None
         self._tangent = self._ds = self._ds0 = None
 
     # --------------------------------------------------------------- helpers
+    def counts(self) -> dict:
+        """Work done so far: accepted states, Hessian assemblies and LDL^T factorisations (those
+        of the energy descents' shifted matrices apart), Jacobian actions (Krylov products) and
+        Newton iterations. Every rank has the same numbers."""
+        h, s = self.hessian, self.solver
+        return {"accepted_states": len(self.path.records), "assemblies": h.assemblies,
+                "factorisations": h.factorisations, "shifted_factorisations": h.shifted_factorisations,
+                "jacobian_actions": s.action.count if s.action is not None else 0,
+                "newton_iterations": s.iterations_total}
+
     @property
     def value(self) -> float:
         return float(self.parameter.value)
@@ -180,13 +235,27 @@ class Continuation:
         self.parameter.value = v
 
     def _record(self, kind, its, inertia, note="", extra=None) -> StepRecord:
+        """The record of the current (converged) state; raises DiscretisationError for a
+        non-finite energy or a negative elastic energy, which no reported state may have."""
         neg, zero = (inertia.negative, inertia.zero) if inertia is not None else (-1, -1)
+        energy, elastic = self.problem.energy(), self.problem.elastic_energy()
+        if not (np.isfinite(energy) and np.isfinite(elastic)):
+            raise DiscretisationError(f"non-finite energy ({energy}) at {self.name} = {self.value:.6g}", self.path)
+        if elastic < -self.energy_tol:
+            raise DiscretisationError(
+                f"negative elastic energy {elastic:.4g} at {self.name} = {self.value:.6g}: the discretisation is "
+                f"not coercive here (koiter/fvk: raise the interior penalty, option penalty; or refine the mesh)",
+                self.path)
         stable = inertia is not None and inertia.stable
-        rec = StepRecord(len(self.path.records), kind, self.value, its, neg, zero, self.problem.energy(),
+        rec = StepRecord(len(self.path.records), kind, self.value, its, neg, zero, energy,
                          max_deflection(self.problem), stable, time.perf_counter() - self._t0, note, extra or {})
         return rec
 
     def _accept(self, rec, branch_changed=False):
+        work = {k: v for k, v in self.counts().items() if k != "accepted_states"}
+        mark = getattr(self, "_work_mark", {k: 0 for k in work})
+        rec.extra["work"] = {k: work[k] - mark.get(k, 0) for k in work}  # spent since the previous state
+        self._work_mark = work
         self._previous = None if branch_changed or not self.path.records else self._last
         self._last = (self.value, self.problem.q.x.array.copy())
         self.problem.after_step()
@@ -238,13 +307,17 @@ class Continuation:
                 a = meta["arclength"]
                 self._ds, self._ds0, self.arclength.c2 = a["ds"], a["ds0"], a["c2"]
                 self._tangent = Tangent(meta["extra"]["tangent"], a["t_lam"])
-        self.progress = Progress(self.problem.comm, start if not resumed else self.path.records[0].parameter, stop,
+        self.start = start if not resumed else self.path.records[0].parameter
+        self.progress = Progress(self.problem.comm, self.start, stop,
                                  name=self.name, enabled=o.progress)
         try:
             if resumed:
                 self.progress.message(f"resumed from checkpoint at {self.name} = {self.value:.6g} "
                                       f"({len(self.path.records)} states)")
                 self.problem.after_step()
+                # the uninterrupted run's next Newton solve preconditions with this state's
+                # factor (its stability check): factor it again, so the resumed path is the same
+                self._inertia()
             else:
                 note = ""
                 q_start = self.problem.q.x.array.copy()
@@ -257,6 +330,7 @@ class Continuation:
                     note = "reached by energy descent (Newton alone failed)"
                 inertia = self._inertia()
                 rec = self._record("start", res.iterations, inertia, note=note)
+                self._check_coercive_start(inertia)
                 if inertia is not None and inertia.negative > 0 and o.switch and o.method == "natural":
                     self._bifurcate_at_start(rec)
                 else:
@@ -273,8 +347,14 @@ class Continuation:
         return self.path
 
     def _predict(self, trial):
-        """Secant predictor from the last two accepted states of the current branch."""
+        """The state Newton starts from at ``trial``: the tangent predictor q + (trial - value)
+        dq/dparameter when the Hessian's factor is of the current state (after its stability
+        check: dq/dparameter costs two residuals and one solve, and gets the membrane stresses
+        right to first order, so the lagged factor stays a good preconditioner); else the secant
+        through the last two accepted states of the current branch; else the current state."""
         q = self.problem.q.x.array.copy()
+        if self.opts.predictor == "tangent" and self.hessian.factor_is_current:
+            return q + (trial - self.value) * self._tangent_q()
         if self._previous is None:
             return q
         lam_prev, q_prev = self._previous
@@ -283,11 +363,35 @@ class Continuation:
             return q
         return q + (trial - lam) / (lam - lam_prev) * (q - q_prev)
 
+    def _tangent_q(self):
+        """dq/dparameter = -H^-1 dR/dparameter at the current state (a full dof array), with the
+        current factor; dR/dparameter by a central difference."""
+        from leafshell.compat import dolfinx
+
+        prob, lam = self.problem, self.value
+        d = 1e-6 * max(abs(lam), abs(self.opts.step))
+        rp = prob.assemble_residual(None)
+        self._set(lam + d)
+        prob.assemble_residual(rp)
+        self._set(lam - d)
+        rm = prob.assemble_residual(None)
+        self._set(lam)
+        rp.axpy(-1.0, rm)
+        rp.scale(-1.0 / (2 * d))
+        rp.array[self.hessian.dirichlet_rows] = 0.0
+        t = dolfinx.fem.Function(prob.V)
+        self.hessian.solve(rp, t.x.petsc_vec)
+        t.x.scatter_forward()
+        for v in (rp, rm):
+            v.destroy()
+        return t.x.array.copy()
+
     def _advance(self, stop):
         o = self.opts
         lam = self.value
         q_lo = self.problem.q.x.array.copy()
         was_stable = not self.path.records or self.path.records[-1].stable
+        self.step = self._capped(self.step)
         trial = min(lam + self.step, stop)
         note = ""
         try:
@@ -303,13 +407,14 @@ class Continuation:
             self.step *= 0.5
             self.progress.message(f"      step to {trial:.6g} failed ({exc.result.reason_name}); "
                                   f"step halved to {self.step:.3g}")
-            if self.step < o.min_step:
-                raise ContinuationError(f"minimum step {o.min_step:g} reached at {self.name} = {lam:.6g}",
+            if self.step < self._min_step():
+                raise ContinuationError(f"minimum step {self._min_step():.3g} reached at {self.name} = {lam:.6g}",
                                         self.path) from exc
             return
         inertia = self._inertia()
         # the next step is chosen before the state is accepted, so the checkpoint holds it
-        self.step = float(np.clip(self.step * step_factor(res.iterations, o.target_its), o.min_step, o.max_step))
+        self.step = self._capped(float(np.clip(self.step * step_factor(res.iterations, o.target_its),
+                                               self._min_step(), o.max_step)))
         if inertia is not None and was_stable and inertia.negative > 0 and (o.switch or o.stop_at_instability):
             self._bifurcate(lam, q_lo, trial, res)
         elif inertia is not None and inertia.negative > 0 and o.switch:
@@ -331,48 +436,134 @@ class Continuation:
         return res
 
     def _bifurcate(self, lo, q_lo, hi, res_hi):
-        """Stability lost between lo (stable, state q_lo) and hi: bisect, then switch branch."""
+        """Stability lost between lo (stable, state q_lo) and hi: locate the critical parameter
+        (leafshell.solve.locate: regula falsi on the eigenvalue nearest zero, inside the
+        inertia's bracket), then switch branch."""
         o = self.opts
         q_trial, trial, its_trial = self.problem.q.x.array.copy(), hi, res_hi.iterations
         q_hi = q_trial
-        while (hi - lo) > o.bisect_rtol * abs(hi):
-            mid = 0.5 * (lo + hi)
-            try:
-                res = self._solve_at(mid, 0.5 * (q_lo + q_hi))
-            except NotConverged:
-                try:
-                    res = self._solve_at(mid, q_lo)
-                except NotConverged:
-                    self.progress.message(f"      bisection stopped: Newton failed at {self.name} = {mid:.6g}")
-                    break
-            inertia = self.hessian.inertia()
-            if inertia.negative == 0:
-                lo, q_lo = mid, self.problem.q.x.array.copy()
-            else:
-                hi, q_hi = mid, self.problem.q.x.array.copy()
-        critical = 0.5 * (lo + hi)
-        self.path.critical.append({"parameter": critical, "bracket": [lo, hi], "kind": "bifurcation",
-                                   "bisected": bool((hi - lo) <= o.bisect_rtol * abs(hi))})
-        self.progress.message(f"      stability lost: critical {self.name} = {critical:.6g} (bracket [{lo:.6g}, {hi:.6g}])")
-        # the stable side is a valid state: report it
+        mu_hi = self._nearest_zero_eigenvalue(negative=True)
         self._set(lo)
         self.problem.q.x.array[:] = q_lo
-        self._accept(self._record("bisect", 0, self.hessian.inertia(), note="last stable before instability"),
+        inertia_lo = self.hessian.inertia()
+        bracket = CriticalBracket(lo, hi, o.bisect_rtol, self._nearest_zero_eigenvalue(negative=False), mu_hi)
+        while not bracket.done():
+            point = bracket.next_point()
+            try:
+                self._solve_at(point, q_lo + (point - lo) / (hi - lo) * (q_hi - q_lo))
+            except NotConverged:
+                try:
+                    self._solve_at(point, q_lo)
+                except NotConverged:
+                    self.progress.message(f"      critical point search stopped: Newton failed at {self.name} = {point:.6g}")
+                    break
+            inertia = self.hessian.inertia()
+            stable = inertia.negative == 0
+            bracket.update(point, stable, self._nearest_zero_eigenvalue(negative=not stable))
+            if stable:
+                lo, q_lo, inertia_lo = point, self.problem.q.x.array.copy(), inertia
+            else:
+                hi, q_hi = point, self.problem.q.x.array.copy()
+        critical = 0.5 * (lo + hi)
+        self.path.critical.append({"parameter": critical, "bracket": [lo, hi], "kind": "bifurcation",
+                                   "bisected": bool(bracket.done()), "evaluations": bracket.evaluations})
+        self.progress.message(f"      stability lost: critical {self.name} = {critical:.6g} (bracket [{lo:.6g}, {hi:.6g}], "
+                              f"{bracket.evaluations} states)")
+        # the stable side is a valid state: report it (its inertia is the one computed there)
+        self._set(lo)
+        self.problem.q.x.array[:] = q_lo
+        self.problem.q.x.scatter_forward()
+        self._accept(self._record("bisect", 0, inertia_lo, note="last stable before instability"),
                      branch_changed=True)
         if o.stop_at_instability:
             self.stopped = True
             return
-        # switch from the end of the step, further past the critical point than hi, where the
-        # critical eigenvalue is clearly negative and the buckled branch clearly lower
-        self._set(trial)
-        self.problem.q.x.array[:] = q_trial
-        self._switch(its_trial)
+        self._switch_past(critical, hi, q_hi, trial, q_trial, its_trial)
+
+    def _nearest_zero_eigenvalue(self, negative: bool):
+        """The Hessian's eigenvalue nearest zero of the given sign at the current state (None
+        if the mode search returns none)."""
+        modes = self.hessian.lowest_modes(1, n_negative=1 if negative else None)
+        values = [m[0] for m in modes if (m[0] < 0) == negative]
+        if not values:
+            return None
+        return max(values) if negative else min(values)
+
+    def _switch_past(self, critical, hi, q_hi, trial, q_trial, its_trial):
+        """Switch branch from just past ``critical``: at critical + f (critical - start) for f =
+        switch_offset, 4 and 16 times it in turn, until one switch succeeds (never before hi,
+        the bracket's unstable end, nor past trial, the end of the step that crossed it; each
+        from the unstable state there, by Newton from the state at hi). Close past the critical
+        point few directions are negative and the new branch follows the critical mode, but in
+        a thin shell its energy is then barely below the unstable state's; further on the
+        separation is clear. The last point tried is recorded if none succeeds."""
+        o = self.opts
+        dist = abs(critical - self.start)
+        offsets = [o.switch_offset * 4**k for k in range(SWITCH_TRIES)]
+        for k, offset in enumerate(offsets):
+            lam_s = min(trial, max(hi, critical + offset * dist))
+            last = lam_s >= trial or k == len(offsets) - 1
+            its = its_trial
+            if lam_s < trial:
+                try:
+                    its = self._solve_at(lam_s, q_hi).iterations
+                except NotConverged:
+                    lam_s, last = trial, True
+            if lam_s >= trial:
+                self._set(trial)
+                self.problem.q.x.array[:] = q_trial
+                self.problem.q.x.scatter_forward()
+            if self._attempt_switch():
+                self._accept_switch(its)
+                return
+            if last:
+                self._accept(self._record("step", its, self.hessian.inertia(), note="UNSTABLE: no stable branch found"))
+                return
+            self.progress.message(f"      no stable branch at {self.name} = {lam_s:.6g}; trying further past the critical point")
+
+    def _capped(self, step: float) -> float:
+        """``step`` within max_step_rel times the distance from the start (when set and away
+        from the start)."""
+        dist = abs(self.value - self.start)
+        if self.opts.max_step_rel is None or dist == 0:
+            return step
+        return min(step, self.opts.max_step_rel * dist)
+
+    def _min_step(self) -> float:
+        """The smallest step before the path gives up: min_step relative to the distance from
+        the start (to the first step at the start)."""
+        return self.opts.min_step * (abs(self.value - self.start) or self.opts.step)
+
+    def _check_coercive_start(self, inertia):
+        """A stress-free start (no elastic energy) with a negative direction means the
+        discretisation is not coercive: DiscretisationError, never a path from it."""
+        if inertia is None or inertia.negative == 0:
+            return
+        if self.problem.elastic_energy() <= self.energy_tol:
+            raise DiscretisationError(
+                f"the stress-free start ({self.name} = {self.value:.6g}) has {inertia.negative} negative Hessian "
+                f"direction(s): the discretisation is not coercive (koiter/fvk: raise the interior penalty, option "
+                f"penalty; check the parameterisation of the reference surface)", self.path)
 
     def _bifurcate_at_start(self, rec):
         self.progress.message(f"      start state unstable ({rec.negative} negative directions): switching")
         self._switch(rec.newton_its)
 
     def _switch(self, its):
+        """Try to leave the current unstable state for a stable branch; record the outcome."""
+        if self._attempt_switch():
+            self._accept_switch(its)
+        else:
+            self._accept(self._record("step", its, self.hessian.inertia(), note="UNSTABLE: no stable branch found"))
+
+    def _accept_switch(self, its):
+        self.step = self._capped(self.opts.step)  # the new branch's slope is unknown: start it with the first step
+        self._accept(self._record("switch", its, self.hessian.inertia(), note="switched onto a stable branch"),
+                     branch_changed=True)
+
+    def _attempt_switch(self) -> bool:
+        """Branch switching from the current unstable state along its negative modes (see
+        branch_switch); True with the stable state in problem.q, else the state is restored."""
         o = self.opts
         n_neg = self.hessian.inertia().negative
         modes = [m for m in self.hessian.lowest_modes(o.n_modes, n_negative=n_neg) if m[0] < 0][: o.n_modes]
@@ -384,13 +575,8 @@ class Continuation:
                                   f"{att.reason} (negative {att.negative}, energy {att.energy:.7g})")
 
         ok, _ = switch_branch(self.problem, self.solver, self.hessian, modes, a_min=o.switch_amplitude[0],
-                              a_max=o.switch_amplitude[1], report=report)
-        inertia = self.hessian.inertia()
-        if ok:
-            self.step = o.step  # the new branch's slope is unknown: start it with the first step
-            self._accept(self._record("switch", its, inertia, note="switched onto a stable branch"), branch_changed=True)
-        else:
-            self._accept(self._record("step", its, inertia, note="UNSTABLE: no stable branch found"))
+                              a_max=o.switch_amplitude[1], energy_tol=self.energy_tol, report=report)
+        return ok
 
     # --------------------------------------------------------------- pseudo-arclength
     def _advance_arclength(self, stop):

@@ -4,20 +4,26 @@ Used to leave a saddle (an unstable equilibrium) for a nearby local minimum: New
 indefinite Hessian is attracted back to the saddle; here each step solves
 (H + sigma D) dx = -g, with D = diag(H) and sigma raised until the shifted matrix is
 positive definite (checked by its inertia), then takes a backtracking (Armijo) line search
-on the energy, so the energy decreases monotonically. sigma shrinks after good steps. The
-result is only a starting point: the caller must polish it with Newton and check it.
+on the energy, so the energy decreases monotonically. sigma shrinks after good steps.
+
+With ``lag`` (the default), once sigma has shrunk below SIGMA_LAG (the steps are Newton
+steps), a step reuses the last positive-definite factorisation instead of assembling and
+factoring at the new state (any positive-definite model gives a descent direction), as long
+as the previous step took its full length and decreased the energy by at least LAG_RATIO of
+what its quadratic model predicted; otherwise the state's own shifted Hessian is assembled
+and factored. The result is only a starting point: the caller must
+polish it with Newton and check it.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from petsc4py import PETSc
 
 from leafshell.compat import dolfinx, function_vector
-from leafshell.solve.direct import mumps_ksp
-from leafshell.solve.stability import factor_inertia
 
 
 @dataclass
@@ -27,6 +33,7 @@ class DescentResult:
     gradient_norm: float
     sigma: float
     converged: bool
+    factorisations: int = 0
 
 
 def _gradient(problem, b):
@@ -40,39 +47,64 @@ def _gradient(problem, b):
 # C): the small first steps follow the energy downhill from where the state is.
 SIGMA0 = 1e-2  # first shift, relative to diag(H)
 SHRINK = 0.25  # sigma *= SHRINK after a full (alpha = 1) step, *= 2 after a shortened one
+SIGMA_MAX = 1e12  # a shift this large that still leaves H + sigma D indefinite ends the descent
+LAG_RATIO = 0.5  # a lagged factor is kept while steps realise this fraction of their predicted decrease
+SIGMA_LAG = 1e-6  # ... and only once the shift is this small (Newton-like steps; larger shifts still shrink)
 
 
-def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=SHRINK, report=None) -> DescentResult:
-    """Decrease the energy of ``problem`` from its current state (collective).
+def _shift_until_definite(hessian, sigma):
+    """Factor H + sigma |diag H| at the current state, raising sigma until it is positive
+    definite. Returns (sigma, d) or (None, None) when H is not finite or no shift helps."""
+    A = hessian.assemble()
+    d = A.getDiagonal()
+    d.abs()
+    if not math.isfinite(d.norm(PETSc.NormType.INFINITY)):
+        d.destroy()
+        return None, None
+    while not hessian.shifted_inertia(sigma, d).stable:
+        sigma = max(10.0 * sigma, 1e-6)
+        if sigma > SIGMA_MAX:  # diag(H) has zeros where H is not positive: no shift helps
+            d.destroy()
+            return None, None
+    return sigma, d
 
-    Stops when |g| <= rtol |g_0| with sigma below 1e-8, or after max_it iterations."""
+
+def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=SHRINK, lag=True,
+             report=None) -> DescentResult:
+    """Decrease the energy of ``problem`` from its current state (collective). ``hessian``: the
+    problem's leafshell.solve.stability.Hessian (its shifted factorisation keeps one
+    symbolic analysis for every shift and every call).
+
+    Stops when |g| <= rtol |g_0| with sigma below 1e-8 after a step with the state's own
+    factor, or after max_it iterations, or when the energy, the gradient or the Hessian is
+    not finite (converged False)."""
     q = problem.q
     x = function_vector(q)
     b = x.duplicate()
     dx = x.duplicate()
-    ksp = mumps_ksp(problem.comm, "cholesky")
     sigma = sigma0
     energy = problem.energy()
     g0 = _gradient(problem, b).norm()
     gnorm = g0
-    it = 0
-    shifted = None  # one matrix for every shift, so MUMPS reuses its symbolic analysis
+    it = factorisations = 0
+    finite = math.isfinite(energy) and math.isfinite(g0)
+    fresh_needed = True
+    d = None
     for it in range(1, max_it + 1):
-        A = hessian.assemble()
-        d = A.getDiagonal()
-        d.abs()
-        while True:  # shift until positive definite
-            if shifted is None:
-                shifted = A.copy()
-            else:
-                A.copy(shifted, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
-            shifted.setDiagonal(_axpy_copy(A.getDiagonal(), sigma, d), addv=PETSc.InsertMode.INSERT_VALUES)
-            if factor_inertia(ksp, shifted).stable:
+        if not finite:
+            break
+        fresh = fresh_needed or not lag or sigma > SIGMA_LAG
+        if fresh:
+            if d is not None:
+                d.destroy()
+            sigma, d = _shift_until_definite(hessian, sigma)
+            factorisations += 1
+            if sigma is None:
+                finite = False
                 break
-            sigma = max(10.0 * sigma, 1e-6)
         _gradient(problem, b)
         b.scale(-1.0)
-        ksp.solve(b, dx)
+        hessian.solve_shifted(b, dx)
         slope = -b.dot(dx)  # g . dx < 0
         q0 = q.x.array.copy()
         alpha, accepted = 1.0, False
@@ -85,26 +117,30 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=S
                 accepted = True
                 break
             alpha *= 0.5
-        d.destroy()
         if not accepted:
             q.x.array[:] = q0
             q.x.scatter_forward()
-            sigma *= 10.0
+            if fresh:
+                sigma *= 10.0
+            fresh_needed = True
             continue
+        # the quadratic model of a full step predicts a decrease of -slope / 2
+        realised = (energy - e_new) / max(-0.5 * slope, 1e-300)
+        fresh_needed = alpha < 1.0 or realised < LAG_RATIO
         energy = e_new
-        sigma = sigma * shrink if alpha == 1.0 else sigma * 2.0
+        if fresh:
+            sigma = sigma * shrink if alpha == 1.0 else sigma * 2.0
         gnorm = _gradient(problem, b).norm()
+        if not math.isfinite(gnorm):
+            finite = False
+            break
         if report:
             report(it, energy, gnorm, sigma, alpha)
         if gnorm <= rtol * g0 and sigma < 1e-8:
-            break
-    for obj in (b, dx, ksp, shifted):
+            if fresh:
+                break
+            fresh_needed = True  # confirm with the state's own factor
+    for obj in (b, dx, d):
         if obj is not None:
             obj.destroy()
-    return DescentResult(it, energy, gnorm, sigma, bool(gnorm <= rtol * max(g0, 1e-300)))
-
-
-def _axpy_copy(y, a, x):
-    """y + a x (y is modified and returned)."""
-    y.axpy(a, x)
-    return y
+    return DescentResult(it, energy, gnorm, sigma, bool(finite and gnorm <= rtol * max(g0, 1e-300)), factorisations)

@@ -1,8 +1,13 @@
-"""Newton's method for a ShellProblem with PETSc SNES, the energy as objective, MUMPS.
+"""Newton's method for a ShellProblem with PETSc SNES, the energy as objective, one LDL^T factor.
 
-Options live under a prefix (default ``leafshell_``): any ``-leafshell_snes_*``,
-``-leafshell_ksp_*``, ``-leafshell_pc_*`` or ``-leafshell_mat_mumps_*`` option given on the
-command line or in PETSc.Options() overrides the defaults set here.
+Every linear solve goes through the problem's Hessian (leafshell.solve.stability): its MUMPS
+LDL^T factorisation is both Newton's solver and the stability check of the converged state.
+With ``reuse`` (the default) the factor of an earlier state preconditions GMRES on the exact
+Jacobian action (an assembled action form, no matrix), and the Hessian is refactored only
+when the Krylov solve stalls; without it every Newton iteration assembles and factors (exact
+Newton). Options live under a prefix (default ``leafshell_``): any ``-leafshell_snes_*`` or
+``-leafshell_ksp_*`` option given on the command line or in PETSc.Options() overrides the
+defaults set here; the factorisation's options are the Hessian's (``-leafshell_hessian_*``).
 """
 
 from __future__ import annotations
@@ -11,11 +16,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from mpi4py import MPI
 from petsc4py import PETSc
 
-from leafshell.compat import apply_dirichlet, dolfinx, function_vector, petsc_matrix, petsc_vector
-
-_PLACED = {}  # options-database entries put there by a NewtonSolver: {key: value as placed}
+from leafshell.compat import apply_dirichlet, dolfinx, function_vector, petsc_vector
+from leafshell.solve.direct import place_defaults, remove_placed
 
 UNLIMITED_DIVERGENCE = 1e30  # a divergence tolerance that never triggers (every PETSc version)
 
@@ -24,27 +29,29 @@ UNLIMITED_DIVERGENCE = 1e30  # a divergence tolerance that never triggers (every
 # state at 0 has |dx| <= stol |x| never, and stiff problems' round-off can exceed atol)
 ROUNDOFF_STEP = 1e-12
 
+# The absolute residual tolerance, relative to the problem's force scale (ShellProblem.
+# force_scale: int E h dS over the mesh size): a residual at this level is round-off of the
+# membrane forces in any units (an absolute 1e-10 "converged" an E = 1 shell after one step)
+ATOL_REL = 1e-15
+
+# Krylov with a lagged factor: the Hessian is refactored at the next Newton iteration once a
+# linear solve took more than REFACTOR_ITS iterations, or at once when one failed
+KRYLOV_MAX_IT = 12
+KRYLOV_RTOL = 1e-9
+REFACTOR_ITS = 12
+
 DEFAULTS = {
     "snes_type": "newtonls",
     "snes_linesearch_type": "basic",  # full Newton steps; bt/cp (which see the objective) via options
     "snes_rtol": 1e-9,
-    "snes_atol": 1e-10,
     "snes_stol": 1e-9,  # |dx| <= stol |x|: with quadratic convergence the error is then ~1e-18 |x|
     "snes_max_it": 40,
     "snes_divergence_tolerance": UNLIMITED_DIVERGENCE,  # off: overshooting first iterates are normal on shells
-    "ksp_type": "preonly",
-    "pc_type": "lu",
-    "pc_factor_mat_solver_type": "mumps",
-    "mat_mumps_icntl_7": 5,  # METIS ordering (fastest here, see benchmarks)
-    "mat_mumps_icntl_14": 80,
-    "mat_mumps_icntl_24": 1,  # null-pivot detection (also needed for the inertia)
 }
 
 
-def _mesh_size(mesh) -> float:
+def mesh_size(mesh) -> float:
     """Diagonal of the mesh's bounding box (mesh units; collective)."""
-    from mpi4py import MPI
-
     x = mesh.geometry.x
     lo = x.min(axis=0) if len(x) else np.full(x.shape[1], np.inf)
     hi = x.max(axis=0) if len(x) else np.full(x.shape[1], -np.inf)
@@ -77,9 +84,55 @@ class NewtonResult:
 _REASONS = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinstance(v, int) and not k.startswith("_")}
 
 
+class _FactorPC:
+    """PETSc python PC: apply the Hessian's current LDL^T factor."""
+
+    def __init__(self, hessian):
+        self.hessian = hessian
+
+    def apply(self, pc, x, y):
+        self.hessian.solve(x, y)
+
+
+class _JacobianAction:
+    """PETSc python Mat: y = H(q) x by assembling the Jacobian's action form at the
+    linearisation point (the iterate SNES last asked a Jacobian at), with the Hessian's
+    Dirichlet rows and columns (its diagonal on the diagonal)."""
+
+    def __init__(self, problem, hessian):
+        self.problem, self.hessian = problem, hessian
+        self.w = dolfinx.fem.Function(problem.V)
+        self.form = problem.action_form(self.w)
+        self.b = petsc_vector(problem.residual_form)
+        self.n = problem.V.dofmap.index_map.size_local * problem.V.dofmap.index_map_bs
+        self.point = None
+        self.count = 0
+
+    def mult(self, mat, x, y):
+        q = self.problem.q
+        q.x.array[:] = self.point
+        w = self.w.x.array
+        w[: self.n] = x.getArray(readonly=True)
+        rows = self.hessian.dirichlet_rows
+        w[rows] = 0.0  # Dirichlet columns (ghost entries follow their owners)
+        self.w.x.scatter_forward()
+        with self.b.localForm() as bl:
+            bl.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(self.b, self.form)
+        self.b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        out = y.getArray()
+        out[:] = self.b.getArray(readonly=True)
+        out[rows] = self.hessian.diag * x.getArray(readonly=True)[rows]
+        self.count += 1
+
+
 class NewtonSolver:
-    """SNES Newton on ``problem`` (a ShellProblem). options: overrides of DEFAULTS (PETSc names
-    without the prefix); command-line options under ``prefix`` win over both.
+    """SNES Newton on ``problem`` (a ShellProblem), solving with ``hessian`` (a
+    leafshell.solve.stability.Hessian of the same problem; a private one if None).
+
+    options: overrides of DEFAULTS (PETSc names without the prefix); command-line options
+    under ``prefix`` win over both. reuse: Krylov with the last factor (see the module
+    docstring); False: a new LDL^T factorisation at every iteration.
 
     max_update: if given, every Newton update is scaled down so that its largest entry is at
     most max_update (in the units of the unknowns: mm for displacements): a step-length limit
@@ -88,52 +141,64 @@ class NewtonSolver:
     convergence stays quadratic.
 
     Convergence as PETSc's default test (|R| < atol; |R| <= rtol |R_0|; |dx| < stol |x|;
-    divergence tolerance), and also when |dx| <= ROUNDOFF_STEP times the mesh's size (an
-    update at the round-off of the coordinates; reported as CONVERGED_SNORM_RELATIVE)."""
+    divergence tolerance) with atol = ATOL_REL times the problem's force scale unless
+    snes_atol is given, and also when |dx| <= ROUNDOFF_STEP times the mesh's size (an update at
+    the round-off of the coordinates; reported as CONVERGED_SNORM_RELATIVE). A non-finite
+    residual ends the solve as DIVERGED_FNORM_NAN."""
 
-    def __init__(self, problem, *, prefix: str = "leafshell_", options: dict | None = None,
-                 max_update: float | None = None):
+    def __init__(self, problem, *, hessian=None, prefix: str = "leafshell_", options: dict | None = None,
+                 max_update: float | None = None, reuse: bool = True):
+        from leafshell.solve.stability import Hessian
+
         self.problem = problem
+        self.hessian = hessian if hessian is not None else Hessian(problem)
         self.max_update = max_update
         self.limited_updates = 0
         self.prefix = prefix
+        self.reuse = reuse
         self.b = petsc_vector(problem.residual_form)
-        self.A = petsc_matrix(problem.jacobian_form)
         self.x = function_vector(problem.q).duplicate()
         self.snes = PETSc.SNES().create(problem.comm)
         self.snes.setOptionsPrefix(prefix)
-        self._set_options({**DEFAULTS, **(options or {})})
+        opts = {**DEFAULTS, **(options or {})}
+        if "snes_atol" not in opts:
+            opts["snes_atol"] = ATOL_REL * problem.force_scale()
+        ours = place_defaults(prefix, opts)
         self.snes.setFunction(self._residual, self.b)
-        self.snes.setJacobian(self._jacobian, self.A)
+        if reuse:
+            self.action = _JacobianAction(problem, self.hessian)
+            n = self.action.n
+            self.J = PETSc.Mat().createPython(((n, None), (n, None)), self.action, comm=problem.comm)
+            self.J.setUp()
+        else:
+            self.action, self.J = None, self.hessian.A
+        self.snes.setJacobian(self._jacobian, self.J, self.J)
         self.snes.setObjective(self._objective)
-        self.roundoff_step = ROUNDOFF_STEP * _mesh_size(problem.mesh)
+        self.roundoff_step = ROUNDOFF_STEP * mesh_size(problem.mesh)
         self.snes.setConvergenceTest(self._converged)
         if max_update is not None:
             if not max_update > 0:
                 raise ValueError(f"max_update must be positive, got {max_update!r}")
             self.snes.setLineSearchPreCheck(self._limit_update)
+        ksp = self.snes.getKSP()
+        if reuse:
+            ksp.setType("gmres")
+            ksp.setGMRESRestart(KRYLOV_MAX_IT)
+            ksp.setPCSide(PETSc.PC.Side.RIGHT)
+            ksp.setTolerances(rtol=KRYLOV_RTOL, atol=0.0, max_it=KRYLOV_MAX_IT)
+        else:
+            ksp.setType("preonly")
+        pc = ksp.getPC()
+        pc.setType("python")
+        pc.setPythonContext(_FactorPC(self.hessian))
         self.snes.setFromOptions()
-        self.snes.getKSP().setFromOptions()
-        self.snes.getKSP().getPC().setFromOptions()
-        for k in self._ours:  # this solver's SNES settings must not leak into the next one's
-            if k.startswith("snes_"):  # (factor options stay: MUMPS reads them at factorisation)
-                PETSc.Options().delValue(self.prefix + k)
-                _PLACED.pop(self.prefix + k, None)
-        self.assembly_count = 0
-
-    def _set_options(self, opts):
-        """Put opts into the options database where the user has not set them (remembered in
-        self._ours; the SNES ones are removed again once the solver has read them). An entry
-        an earlier solver placed (and nobody changed since) is not the user's: it is replaced."""
-        db = PETSc.Options()
-        self._ours = []
-        for k, v in opts.items():
-            key = self.prefix + k
-            if db.hasName(key) and _PLACED.get(key) != db.getString(key):
-                continue  # the user's
-            db[key] = v
-            _PLACED[key] = db.getString(key)
-            self._ours.append(k)
+        ksp.setFromOptions()
+        # this solver's SNES settings must not leak into the next one's
+        remove_placed(prefix, ours)
+        self._fnorm0 = None
+        self._refactor = False
+        self.refactors = 0
+        self.iterations_total = 0  # Newton iterations over every solve
 
     # SNES callbacks ---------------------------------------------------------
     def _converged(self, snes, it, norms):
@@ -141,21 +206,22 @@ class NewtonSolver:
         xnorm, ynorm, fnorm = norms
         rtol, atol, stol, max_it = snes.getTolerances()
         reason = PETSc.SNES.ConvergedReason
-        if it == 0:
+        if it == 0 and self._fnorm0 is None:
             self._fnorm0 = fnorm
+        it_total = it + self._its_before
         if not math.isfinite(fnorm):
             return reason.DIVERGED_FNORM_NAN
         if fnorm < atol:
             return reason.CONVERGED_FNORM_ABS
-        if it > 0:
+        if it_total > 0:
             if fnorm <= rtol * self._fnorm0:
                 return reason.CONVERGED_FNORM_RELATIVE
-            if ynorm < stol * xnorm or ynorm <= self.roundoff_step:
+            if it > 0 and (ynorm < stol * xnorm or ynorm <= self.roundoff_step):
                 return reason.CONVERGED_SNORM_RELATIVE
             dtol = snes.getDivergenceTolerance()
             if 0 < dtol < UNLIMITED_DIVERGENCE and fnorm > dtol * self._fnorm0:
                 return reason.DIVERGED_DTOL
-        return reason.DIVERGED_MAX_IT if it >= max_it else reason.ITERATING
+        return reason.DIVERGED_MAX_IT if it_total >= max_it else reason.ITERATING
 
     def _update(self, x):
         u = self.problem.q
@@ -182,12 +248,23 @@ class NewtonSolver:
         self.problem.add_point_forces(b)
         dolfinx.fem.petsc.set_bc(b, self.problem.bcs, x, -1.0)
 
-    def _jacobian(self, snes, x, A, P):
+    def _jacobian(self, snes, x, J, P):
         self._update(x)
-        A.zeroEntries()
-        dolfinx.fem.petsc.assemble_matrix(A, self.problem.jacobian_form, bcs=self.problem.bcs)
-        A.assemble()
-        self.assembly_count += 1
+        h = self.hessian
+        if not self.reuse:
+            h.factor()
+            return
+        last_its = snes.getKSP().getIterationNumber() if self._solves_done else 0
+        self._factored_here = False
+        if self._refactor or not h.has_factor or last_its > REFACTOR_ITS:
+            if not h.factor_is_current:
+                self.refactors += 1
+            h.factor()
+            self._refactor = False
+            self._factored_here = True  # a Krylov solve with this iterate's own factor cannot stall
+        self.action.point = self.problem.q.x.array.copy()
+        self._solves_done += 1
+
 
     # ------------------------------------------------------------------------
     def solve(self, *, check: bool = True, divergence_test: bool = True) -> NewtonResult:
@@ -202,24 +279,38 @@ class NewtonSolver:
         dtol = self.snes.getDivergenceTolerance()
         if not divergence_test:
             self.snes.setDivergenceTolerance(UNLIMITED_DIVERGENCE)
+        self._fnorm0, self._its_before, self._solves_done, self._factored_here = None, 0, 0, False
+        its = linear = 0
         try:
-            self.snes.solve(None, self.x)
+            max_it = self.snes.getTolerances()[3]
+            while True:  # a stalled Krylov solve: refactor here and go on from this iterate
+                self.snes.solve(None, self.x)
+                its += self.snes.getIterationNumber()
+                linear += self.snes.getLinearSolveIterations()
+                reason = self.snes.getConvergedReason()
+                stalled = reason == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE
+                if not (self.reuse and stalled and not self._factored_here and its < max_it):
+                    break
+                self._refactor = True
+                self._its_before = its
         finally:
             self.snes.setDivergenceTolerance(dtol)
         self._update(self.x)
-        reason = self.snes.getConvergedReason()
+        self.iterations_total += its
         res = NewtonResult(
             converged=reason > 0,
             reason=int(reason),
             reason_name=_REASONS.get(reason, str(reason)),
-            iterations=self.snes.getIterationNumber(),
+            iterations=its,
             residual=float(self.snes.getFunctionNorm()),
-            linear_solves=self.snes.getLinearSolveIterations(),
+            linear_solves=linear,
         )
         if check and not res.converged:
             raise NotConverged(res)
         return res
 
     def destroy(self):
-        for obj in (self.snes, self.A, self.b, self.x):
+        for obj in (self.snes, self.b, self.x):
             obj.destroy()
+        if self.action is not None:
+            self.J.destroy()

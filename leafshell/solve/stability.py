@@ -1,10 +1,15 @@
-"""Stability of a converged state: inertia of the Hessian and its lowest modes.
+"""The Hessian of a state: one symmetric matrix, one LDL^T factorisation, its inertia and modes.
 
 The Hessian is the Jacobian of the residual with Dirichlet rows and columns replaced by a
-diagonal ``dirichlet_diag`` (positive, of the size of the matrix diagonal, so it adds only
-positive directions far from zero). Its inertia comes from a MUMPS LDL^T factorisation
-(ICNTL(13) = 1 so the root front is not distributed and the count is exact in parallel,
-ICNTL(24) = 1 null-pivot detection). A state is stable when it has no negative direction.
+diagonal of the matrix's own scale (the largest free diagonal entry, so the constrained
+directions are positive and far from zero whatever the units). One ``Hessian`` per problem
+holds the matrix, a MUMPS LDL^T factorisation (ICNTL(13) = 1 so the root front is not
+distributed and the count is exact in parallel, ICNTL(24) = 1 null-pivot detection) and the
+state each belongs to. Newton (leafshell.solve.newton) solves with that factor, so the
+converged state's inertia costs one assembly and one factorisation; SLEPc's shift-invert mode
+search at 0 and the energy descent's shifted factorisations reuse it or its analysis.
+``inertia()`` always refactors when the state moved: an inertia is never of another state.
+A state is stable when it has no negative and no zero direction.
 """
 
 from __future__ import annotations
@@ -12,10 +17,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from leafshell.compat import assemble_matrix, dolfinx, petsc_matrix
-from leafshell.solve.direct import mumps_ksp
+from leafshell.solve.direct import FACTOR_DEFAULTS, mumps_ksp
 
 
 @dataclass
@@ -32,45 +38,121 @@ class Inertia:
 
 
 class Hessian:
-    """Assembles and factors the Hessian of ``problem`` at its current state."""
+    """The Hessian of ``problem`` and its LDL^T factor; ``prefix`` takes PETSc options for the
+    factorisation (e.g. ``-leafshell_hessian_mat_mumps_icntl_7 7``).
 
-    def __init__(self, problem, prefix="leafshell_stability_"):
+    reuse_for_modes: the mode search at shift 0 solves with this factor instead of its own.
+    Counters: ``assemblies`` (matrix assemblies), ``factorisations`` (numeric LDL^T of the
+    Hessian), ``shifted_factorisations`` (of H + sigma D, energy descent)."""
+
+    def __init__(self, problem, prefix="leafshell_hessian_", reuse_for_modes=True):
         self.problem = problem
+        self.comm = problem.comm
         self.A = petsc_matrix(problem.jacobian_form)
-        self.diag = 1.0
-        self.ksp = mumps_ksp(problem.comm, "cholesky", prefix)
+        self.ksp = mumps_ksp(problem.comm, "cholesky", prefix, defaults=FACTOR_DEFAULTS)
+        self.reuse_for_modes = reuse_for_modes
+        self.diag = None  # the Dirichlet diagonal, from the first assembly
+        self.assemblies = self.factorisations = self.shifted_factorisations = 0
+        self._assembled = self._factored = None  # state keys of A's values and of the factor
+        self._inertia = None
+        self._shifted = self._shift_ksp = None
+        self.dirichlet_rows = _dirichlet_rows(problem)
 
+    # ------------------------------------------------------------------ state bookkeeping
+    def _is_current(self, key) -> bool:
+        """True on every rank when ``key`` is the problem's current state key (collective)."""
+        same = key is not None and key == self.problem.state_key()
+        return bool(self.comm.allreduce(same, op=MPI.LAND))
+
+    @property
+    def has_factor(self) -> bool:
+        """Whether a factorisation (of some state) exists to solve with."""
+        return self._factored is not None
+
+    @property
+    def factor_is_current(self) -> bool:
+        """Whether the factor is of the problem's current state (collective)."""
+        return self._is_current(self._factored)
+
+    def invalidate(self):
+        """Forget which state the matrix and the factor are of: the next assemble() and factor()
+        redo their work (e.g. to time them)."""
+        self._assembled = self._factored = self._inertia = None
+
+    # ------------------------------------------------------------------ matrix and factor
     def assemble(self):
-        """Assemble at the current state; returns the PETSc matrix (symmetric)."""
+        """The Hessian at the current state (assembled unless it already is); returns the
+        PETSc matrix (symmetric). Collective."""
+        if self._is_current(self._assembled):
+            return self.A
+        if self.diag is None:
+            self._assemble(1.0)
+            self.diag = _free_diagonal_scale(self.A, self.dirichlet_rows, self.comm)
+        self._assemble(self.diag)
+        self._assembled = self.problem.state_key()
+        return self.A
+
+    def _assemble(self, diag):
         A = self.A
         A.zeroEntries()
-        assemble_matrix(A, self.problem.jacobian_form, bcs=self.problem.bcs, diag=self.diag)
+        assemble_matrix(A, self.problem.jacobian_form, bcs=self.problem.bcs, diag=diag)
         A.assemble()
-        if self.diag == 1.0:  # first call: choose the Dirichlet diagonal from the matrix scale
-            d = A.getDiagonal()
-            scale = d.norm(PETSc.NormType.INFINITY)
-            d.destroy()
-            if scale > 0:
-                self.diag = float(scale)
-                return self.assemble()
         A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
-        return A
+        self.assemblies += 1
 
-    def inertia(self, assemble=True) -> Inertia:
-        """Inertia at the current state (collective; the same numbers on every rank)."""
-        if assemble:
-            self.assemble()
-        return factor_inertia(self.ksp, self.A)
+    def factor(self) -> Inertia:
+        """Factor the Hessian at the current state (unless the factor already is of it) and
+        return its inertia (the same numbers on every rank). Collective."""
+        if self._is_current(self._factored):
+            return self._inertia
+        self.assemble()
+        self._inertia = factor_inertia(self.ksp, self.A)
+        self._factored = self._assembled
+        self.factorisations += 1
+        return self._inertia
 
+    def inertia(self) -> Inertia:
+        """Inertia of the Hessian at the current state (collective)."""
+        return self.factor()
+
+    def solve(self, b, x):
+        """x = H^-1 b with the current factor, whatever state it is of (the caller decides
+        whether that is good enough: Newton uses it as a preconditioner)."""
+        if self._factored is None:
+            raise RuntimeError("Hessian.solve before any factorisation")
+        self.ksp.solve(b, x)
+
+    def shifted_inertia(self, sigma: float, d) -> Inertia:
+        """Factor H + sigma diag(d) (H at the current state) in a second factorisation that keeps
+        its symbolic analysis across calls; returns its inertia. Solve with solve_shifted."""
+        A = self.assemble()
+        if self._shifted is None:
+            self._shifted = A.copy()
+            self._shift_ksp = mumps_ksp(self.comm, "cholesky", defaults=FACTOR_DEFAULTS)
+        else:
+            A.copy(self._shifted, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
+        diag = A.getDiagonal()
+        diag.axpy(sigma, d)
+        self._shifted.setDiagonal(diag, addv=PETSc.InsertMode.INSERT_VALUES)
+        diag.destroy()
+        self.shifted_factorisations += 1
+        return factor_inertia(self._shift_ksp, self._shifted)
+
+    def solve_shifted(self, b, x):
+        self._shift_ksp.solve(b, x)
+
+    # ------------------------------------------------------------------ modes
     def lowest_modes(self, n=2, assemble=True, tol=1e-10, n_negative=None):
         """Eigenpairs (value, vector) of the Hessian at the current state nearest to zero
-        (SLEPc, shift-invert at 0): the ``n`` closest plus, when given, enough to include the
-        ``n_negative`` negative ones (the search widens, up to 4 times by 4, while soft positive
-        modes crowd them out); sorted ascending. Vectors are dof arrays (owned + ghost
-        entries) normalised to max |v| = 1 with a positive largest entry, zero on Dirichlet dofs.
-        The caller must check how many negative pairs came back."""
+        (SLEPc, shift-invert at 0, with this Hessian's factor unless reuse_for_modes is off):
+        the ``n`` closest plus, when given, enough to include the ``n_negative`` negative ones
+        (the search widens, up to 4 times by 4, while soft positive modes crowd them out);
+        sorted ascending. Vectors are dof arrays (owned + ghost entries) normalised to
+        max |v| = 1 with a positive largest entry, zero on Dirichlet dofs. The caller must
+        check how many negative pairs came back. assemble=False: the caller has just factored
+        this state."""
         if assemble:
-            self.assemble()
+            self.factor()
         want = n_negative or 0
         nev = max(n, want + 2)
         for _ in range(4):
@@ -83,7 +165,7 @@ class Hessian:
     def _nearest_zero(self, nev, tol):
         from slepc4py import SLEPc
 
-        eps = SLEPc.EPS().create(self.problem.comm)
+        eps = SLEPc.EPS().create(self.comm)
         eps.setOperators(self.A)
         eps.setProblemType(SLEPc.EPS.ProblemType.HEP)
         eps.setDimensions(nev, max(2 * nev + 1, nev + 8))
@@ -98,25 +180,35 @@ class Hessian:
         eps.setTolerances(tol, 200)
         eps.setOptionsPrefix("leafshell_eps_")
         eps.setFromOptions()
-        eps.solve()
+        shared = self.reuse_for_modes and eps.getTarget() == 0.0
+        if shared:
+            st.setKSP(self.ksp)  # shift 0: the operator is H itself, already factored
+        try:
+            eps.solve()
+        finally:
+            if shared:  # give the EPS a KSP of its own again, or destroying it resets ours
+                own = PETSc.KSP().create(self.comm)
+                st.setKSP(own)
+                own.destroy()
         modes = []
         vr = self.A.createVecRight()
         for i in range(eps.getConverged()):
             val = eps.getEigenpair(i, vr)
-            arr = _to_dof_array(self.problem, vr)
-            modes.append((float(np.real(val)), arr))
+            modes.append((float(np.real(val)), _to_dof_array(self.problem, vr)))
         vr.destroy()
         eps.destroy()
         modes.sort(key=lambda m: m[0])
         return modes
 
     def destroy(self):
-        self.ksp.destroy()
-        self.A.destroy()
+        for obj in (self.ksp, self.A, self._shifted, self._shift_ksp):
+            if obj is not None:
+                obj.destroy()
 
 
 def factor_inertia(ksp, A) -> Inertia:
-    """Factor A with the KSP's MUMPS Cholesky (LDL^T) PC and return its inertia (collective)."""
+    """Factor A with the KSP's MUMPS Cholesky (LDL^T) PC and return its inertia (collective).
+    A second call with the same matrix object and nonzero pattern reuses the analysis."""
     ksp.setOperators(A)
     pc = ksp.getPC()
     pc.setFactorSetUpSolverType()
@@ -126,6 +218,27 @@ def factor_inertia(ksp, A) -> Inertia:
     pc.setUp()
     neg, zero, pos = F.getInertia()
     return Inertia(int(neg), int(zero), int(pos))
+
+
+def _dirichlet_rows(problem) -> np.ndarray:
+    """Owned local row indices of the Dirichlet dofs (unrolled)."""
+    rows = []
+    for bc in problem.bcs:
+        dofs, first_ghost = bc.dof_indices()
+        rows.append(dofs[:first_ghost])
+    return np.unique(np.concatenate(rows)).astype(np.int32) if rows else np.zeros(0, dtype=np.int32)
+
+
+def _free_diagonal_scale(A, dirichlet_rows, comm) -> float:
+    """The largest |diagonal entry| over the rows that are not Dirichlet rows (1.0 if none is
+    positive and finite). Collective."""
+    d = A.getDiagonal()
+    arr = np.abs(d.getArray(readonly=True)).copy()
+    d.destroy()
+    arr[dirichlet_rows] = 0.0
+    arr = arr[np.isfinite(arr)]
+    scale = comm.allreduce(float(arr.max()) if arr.size else 0.0, op=MPI.MAX)
+    return scale if scale > 0 and np.isfinite(scale) else 1.0
 
 
 def _to_dof_array(problem, vec):
@@ -139,12 +252,6 @@ def _to_dof_array(problem, vec):
     a = f.x.array[:n_owned]
     i = int(np.argmax(np.abs(a))) if n_owned else 0
     local = (float(abs(a[i])) if n_owned else 0.0, problem.comm.rank)
-    m, owner = problem.comm.allreduce(local, op=_maxloc())
+    m, owner = problem.comm.allreduce(local, op=MPI.MAXLOC)
     sign = problem.comm.bcast(float(np.sign(a[i])) if problem.comm.rank == owner else None, root=owner)
     return f.x.array * (sign / m) if m > 0 else f.x.array.copy()
-
-
-def _maxloc():
-    from mpi4py import MPI
-
-    return MPI.MAXLOC

@@ -1,0 +1,135 @@
+"""The paper's parameter space: the Fig. 6 grid, each leaf through its bifurcation to eps0 = 0.02.
+
+B_v/B_l in {0.3, 1, 3, 10, 30, 100} x h/W in {1e-3, 2.5e-3, 5e-3, 1e-2} (the paper's Fig. 6
+grid), each leaf L/W = 2 built as demos/fig6_phase_diagram.py builds it (the paper's cylinder
+stiffness on a strip 0.05 W wide), followed with the stability check at every state to
+eps0 = 0.02. Every point must end buckled (w_max/W > BUCKLED) and stable; prints and writes
+one row per point (dofs, states, eps0_c, mode, failed switch attempts, wall time) to
+OUT/parameter_space.csv, the phase diagram and the wall times to OUT/parameter_space.png.
+Then the thinnest corner (h/W = 1e-3, both ends of B_v/B_l) on a second mesh level (every
+cell size halved) against the first: eps0_c within 2 %, the same mode.
+
+    mpiexec -n 2 python benchmarks/parameter_space.py [--out results/parameter_space]
+    python benchmarks/parameter_space.py --thickness 1e-3 --ratios 100   # one point
+
+A task farm (leafshell.sweep, one rank per leaf), resumable: rerun to continue.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import time
+from pathlib import Path
+
+import leafshell  # noqa: F401  (FEniCSx import order)
+from mpi4py import MPI
+
+from leafshell import demo_support as ds
+from leafshell.sweep import Sweep, run_sweep
+
+RATIOS = (0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
+THICKNESS = (1e-3, 2.5e-3, 5e-3, 1e-2)
+EPS0_MAX = 0.02
+BUCKLED = 0.01  # w_max/W above which a leaf counts as buckled
+KEYS = ("h", "strip_thickness", "strip_modulus", "h_lamina", "cells_across_vein")
+LEVEL2 = dict(h_lamina=0.5, cells_across_vein=8)
+
+
+def point(h_over_W: float, ratio: float, level: int = 1) -> dict:
+    """The grid point's LeafConfig keys that differ between points."""
+    mesh = LEVEL2 if level == 2 else dict(h_lamina=1.0, cells_across_vein=4)
+    c = ds.paper_midvein(ds.validate(ds.LeafConfig(h=h_over_W * 10.0, R=0.25, mesh_grading=0.5, eps0_max=EPS0_MAX,
+                                                   **mesh)), ratio)
+    return {k: getattr(c, k) for k in KEYS}
+
+
+def base() -> dict:
+    b = ds.LeafConfig(R=0.25, mesh_grading=0.5, eps0_max=EPS0_MAX).as_dict()
+    b = {k: v for k, v in b.items() if k not in KEYS}
+    b.update(midvein="strip")
+    return b
+
+
+def table_row(r: dict, level: int) -> dict:
+    return {"h_over_W": r["h"] / 10.0, "B_v_over_B_l": r.get("B_v_over_B_l"), "level": level, "dofs": r.get("dofs"),
+            "states": r.get("steps"), "eps0_c": r.get("eps0_c"), "mode": r.get("mode"), "stable": r.get("stable"),
+            "w_max_over_W": r.get("w_max_over_W"),
+            "buckled": bool(r.get("w_max_over_W") is not None and r["w_max_over_W"] > BUCKLED),
+            "failed_switch_attempts": r.get("failed_switch_attempts"), "seconds": r.get("seconds"),
+            "status": r["status"]}
+
+
+def plot(rows, png):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from leafshell.plot.phase_diagram import STYLE
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
+    for r in rows:
+        if r["level"] != 1 or r["B_v_over_B_l"] is None:
+            continue
+        marker, colour = STYLE.get(r["mode"], ("x", "k"))
+        face = colour if r["stable"] else "none"
+        ax.scatter(r["B_v_over_B_l"], r["h_over_W"], marker=marker, s=70, edgecolors=colour, facecolors=face)
+        bx.scatter(r["dofs"], r["seconds"], marker=marker, color=colour)
+        bx.annotate(f"{r['h_over_W']:g}", (r["dofs"], r["seconds"]), fontsize=6)
+    for mode, (marker, colour) in STYLE.items():
+        ax.scatter([], [], marker=marker, color=colour, label=mode)
+    ax.set(xscale="log", yscale="log", xlabel="$B_v/B_l$", ylabel="h/W",
+           title=f"final mode at eps0 = {EPS0_MAX} (hollow: unstable)")
+    ax.legend(fontsize=7)
+    bx.set(xlabel="dofs", ylabel="wall time (s, one rank)", title="cost per leaf (labels: h/W)")
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="results/parameter_space")
+    ap.add_argument("--ratios", type=float, nargs="+", default=RATIOS)
+    ap.add_argument("--thickness", type=float, nargs="+", default=THICKNESS)
+    ap.add_argument("--no-level2", action="store_true", help="skip the second mesh level of the thinnest corner")
+    args = ap.parse_args(argv)
+    comm = MPI.COMM_WORLD
+    say = print if comm.rank == 0 else (lambda *a, **k: None)
+    out = Path(args.out)
+    pts = [(hw, b, 1) for hw in args.thickness for b in args.ratios]
+    thin = min(args.thickness)
+    if not args.no_level2:
+        pts += [(thin, b, 2) for b in (min(args.ratios), max(args.ratios))]
+    sweep = Sweep.from_points(base(), [point(hw, b, lv) for hw, b, lv in pts], out, ranks_per_run=1)
+    t0 = time.perf_counter()
+    rows = run_sweep(sweep, comm=comm, progress=True)
+    wall = time.perf_counter() - t0
+    table = [table_row(r, lv) for r, (_, _, lv) in zip(rows, pts)]
+    ok = all(r["status"] != "failed" and r["stable"] and r["buckled"] for r in table)
+    if comm.rank == 0:
+        with open(out / "parameter_space.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(table[0]))
+            w.writeheader()
+            w.writerows(table)
+        plot(table, out / "parameter_space.png")
+        for r in table:
+            say(f"  h/W {r['h_over_W']:<7g} B_v/B_l {r['B_v_over_B_l'] or float('nan'):<6.3g} level {r['level']}: "
+                f"{r['mode']:<12} stable {r['stable']!s:<5} buckled {r['buckled']!s:<5} eps0_c {r['eps0_c'] or 0:.4e} "
+                f"{r['dofs']} dofs {r['states']} states, {r['failed_switch_attempts']} failed switches, "
+                f"{r['seconds'] or 0:.0f} s  [{r['status']}]")
+        for b in (min(args.ratios), max(args.ratios)):
+            pair = [r for r in table if r["h_over_W"] == thin and r["B_v_over_B_l"] is not None
+                    and abs(r["B_v_over_B_l"] / b - 1) < 1e-6]
+            if len(pair) == 2 and all(p["eps0_c"] for p in pair):
+                a, c = sorted(pair, key=lambda p: p["level"])
+                say(f"  two mesh levels at h/W = {thin:g}, B_v/B_l = {b:g}: eps0_c {a['eps0_c']:.5e} / "
+                    f"{c['eps0_c']:.5e} ({c['eps0_c'] / a['eps0_c'] - 1:+.2%}), mode {a['mode']} / {c['mode']}")
+        say(f"wall time of this sweep {wall:.0f} s on {comm.size} rank(s); every point buckled and stable: {ok}")
+        say(f"wrote {out / 'parameter_space.csv'}, {out / 'parameter_space.png'}")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
