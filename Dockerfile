@@ -1,9 +1,11 @@
 # leafshell on Debian's FEniCSx packages (not the PyPI wheel).
-#   docker build -t leafshell .                      (Debian stable: dolfinx 0.9)
-#   docker build --build-arg DEBIAN=sid -t leafshell .   (Debian sid: dolfinx 0.11)
-#   docker run leafshell              -> the demo (results in /opt/leafshell/results)
+#   docker build -t leafshell .                          (trixie: dolfinx 0.9.0, PETSc 3.22.5)
+#   docker build --build-arg DEBIAN=sid -t leafshell .   (Debian unstable; not checked)
+#   docker run leafshell              -> the demo (results in /opt/leafshell/results/leaf)
 #   docker run leafshell make test    -> the test suite
-# The recipe is checked without a Docker engine by scripts/check-image-recipe.
+# scripts/check-image builds this with podman and runs both commands: PASS on a shared 2-core
+# machine, build 6 min 19 s, image 3.84 GB, demo 14 min 40 s, make test 89 min 27 s (211 serial
+# and 38 MPI tests passed). scripts/check-image-recipe replays the steps in a chroot instead.
 ARG DEBIAN=trixie
 FROM debian:${DEBIAN}
 
