@@ -1,16 +1,18 @@
 # leafshell on Debian's FEniCSx packages (not the PyPI wheel).
-#   docker build -t leafshell .                      (Debian stable: dolfinx 0.9)
-#   docker build --build-arg DEBIAN=sid -t leafshell .   (Debian sid: dolfinx 0.11)
-#   docker run leafshell              -> the demo (results in /opt/leafshell/results)
+#   docker build -t leafshell .                          (trixie: dolfinx 0.9.0, PETSc 3.22.5)
+#   docker build --build-arg DEBIAN=sid -t leafshell .   (Debian unstable; not checked)
+#   docker run leafshell              -> the demo (results in /opt/leafshell/results/leaf)
 #   docker run leafshell make test    -> the test suite
-# The recipe is checked without a Docker engine by scripts/check-image-recipe.
+# scripts/check-image builds this with podman and runs both commands: PASS on a shared 2-core
+# machine, build 6 min 19 s, image 3.84 GB, demo 14 min 40 s, make test 89 min 27 s (211 serial
+# and 38 MPI tests passed). scripts/check-image-recipe replays the steps in a chroot instead.
 ARG DEBIAN=trixie
 FROM debian:${DEBIAN}
 
 RUN apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
         python3-dolfinx-real python3-petsc4py-real python3-slepc4py-real python3-gmsh \
         python3-mpi4py python3-h5py python3-matplotlib python3-numpy python3-pytest python3-pyvista \
-        python3-setuptools python3-pip openmpi-bin xvfb xauth make git ca-certificates \
+        python3-setuptools python3-pip openmpi-bin xvfb xauth tini make git ca-certificates \
     && rm -rf /var/lib/apt/lists/*
 
 WORKDIR /opt/leafshell
@@ -23,6 +25,7 @@ ENV LEAFSHELL_PYTHON=python3 \
     OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 \
     OMPI_MCA_rmaps_base_oversubscribe=1
 
-# Debian's VTK renders off screen only with an X server: run everything under xvfb.
-ENTRYPOINT ["xvfb-run", "-a"]
+# Debian's VTK renders off screen only with an X server: run everything under xvfb-run, itself
+# under tini: xvfb-run as PID 1 never sees Xvfb's ready signal and hangs.
+ENTRYPOINT ["tini", "--", "xvfb-run", "-a"]
 CMD ["make", "demo"]
