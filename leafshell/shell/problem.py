@@ -211,17 +211,29 @@ class ShellProblem:
         return bcs
 
     def nearest_vertex(self, point):
-        """Coordinates (2,) of the mesh vertex nearest to ``point`` (the same on every rank)."""
+        """Coordinates (2,) of the mesh vertex nearest to ``point`` (the same on every rank);
+        of vertices equally near (to 1e-9 relative: a symmetric mesh has such ties) the one
+        with the smallest (x, y), so that neither round-off, the units nor the number of ranks
+        decide."""
         x = self.mesh.geometry.x[:, :2]
         d = np.hypot(x[:, 0] - point[0], x[:, 1] - point[1]) if len(x) else np.array([np.inf])
-        i = int(np.argmin(d))
-        best = self.comm.allreduce((float(d[i]), self.comm.rank), op=MPI.MINLOC)
-        return self.comm.bcast(x[i].copy() if self.comm.rank == best[1] else None, root=best[1])
+        nearest = self.comm.allreduce(float(d.min()), op=MPI.MIN)
+        tie = 1e-9 * max(nearest, 1e-6 * self._size())
+        candidates = [tuple(v) for v in x[d <= nearest + tie]]
+        return np.array(min(c for part in self.comm.allgather(candidates) for c in part))
+
+    def _size(self) -> float:
+        """The mesh's bounding-box diagonal (collective; computed once)."""
+        if not hasattr(self, "_mesh_size"):
+            from leafshell.solve.newton import mesh_size
+
+            self._mesh_size = mesh_size(self.mesh)
+        return self._mesh_size
 
     def vertex_entities(self, point):
         """Local vertex indices (owned or ghost) at exactly ``point``."""
         self.mesh.topology.create_connectivity(0, self.mesh.topology.dim)
-        tol = 1e-10 * max(1.0, float(np.max(np.abs(self.mesh.geometry.x))) if self.mesh.geometry.x.size else 1.0)
+        tol = 1e-10 * self._size()
         return dolfinx.mesh.locate_entities(self.mesh, 0, lambda x: np.hypot(x[0] - point[0], x[1] - point[1]) < tol)
 
     def _rigid_mode_pins(self, c):
@@ -281,10 +293,8 @@ class ShellProblem:
         """The problem's own force scale (force units): the membrane stiffness integrated over
         the reference surface, int E h dS, divided by the mesh's size. Absolute tolerances on
         the residual are relative to it, so they hold in any units. Collective."""
-        from leafshell.solve.newton import mesh_size
-
         stiffness = self.comm.allreduce(dolfinx.fem.assemble_scalar(self._scale_form))
-        return abs(stiffness) / mesh_size(self.mesh)
+        return abs(stiffness) / self._size()
 
     def elastic_energy(self) -> float:
         """The stored elastic energy (stretching + bending + shear, no load work); never

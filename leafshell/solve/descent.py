@@ -4,15 +4,13 @@ Used to leave a saddle (an unstable equilibrium) for a nearby local minimum: New
 indefinite Hessian is attracted back to the saddle; here each step solves
 (H + sigma D) dx = -g, with D = diag(H) and sigma raised until the shifted matrix is
 positive definite (checked by its inertia), then takes a backtracking (Armijo) line search
-on the energy, so the energy decreases monotonically. sigma shrinks after good steps.
-
-With ``lag`` (the default), once sigma has shrunk below SIGMA_LAG (the steps are Newton
-steps), a step reuses the last positive-definite factorisation instead of assembling and
-factoring at the new state (any positive-definite model gives a descent direction), as long
-as the previous step took its full length and decreased the energy by at least LAG_RATIO of
-what its quadratic model predicted; otherwise the state's own shifted Hessian is assembled
-and factored. The result is only a starting point: the caller must
-polish it with Newton and check it.
+on the energy, so the energy decreases monotonically. sigma shrinks after good steps. An
+energy, gradient or Hessian that is not finite ends the descent (never a step taken). Every
+step factors its own state's shifted Hessian: reusing an earlier state's factor as the model
+(any positive-definite one gives a descent direction) saved a quarter of the factorisations
+on a coarse leaf's branch switch but crept, and on the thin Fig. 6 leaf never left the
+saddle's basin. The result is only a starting point: the caller must polish it with Newton
+and check it.
 """
 
 from __future__ import annotations
@@ -48,8 +46,6 @@ def _gradient(problem, b):
 SIGMA0 = 1e-2  # first shift, relative to diag(H)
 SHRINK = 0.25  # sigma *= SHRINK after a full (alpha = 1) step, *= 2 after a shortened one
 SIGMA_MAX = 1e12  # a shift this large that still leaves H + sigma D indefinite ends the descent
-LAG_RATIO = 0.5  # a lagged factor is kept while steps realise this fraction of their predicted decrease
-SIGMA_LAG = 1e-6  # ... and only once the shift is this small (Newton-like steps; larger shifts still shrink)
 
 
 def _shift_until_definite(hessian, sigma):
@@ -69,15 +65,13 @@ def _shift_until_definite(hessian, sigma):
     return sigma, d
 
 
-def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=SHRINK, lag=True,
-             report=None) -> DescentResult:
+def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=SHRINK, report=None) -> DescentResult:
     """Decrease the energy of ``problem`` from its current state (collective). ``hessian``: the
     problem's leafshell.solve.stability.Hessian (its shifted factorisation keeps one
     symbolic analysis for every shift and every call).
 
-    Stops when |g| <= rtol |g_0| with sigma below 1e-8 after a step with the state's own
-    factor, or after max_it iterations, or when the energy, the gradient or the Hessian is
-    not finite (converged False)."""
+    Stops when |g| <= rtol |g_0| with sigma below 1e-8, or after max_it iterations, or when
+    the energy, the gradient or the Hessian is not finite (converged False)."""
     q = problem.q
     x = function_vector(q)
     b = x.duplicate()
@@ -88,20 +82,14 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=S
     gnorm = g0
     it = factorisations = 0
     finite = math.isfinite(energy) and math.isfinite(g0)
-    fresh_needed = True
-    d = None
     for it in range(1, max_it + 1):
         if not finite:
             break
-        fresh = fresh_needed or not lag or sigma > SIGMA_LAG
-        if fresh:
-            if d is not None:
-                d.destroy()
-            sigma, d = _shift_until_definite(hessian, sigma)
-            factorisations += 1
-            if sigma is None:
-                finite = False
-                break
+        sigma, d = _shift_until_definite(hessian, sigma)
+        factorisations += 1
+        if sigma is None:
+            finite = False
+            break
         _gradient(problem, b)
         b.scale(-1.0)
         hessian.solve_shifted(b, dx)
@@ -117,19 +105,14 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=S
                 accepted = True
                 break
             alpha *= 0.5
+        d.destroy()
         if not accepted:
             q.x.array[:] = q0
             q.x.scatter_forward()
-            if fresh:
-                sigma *= 10.0
-            fresh_needed = True
+            sigma *= 10.0
             continue
-        # the quadratic model of a full step predicts a decrease of -slope / 2
-        realised = (energy - e_new) / max(-0.5 * slope, 1e-300)
-        fresh_needed = alpha < 1.0 or realised < LAG_RATIO
         energy = e_new
-        if fresh:
-            sigma = sigma * shrink if alpha == 1.0 else sigma * 2.0
+        sigma = sigma * shrink if alpha == 1.0 else sigma * 2.0
         gnorm = _gradient(problem, b).norm()
         if not math.isfinite(gnorm):
             finite = False
@@ -137,10 +120,7 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=S
         if report:
             report(it, energy, gnorm, sigma, alpha)
         if gnorm <= rtol * g0 and sigma < 1e-8:
-            if fresh:
-                break
-            fresh_needed = True  # confirm with the state's own factor
-    for obj in (b, dx, d):
-        if obj is not None:
-            obj.destroy()
+            break
+    for obj in (b, dx):
+        obj.destroy()
     return DescentResult(it, energy, gnorm, sigma, bool(finite and gnorm <= rtol * max(g0, 1e-300)), factorisations)
