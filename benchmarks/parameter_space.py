@@ -3,7 +3,7 @@
 B_v/B_l in {0.3, 1, 3, 10, 30, 100} x h/W in {1e-3, 2.5e-3, 5e-3, 1e-2} (the paper's Fig. 6
 grid), each leaf L/W = 2 built as demos/fig6_phase_diagram.py builds it (the paper's cylinder
 stiffness on a strip 0.05 W wide), followed with the stability check at every state to
-eps0 = 0.02. Every point must end buckled (w_max/W > BUCKLED) and stable; prints and writes
+eps0 = 0.02. Every point must end buckled (max |u_z| / W > BUCKLED) and stable; prints and writes
 one row per point (dofs, states, eps0_c, mode, failed switch attempts, wall time) to
 OUT/parameter_space.csv, the phase diagram and the wall times to OUT/parameter_space.png.
 Then the thinnest corner (h/W = 1e-3, both ends of B_v/B_l) on a second mesh level (every
@@ -31,7 +31,7 @@ from leafshell.sweep import Sweep, run_sweep
 RATIOS = (0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
 THICKNESS = (1e-3, 2.5e-3, 5e-3, 1e-2)
 EPS0_MAX = 0.02
-BUCKLED = 0.01  # w_max/W above which a leaf counts as buckled
+BUCKLED = 0.01  # max |u_z| / W above which a leaf counts as buckled
 KEYS = ("h", "strip_thickness", "strip_modulus", "h_lamina", "cells_across_vein")
 LEVEL2 = dict(h_lamina=0.5, cells_across_vein=8)
 
@@ -51,11 +51,23 @@ def base() -> dict:
     return b
 
 
-def table_row(r: dict, level: int) -> dict:
+def final_deflection(run_dir) -> float | None:
+    """max |u_z| of the run's last state (path.h5), None without one."""
+    from leafshell.io.run_files import read_path
+
+    try:
+        p = read_path(run_dir)
+    except OSError:
+        return None
+    return float(p["max_deflection"][-1]) if p["n_rows"] else None
+
+
+def table_row(r: dict, level: int, out: Path) -> dict:
+    w = final_deflection(out / r["run"])
     return {"h_over_W": r["h"] / 10.0, "B_v_over_B_l": r.get("B_v_over_B_l"), "level": level, "dofs": r.get("dofs"),
             "states": r.get("steps"), "eps0_c": r.get("eps0_c"), "mode": r.get("mode"), "stable": r.get("stable"),
-            "w_max_over_W": r.get("w_max_over_W"),
-            "buckled": bool(r.get("w_max_over_W") is not None and r["w_max_over_W"] > BUCKLED),
+            "w_max_over_W": r.get("w_max_over_W"), "max_uz_over_W": None if w is None else w / 10.0,
+            "buckled": bool(w is not None and w / 10.0 > BUCKLED),
             "failed_switch_attempts": r.get("failed_switch_attempts"), "seconds": r.get("seconds"),
             "status": r["status"]}
 
@@ -106,7 +118,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     rows = run_sweep(sweep, comm=comm, progress=True)
     wall = time.perf_counter() - t0
-    table = [table_row(r, lv) for r, (_, _, lv) in zip(rows, pts)]
+    table = [table_row(r, lv, out) for r, (_, _, lv) in zip(rows, pts)]
     ok = all(r["status"] != "failed" and r["stable"] and r["buckled"] for r in table)
     if comm.rank == 0:
         with open(out / "parameter_space.csv", "w", newline="") as f:

@@ -2,7 +2,8 @@
 
 FEniCSx-Shells is not a package (no PyPI or Debian entry): give its demo script,
 demo/demo_nonlinear-naghdi-clamped-semicylinder.py of its repository, with --peer-demo.
-It is run unchanged except for its load steps: for each of --steps N its lines
+It is run unchanged except for its load steps (and on dolfinx 0.11 two renames: the fourth
+argument, None, of determine_point_ownership and the class NewtonSolverNonlinearProblem): for each of --steps N its lines
 `PS_diff = 50.0` and `n_step = 40` become 2000/N and N (an error if either line is
 missing). Each run is a fresh Python process in a scratch folder (the peer writes its
 results into the working folder); the clock covers the script's body, after the imports.
@@ -67,14 +68,23 @@ print(json.dumps(dict(seconds=r["seconds"], w=r["value"], newton_its=r["newton_i
 
 
 def peer_variant(source: str, steps: int) -> str:
-    """The peer demo's text with its load split into ``steps`` equal steps to P = 2000.
-    ValueError when the demo no longer has the two lines this relies on."""
+    """The peer demo's text with its load split into ``steps`` equal steps to P = 2000, and
+    its one call that dolfinx 0.11 changed (determine_point_ownership takes the candidate
+    cells, None for all, as a fourth argument) brought up to date. ValueError when the demo
+    no longer has the two load lines this relies on."""
     out = source
     for pattern, value in ((r"^PS_diff = [0-9.eE+-]+$", f"PS_diff = {P_MAX / steps!r}"),
                            (r"^n_step = \d+$", f"n_step = {steps}")):
         out, n = re.subn(pattern, value, out, count=1, flags=re.M)
         if n != 1:
             raise ValueError(f"the peer demo has no line matching {pattern!r}: not the expected demo version")
+    import dolfinx
+
+    if tuple(int(v) for v in dolfinx.__version__.split(".")[:2]) >= (0, 11):
+        out = re.sub(r"(determine_point_ownership\(\s*mesh\._cpp_object,\s*points,\s*1e-6)(\s*\))", r"\1, None\2", out)
+        # the Newton-solver problem class it derives from is called NewtonSolverNonlinearProblem there
+        out = out.replace("from dolfinx.fem.petsc import NonlinearProblem,",
+                          "from dolfinx.fem.petsc import NewtonSolverNonlinearProblem as NonlinearProblem,")
     return out
 
 
