@@ -15,8 +15,12 @@ plus the E_v series at h/W = 0.005 (12 more). Coarse mode: h/W = 0.01, B_v/B_l =
 eps0 = 0.03, asserting: every leaf ends stable in its seed's mode (else the comparison says
 nothing), and the relative energy gap (E_S - E_C)/E_C is positive at the stiff midvein and
 larger there than at the soft one (the paper: the C-mode is preferred, increasingly so with
-B_v/B_l). Failed steps are halved before an energy descent is tried (descent_step), so that
-no leaf is rolled from its seed's branch into the other mode by a descent.
+B_v/B_l). Each leaf follows its seed's branch (branch_switch off): at B_v/B_l = 30 the
+S-branch is unstable over part of the path (about eps0 = 0.007-0.024 on the coarse mesh), where a
+switch would land on the C-branch and leave nothing to compare; those states are reported
+UNSTABLE, and only the final states, which must be stable, are compared. Failed steps are
+halved before an energy descent is tried (descent_step), so that no leaf is rolled from its
+seed's branch into the other mode by a descent.
 Writes fig7.png and fig7.csv.
 """
 
@@ -31,8 +35,8 @@ from mpi4py import MPI
 from leafshell import demo_support as ds
 
 RATIOS = (0.1, 0.3, 1.0, 3.0, 10.0, 30.0)
-# each leaf must stay on its seed's branch: a failed step is halved before an energy descent
-# (which could roll an S-leaf into the C-mode) is tried
+# each leaf must stay on its seed's branch: no branch switch, and a failed step is halved
+# before an energy descent (which could roll an S-leaf into the C-mode) is tried
 BRANCH_DESCENT_STEP = 0.00125
 COARSE_RATIOS = (0.3, 30.0)
 
@@ -45,7 +49,7 @@ def cases(coarse: bool) -> dict:
         for b in COARSE_RATIOS:
             for seed in seeds:
                 base = ds.coarse_leaf(eps0_max=0.03, seed=seed, seed_as="geometry", seed_amplitude=0.1,
-                                     descent_step=BRANCH_DESCENT_STEP)
+                                     descent_step=BRANCH_DESCENT_STEP, branch_switch=False)
                 out[("hW=0.01", b, seed)] = ds.paper_midvein(base, b)
         return out
     for hw in (0.01, 0.005):
@@ -53,7 +57,7 @@ def cases(coarse: bool) -> dict:
             for seed in seeds:
                 base = ds.validate(ds.LeafConfig(h=hw * 10.0, R=0.25, mesh_grading=0.5, eps0_max=0.05, seed=seed,
                                                  seed_as="geometry", seed_amplitude=hw * 10.0,
-                                                 descent_step=BRANCH_DESCENT_STEP))
+                                                 descent_step=BRANCH_DESCENT_STEP, branch_switch=False))
                 out[(f"hW={hw:g}", b, seed)] = ds.paper_midvein(base, b)
                 if hw == 0.005:
                     out[("E_v, hW=0.005", b, seed)] = ds.with_ratio(base, b)

@@ -91,12 +91,12 @@ def test_stations_are_landed_on_exactly(method):
 
 
 def test_natural_path_passes_the_snap_by_energy_descent():
-    # Newton at the first load beyond the maximum (2.7) jumps onto the far branch only in
-    # about 25 iterations, the default cap; with a cap of 15 it fails there, and the energy
-    # descent must carry the path across
-    prob, path = follow("natural", newton_max_it=15)
+    # Newton at the first load beyond the maximum (2.7) jumps onto the far branch in 8
+    # iterations; the steps before need at most 5 (a cap of 4 fails at 2.2). With a cap of 6
+    # Newton fails only at the jump, and the energy descent must carry the path across
+    prob, path = follow("natural", newton_max_it=6)
     assert path.records[-1].parameter == pytest.approx(STOP, rel=1e-12)
     descended = [r for r in path.records if "energy descent" in r.note]
-    assert descended, [r.note for r in path.records]
+    assert [r.parameter for r in descended] == pytest.approx([2.7]), [r.note for r in path.records]
     # the state descent finds is a stable equilibrium on the far branch
     assert all(r.negative == 0 and r.stable for r in descended)

@@ -40,6 +40,8 @@ from leafshell.leaf import config as lc
     ("bisect_rtol=-1e-3", "bisect_rtol: must be a positive number"),
     ("eps0_stations=[0.05, 0.2]", "eps0_stations: each must lie in"),
     ("eps0_stations=[0.0]", "eps0_stations: each must lie in"),
+    ("h_edge=-1", "h_edge: must be >= 0"),
+    ("max_step_rel=-0.5", "max_step_rel: must be >= 0"),
 ])
 def test_bad_values_are_refused(override, message):
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
@@ -49,6 +51,13 @@ def test_bad_values_are_refused(override, message):
 def test_defaults_are_the_papers_fig3_leaf():
     c = lc.load(None, [])
     assert (c.W, c.L, c.h, c.R, c.E_l, c.E_v, c.nu) == (10.0, 20.0, 0.075, 0.25, 30.0, 1000.0, 0.48)
+
+
+def test_branch_switch_reaches_the_continuation():
+    from leafshell.leaf.options import continuation_options
+
+    assert continuation_options(lc.load(None, [])).switch is True
+    assert continuation_options(lc.load(None, ["branch_switch=false"])).switch is False
 
 
 def test_cli_reports_bad_input_and_writes_nothing(tmp_path):

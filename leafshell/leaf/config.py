@@ -50,7 +50,10 @@ class LeafConfig:
     finds the state a fold snaps to, but may also leave a branch Newton merely lost); > 0
     only for failed steps up to this size (in eps0), longer ones being halved first, which
     follows a chosen branch (e.g. a seeded S-mode) more faithfully; continuation: 'natural'
-    (with branch switching) or 'arclength' (passes limit points, no switching).
+    (with branch switching) or 'arclength' (passes limit points, no switching);
+    branch_switch: False follows the branch the leaf starts on through any unstable stretch
+    (those states are reported UNSTABLE, no critical point is bisected), for comparing the
+    energies of two seeded modes on their own branches; True switches onto a stable branch.
     seed: 'none', 'C', 'S', 'random' or 'eigenmode' (the softest Hessian mode of the flat leaf
     at eps0 = seed_eps0, 0: the first step), of amplitude seed_amplitude (mm, max |w|);
     seed_as: 'state' (a perturbation of the initial state) or 'geometry' (an imperfection of
@@ -82,6 +85,7 @@ class LeafConfig:
     eps0_start: float = 0.0
     eps0_max: float = 0.1
     continuation: str = "natural"
+    branch_switch: bool = True
     step: float = 0.002
     max_step: float = 0.01
     max_step_rel: float = 0.5
@@ -136,6 +140,8 @@ def validate(c: LeafConfig) -> LeafConfig:
         _fail("zeta0", "the tanh profile needs zeta0 > 0")
     if c.shape == "outline" and len(c.outline) < 3:
         _fail("outline", "shape 'outline' needs at least 3 points [[x, y], ...]")
+    if not isinstance(c.branch_switch, bool):
+        _fail("branch_switch", f"must be true or false, got {c.branch_switch!r}")
     if not (isinstance(c.h_edge, (int, float)) and math.isfinite(c.h_edge) and c.h_edge >= 0):
         _fail("h_edge", f"must be >= 0 (0: no edge refinement), got {c.h_edge!r}")
     if not (isinstance(c.max_step_rel, (int, float)) and math.isfinite(c.max_step_rel) and c.max_step_rel >= 0):

@@ -14,6 +14,7 @@ def continuation_options(config: LeafConfig, **overrides) -> ContinuationOptions
     amplitudes from h and W), with ``overrides`` (any ContinuationOptions field) on top."""
     options = dict(step=config.step, max_step=config.max_step, target_its=TARGET_NEWTON_ITS,
                    switch_amplitude=(1e-3 * config.h * 10, 0.5 * config.W), method=config.continuation,
+                   switch=config.branch_switch,
                    stations=tuple(float(v) for v in config.eps0_stations), bisect_rtol=config.bisect_rtol,
                    newton_max_update=config.newton_step_limit * config.W or None,
                    newton_max_it=config.newton_max_it, newton_divergence=config.newton_divergence or None,
