@@ -11,7 +11,12 @@ import sys
 
 
 def _parser():
-    p = argparse.ArgumentParser(prog="leafshell", description="Incompatible thin shells and drying leaves (FEniCSx).")
+    from leafshell.errors import EXIT_CODES_HELP
+    from leafshell.leaf.option_table import help_text
+
+    raw = argparse.RawDescriptionHelpFormatter
+    p = argparse.ArgumentParser(prog="leafshell", description="Incompatible thin shells and drying leaves (FEniCSx).",
+                                epilog=EXIT_CODES_HELP, formatter_class=raw)
     sub = p.add_subparsers(dest="command", required=True)
     sub.add_parser("info", help="versions of leafshell, dolfinx, PETSc, SLEPc, gmsh, MPI; MUMPS present?")
     v = sub.add_parser("verify", help="run the verification suite (patch tests, benchmarks, convergence)")
@@ -21,13 +26,23 @@ def _parser():
     v.add_argument("--json", action="store_true", help="print one JSON list instead of a table")
     v.add_argument("--model", action="append", choices=("naghdi", "koiter", "fvk"), help="restrict to a model")
     v.add_argument("--case", action="append", help="restrict to a case (patch, consistency, cantilever, semicylinder, convergence, compile)")
-    r = sub.add_parser("run", help="run the drying-leaf scenario (default: the paper's Fig. 3 leaf)")
-    r.add_argument("config", nargs="?", help="TOML file (keys of LeafConfig, optionally under [leaf])")
-    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config value")
+    r = sub.add_parser("run", help="run the drying-leaf scenario (default: the paper's Fig. 3 leaf)",
+                       description="Run the drying-leaf scenario (default: the paper's Fig. 3 leaf) into one folder.",
+                       epilog="options (KEY = default unit  meaning; allowed values), as in docs/options.md:\n"
+                              + help_text() + "\n\n" + EXIT_CODES_HELP
+                              + "\n\nWhat a run folder guarantees: docs/reliability.md.", formatter_class=raw)
+    r.add_argument("config", nargs="?", help="TOML file of options (at top level or under [leaf])")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="set an option (listed below), e.g. --set E_v=3000; repeatable, applied after the file")
     r.add_argument("--out", default="results/leaf", help="output folder (default results/leaf)")
-    r.add_argument("--restart", action="store_true", help="resume from the checkpoint in --out")
+    again = r.add_mutually_exclusive_group()
+    again.add_argument("--restart", action="store_true",
+                       help="resume the run in --out from its checkpoint (same options; eps0_max may be raised)")
+    again.add_argument("--overwrite", action="store_true", help="replace the run that --out holds")
     r.add_argument("--quiet", action="store_true", help="no progress lines")
-    sw = sub.add_parser("sweep", help="a grid of leaf runs as an MPI task farm (resumable), one table and picture")
+    sw = sub.add_parser("sweep", help="a grid of leaf runs as an MPI task farm (resumable), one table and picture",
+                        epilog="exit codes: 0 every point ran, 2 bad sweep file, 3 a point failed (see its error.json)",
+                        formatter_class=raw)
     sw.add_argument("sweep_file", help="SWEEP.toml with [sweep] out, ranks_per_run; [base]; [grid]")
     sw.add_argument("--quiet", action="store_true", help="no progress lines")
     pl = sub.add_parser("plot", help="(re)draw the pictures of a run folder")
@@ -74,38 +89,80 @@ def main(argv=None) -> int:
                 _parser().error(f"unknown case(s) {sorted(unknown)}; choose from {', '.join(runner.CASES)}")
         return runner.main(quick=args.quick, as_json=args.json, models=args.model, cases=args.case)
     if args.command == "run":
-        from leafshell.leaf import config as leaf_config
-
-        try:
-            cfg = leaf_config.load(args.config, args.set)
-        except (ValueError, OSError) as exc:
-            print(f"leafshell run: {exc}", file=sys.stderr)
-            return 2
-        from leafshell.leaf.run import run_leaf
-
-        try:
-            summary = run_leaf(cfg, args.out, restart=args.restart, progress=not args.quiet)
-        except ValueError as exc:  # e.g. a mesh too coarse for the midvein, a bad outline
-            print(f"leafshell run: {exc}", file=sys.stderr)
-            return 2
-        return 0 if summary["stable"] else 1
+        return _guarded("leafshell run", _run, args)
     if args.command == "sweep":
-        from leafshell import sweep
-
-        try:
-            sw = sweep.load(args.sweep_file)
-        except (ValueError, OSError) as exc:
-            print(f"leafshell sweep: {exc}", file=sys.stderr)
-            return 2
-        rows = sweep.run_sweep(sw, progress=not args.quiet)
-        return 0 if all(r["status"] != "failed" for r in rows) else 1
+        return _guarded("leafshell sweep", _sweep, args)
     if args.command == "plot":
-        from leafshell.plot.run_plots import plot_run
-
-        for p in plot_run(args.run_dir):
-            print(p)
-        return 0
+        return _guarded("leafshell plot", _plot, args)
     return 2
+
+
+def _run(args) -> int:
+    from mpi4py import MPI
+
+    from leafshell.errors import EXIT_STABLE, EXIT_UNSTABLE, agree
+    from leafshell.leaf import config as leaf_config
+    from leafshell.leaf.run import run_leaf
+
+    cfg = agree(MPI.COMM_WORLD, leaf_config.load, args.config, args.set)
+    summary = run_leaf(cfg, args.out, restart=args.restart, overwrite=args.overwrite, progress=not args.quiet)
+    return EXIT_STABLE if summary["stable"] else EXIT_UNSTABLE
+
+
+def _sweep(args) -> int:
+    from mpi4py import MPI
+
+    from leafshell import sweep
+    from leafshell.errors import EXIT_FAILED, agree
+
+    sw = agree(MPI.COMM_WORLD, sweep.load, args.sweep_file)
+    rows = sweep.run_sweep(sw, progress=not args.quiet)
+    return 0 if all(r["status"] != "failed" for r in rows) else EXIT_FAILED
+
+
+def _plot(args) -> int:
+    from pathlib import Path
+
+    from leafshell.errors import UserError
+    from leafshell.io.run_files import PATH_FILE
+    from leafshell.plot.run_plots import plot_run
+
+    if not (Path(args.run_dir) / PATH_FILE).is_file():
+        raise UserError(f"{args.run_dir} is not a run folder (no {PATH_FILE})")
+    for p in plot_run(args.run_dir):
+        print(p)
+    return 0
+
+
+def _guarded(name: str, command, args) -> int:
+    """Run ``command(args)`` and turn its failures into exit codes (leafshell.errors): a
+    UserError is one line and exit 2, a failed computation its reason and exit 3, printed by
+    rank 0. Anything else is a bug: its traceback, then exit 3 (under MPI every rank is
+    stopped, so none is left waiting)."""
+    import traceback
+
+    from mpi4py import MPI
+
+    from leafshell.errors import EXIT_FAILED, EXIT_USAGE, ComputationFailed, UserError
+    from leafshell.solve.continuation import ContinuationError
+    from leafshell.solve.newton import NotConverged
+
+    comm = MPI.COMM_WORLD
+    tell = (lambda text: print(text, file=sys.stderr, flush=True)) if comm.rank == 0 else (lambda text: None)
+    try:
+        return command(args)
+    except UserError as exc:
+        tell(f"{name}: {exc}")
+        return EXIT_USAGE
+    except (ComputationFailed, ContinuationError, NotConverged) as exc:
+        tell(f"{name}: computation failed: {exc}")
+        return EXIT_FAILED
+    except Exception:  # noqa: BLE001 (a bug: show it, and never leave a rank waiting)
+        traceback.print_exc()
+        sys.stderr.flush()
+        if comm.size > 1:
+            comm.Abort(EXIT_FAILED)
+        return EXIT_FAILED
 
 
 if __name__ == "__main__":

@@ -12,20 +12,26 @@ SWEEP.toml::
     h = [0.05, 0.075]
 
 Run i of the grid goes to group i mod (number of groups). A run whose folder holds a
-summary.json written with the same configuration is finished and skipped, so an
-interrupted sweep resumes where it stopped; a run that fails writes error.json (and is
-retried next time). The caller must check the returned rows' ``status``.
+summary.json written for exactly its configuration (the summary stores it) is finished and
+skipped; one whose folder holds a checkpoint of its configuration is resumed from it; any
+other folder content (e.g. a run of a changed [base]) is replaced. So an interrupted sweep
+resumes where it stopped. Distinct points get distinct folders (a collision is refused
+when the sweep is loaded). A run that fails writes error.json (and is retried next time).
+The caller must check the returned rows' ``status``.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import itertools
 import json
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from leafshell.errors import UserError
+from leafshell.io import atomic
 from leafshell.leaf import config as leaf_config
 
 COLUMNS = ("eps0_c", "eps0_final", "energy", "kappa_x", "w_max_over_W", "fold_angle", "mode", "stable", "B_v_over_B_l",
@@ -63,25 +69,44 @@ class Sweep:
         for k, vals in self.grid.items():
             if not isinstance(vals, list) or not vals:
                 raise ValueError(f"sweep: grid key {k!r} needs a non-empty list of values")
-        if not (isinstance(self.ranks_per_run, int) and self.ranks_per_run >= 1):
+        if not (isinstance(self.ranks_per_run, int) and not isinstance(self.ranks_per_run, bool)
+                and self.ranks_per_run >= 1):
             raise ValueError(f"sweep: ranks_per_run must be a positive integer, got {self.ranks_per_run!r}")
         keys = list(self.grid)
         points = self.points if self.points is not None else \
             [dict(zip(keys, combo)) for combo in itertools.product(*(self.grid[k] for k in keys))]
+        names = {}
         for point in points:
             cfg = leaf_config.from_dict({**self.base, **point})  # every run is checked before any starts
-            self.runs.append((point, cfg, self.out / run_name(point)))
+            name = run_name(point)
+            if name in names:
+                raise ValueError(f"sweep: points {names[name]} and {point} share the folder {name!r}")
+            names[name] = point
+            self.runs.append((point, cfg, self.out / name))
+
+
+def _text(v) -> str:
+    """A value in a folder name: short ('1000', '0.075') where that reads back exactly, else repr."""
+    if isinstance(v, float):
+        short = f"{v:g}"
+        return short if float(short) == v else repr(v)
+    return str(v)
 
 
 def run_name(point: dict) -> str:
-    """Folder name of a grid point, e.g. 'E_v=1000_h=0.075'."""
-    return "_".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in point.items())
+    """Folder name of a grid point, e.g. 'E_v=1000_h=0.075' (distinct values, distinct names)."""
+    return "_".join(f"{k}={_text(v)}" for k, v in point.items())
 
 
 def load(path) -> Sweep:
-    """A checked Sweep from SWEEP.toml (ValueError on bad content)."""
-    with open(path, "rb") as f:
-        d = tomllib.load(f)
+    """A checked Sweep from SWEEP.toml (ValueError on bad content or a file it cannot read)."""
+    try:
+        with open(path, "rb") as f:
+            d = tomllib.load(f)
+    except OSError as exc:
+        raise ValueError(f"sweep: {path}: cannot read ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"sweep: {path}: not valid TOML ({exc})") from None
     unknown = sorted(set(d) - {"sweep", "base", "grid"})
     if unknown:
         raise ValueError(f"sweep: unknown table(s) {unknown}; use [sweep], [base], [grid]")
@@ -89,18 +114,36 @@ def load(path) -> Sweep:
     bad = sorted(set(s) - {"out", "ranks_per_run"})
     if bad:
         raise ValueError(f"sweep: unknown [sweep] key(s) {bad}; known: out, ranks_per_run")
-    return Sweep(d.get("base", {}), d.get("grid", {}), Path(s.get("out", "results/sweep")),
-                 s.get("ranks_per_run", 1))
+    out = s.get("out", "results/sweep")
+    if not isinstance(out, str):
+        raise ValueError(f"sweep: [sweep] out must be a folder name, got {out!r}")
+    for table in ("base", "grid"):
+        if not isinstance(d.get(table, {}), dict):
+            raise ValueError(f"sweep: {table} must be a table [{table}]")
+    return Sweep(d.get("base", {}), d.get("grid", {}), Path(out), s.get("ranks_per_run", 1))
 
 
 def finished(run_dir: Path, cfg) -> bool:
-    """True if run_dir holds a summary written with the configuration cfg."""
-    summary, config = run_dir / "summary.json", run_dir / "config.toml"
-    if not (summary.exists() and config.exists()):
+    """True if run_dir holds a summary written for exactly the configuration cfg."""
+    try:
+        saved = json.loads((run_dir / "summary.json").read_text())["config"]
+        return leaf_config.from_dict(saved) == cfg
+    except (OSError, ValueError, KeyError, TypeError):
         return False
-    with open(config, "rb") as f:
-        saved = tomllib.load(f).get("leaf", {})
-    return leaf_config.from_dict(saved) == cfg
+
+
+def _mode(run_dir: Path, cfg) -> str:
+    """'skip' (finished), 'restart' (a checkpoint of this configuration) or 'overwrite'."""
+    from leafshell.solve import checkpoint
+
+    if finished(run_dir, cfg):
+        return "skip"
+    try:
+        saved = leaf_config.from_dict(leaf_config.read_toml(run_dir / "config.toml"))
+    except ValueError:
+        return "overwrite"
+    same = not leaf_config.differences(saved, cfg, resumable=True) and cfg.eps0_max >= saved.eps0_max
+    return "restart" if same and checkpoint.exists(run_dir) else "overwrite"
 
 
 def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
@@ -123,11 +166,18 @@ def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
     for i, (point, cfg, run_dir) in enumerate(sweep.runs):
         if i % n_groups != group:
             continue
-        if finished(run_dir, cfg):
+        mode = _mode(run_dir, cfg)
+        if mode == "skip":
             status[i] = "skipped"
             continue
         try:
-            run_leaf(cfg, run_dir, comm=sub, progress=False)
+            try:
+                run_leaf(cfg, run_dir, comm=sub, progress=False, restart=mode == "restart",
+                         overwrite=mode == "overwrite")
+            except UserError:
+                if mode != "restart":
+                    raise
+                run_leaf(cfg, run_dir, comm=sub, progress=False, overwrite=True)  # e.g. a damaged checkpoint
             status[i] = "ok"
             if sub.rank == 0:
                 (run_dir / "error.json").unlink(missing_ok=True)
@@ -135,7 +185,7 @@ def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
             status[i] = "failed"
             if sub.rank == 0:
                 run_dir.mkdir(parents=True, exist_ok=True)
-                (run_dir / "error.json").write_text(json.dumps({"error": f"{type(exc).__name__}: {exc}"}) + "\n")
+                atomic.write_text(run_dir / "error.json", json.dumps({"error": f"{type(exc).__name__}: {exc}"}) + "\n")
         if sub.rank == 0:
             print(f"sweep: [{i + 1}/{len(sweep.runs)}] {run_dir.name}: {status[i]}", flush=True)
     sub.Free()
@@ -167,11 +217,12 @@ def _row(point, run_dir: Path, status) -> dict:
 
 
 def write_table(rows, keys, path: Path):
-    """sweep.csv: grid keys, run folder, status, then the summary columns."""
+    """sweep.csv: grid keys, run folder, status, then the summary columns (replaced atomically)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fields = [*keys, "run", "status", *COLUMNS, "error"]
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in fields})
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=fields, extrasaction="ignore")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in fields})
+    atomic.write_text(path, buf.getvalue())

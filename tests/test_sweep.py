@@ -1,6 +1,10 @@
 """leafshell sweep: a resumable grid of leaf runs, serially and as a 2-rank task farm."""
 
 import csv
+import json
+import os
+import subprocess
+import sys
 
 import pytest
 
@@ -49,11 +53,71 @@ def test_sweep_runs_every_point_then_resumes(tmp_path):
 
 def test_bad_sweep_is_refused_before_anything_runs(tmp_path):
     bad = SWEEP.format(out=tmp_path / "out").replace("E_v = [500.0, 1000.0]", "E_v = [500.0, -1.0]")
-    with pytest.raises(ValueError, match="E_v: must be a positive number"):
+    with pytest.raises(ValueError, match="E_v: must be > 0"):
         sweep.load(write(tmp_path, text=bad))
     with pytest.raises(ValueError, match="unknown table"):
         sweep.load(write(tmp_path, text="[grids]\nE_v = [1.0]\n"))
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("grid, ok", [("h = [0.1, 0.1000001]", True), ("h = [0.1, 0.1]", False),
+                                      ("E_v = [1000, 1000.0]", False)])
+def test_distinct_points_get_distinct_folders(tmp_path, grid, ok):
+    text = SWEEP.format(out=tmp_path / "out").replace("E_v = [500.0, 1000.0]", grid)
+    if ok:
+        names = [d.name for _, _, d in sweep.load(write(tmp_path, text=text)).runs]
+        assert names == ["h=0.1", "h=0.1000001"]
+    else:
+        with pytest.raises(ValueError, match="share the folder"):
+            sweep.load(write(tmp_path, text=text))
+    assert sweep.run_name({"E_v": 1000.0, "h": 0.075}) == "E_v=1000_h=0.075"  # the usual names stay
+
+
+def test_changed_base_reruns_the_points_it_changes(tmp_path):
+    """A summary counts only for the configuration it was written with: after a change of
+    [base], every point runs again (no stale result is reported as finished)."""
+    first = sweep.run_sweep(sweep.load(write(tmp_path)), progress=False)
+    assert [r["status"] for r in first] == ["ok", "ok"]
+    changed = SWEEP.format(out=tmp_path / "out").replace("eps0_max = 0.004", "eps0_max = 0.006")
+    rows = sweep.run_sweep(sweep.load(write(tmp_path, text=changed)), progress=False)
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    for r in rows:
+        summary = json.loads((tmp_path / "out" / r["run"] / "summary.json").read_text())
+        assert summary["config"]["eps0_max"] == 0.006 and summary["eps0_final"] == pytest.approx(0.006, rel=1e-12)
+    # a summary beside a config.toml of another configuration (a run replaced half-way) is not trusted
+    run_dir = tmp_path / "out" / rows[0]["run"]
+    stale = json.loads((run_dir / "summary.json").read_text())
+    stale["config"]["E_v"] = 123.0
+    (run_dir / "summary.json").write_text(json.dumps(stale))
+    again = sweep.run_sweep(sweep.load(write(tmp_path, text=changed)), progress=False)
+    assert [r["status"] for r in again] == ["ok", "skipped"]
+
+
+def test_killed_sweep_resumes_its_point_from_the_checkpoint(tmp_path):
+    """A sweep killed (SIGKILL) inside its first point resumes that point from its checkpoint
+    and ends with the table of an uninterrupted sweep."""
+    ref = tmp_path / "ref"
+    ref.mkdir()
+    sweep.run_sweep(sweep.load(write(ref, text=SWEEP.format(out=ref / "out"))), progress=False)
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    sweep_file = write(cut, text=SWEEP.format(out=cut / "out"))
+    env = dict(os.environ, LEAFSHELL_KILL_AT="checkpoint:1")  # test-only hook (leafshell.kill_points)
+    res = subprocess.run([sys.executable, "-m", "leafshell", "sweep", str(sweep_file), "--quiet"], env=env,
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == -9, res.stderr
+    first = cut / "out" / "E_v=500"
+    assert (first / "checkpoint.npz").exists() and not (first / "summary.json").exists()
+    kept = (first / "states" / "00000.npz").stat().st_mtime_ns  # a resumed run keeps the rows it had
+    res = subprocess.run([sys.executable, "-m", "leafshell", "sweep", str(sweep_file)], capture_output=True,
+                         text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    a, b = read_csv(ref / "out" / "sweep.csv"), read_csv(cut / "out" / "sweep.csv")
+    assert [r["status"] for r in b] == ["ok", "ok"]
+    assert (first / "states" / "00000.npz").stat().st_mtime_ns == kept
+    for x, y in zip(a, b):
+        assert x["steps"] == y["steps"] and x["mode"] == y["mode"]
+        assert float(y["energy"]) == pytest.approx(float(x["energy"]), rel=1e-9)
 
 
 def test_task_farm_on_two_ranks_matches_serial(tmp_path, mpirun):

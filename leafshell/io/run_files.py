@@ -19,22 +19,24 @@ Layout of path.h5 (row r = r-th call of ``append_state``):
   /surfaces/<r>              X (nx, ny, 3) float64 of row r, attrs parameter, step, row;
   file attrs                 n_rows, and W, L, R with the first surface.
 A killed run leaves either the previous or the new file, never a partial one: the file is
-copied to a temporary file in the same directory, appended to, flushed and renamed over it.
+copied to a temporary file in the same directory, appended to, flushed and renamed over it
+(leafshell.io.atomic; so is every file here).
+  states/<row>.npz           the full state of row <row> (leafshell.io.states), from which the
+                             field output is rebuilt on a restart.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import os
 import shutil
-import tempfile
 import warnings
 from pathlib import Path
 
 import h5py
 import numpy as np
 
+from . import atomic, states
 from .toml_write import dumps as toml_dumps
 
 PATH_FILE = "path.h5"
@@ -42,6 +44,11 @@ CONFIG_FILE = "config.toml"
 SUMMARY_FILE = "summary.json"
 VTX_FILE = "displacement.bp"
 XDMF_FILE = "displacement.xdmf"
+ERROR_FILE = "error.json"
+PICTURES = ("shape_final.png", "curves.png", "edge_profiles.png")
+# the files that make a folder hold a run, and every file a run writes (removed by --overwrite)
+RUN_MARKERS = (CONFIG_FILE, PATH_FILE, SUMMARY_FILE, "checkpoint.npz", "checkpoint.prev.npz", "checkpoint.json")
+RUN_FILES = (*RUN_MARKERS, VTX_FILE, XDMF_FILE, "displacement.h5", states.STATES_DIR, ERROR_FILE, *PICTURES)
 
 # field -> (kind, value for a record without it)
 STEP_FIELDS = {
@@ -52,32 +59,6 @@ STEP_FIELDS = {
 }
 _STR = h5py.string_dtype("utf-8")
 _DTYPES = {"f": np.float64, "i": np.int64, "b": np.bool_, "s": _STR}
-
-
-def _tmp_path(path: Path, suffix=".tmp") -> Path:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name + ".", suffix=suffix)
-    os.close(fd)
-    return Path(tmp)
-
-
-def _fsync(path: Path):
-    with open(path, "rb") as f:
-        os.fsync(f.fileno())
-
-
-def atomic_write_text(path, text: str):
-    """Write ``text`` to ``path`` through a temporary file in the same directory and a rename."""
-    path = Path(path)
-    tmp = _tmp_path(path)
-    try:
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 def _json_safe(v):
@@ -162,6 +143,31 @@ def _write_surface(f, sample, row, record):
     ds.attrs["row"] = row
 
 
+def _copy_rows(src, dst, n_rows: int):
+    """Copy the first ``n_rows`` rows of the open path file ``src`` into the empty ``dst``."""
+    for k, v in src.attrs.items():
+        dst.attrs[k] = v
+    if "grid" in src:
+        src.copy("grid", dst)
+    for top in ("steps", "measures", "energies"):
+        if top not in src:
+            continue
+
+        def cut(name, obj, top=top):
+            if isinstance(obj, h5py.Dataset):
+                d = dst.require_group(top).create_dataset(name, data=obj[:n_rows], dtype=obj.dtype,
+                                                          maxshape=(None,), chunks=(256,))
+                d.attrs.update(obj.attrs)
+        dst.require_group(top)
+        src[top].visititems(cut)
+    if "surfaces" in src:
+        dst.require_group("surfaces")
+        for name in src["surfaces"]:
+            if int(name) < n_rows:
+                src.copy(f"surfaces/{name}", dst["surfaces"], name=name)
+    dst.attrs["n_rows"] = n_rows
+
+
 class RunFiles:
     """Writer of a run directory (see the module docstring for the files and their layout).
 
@@ -169,8 +175,8 @@ class RunFiles:
     ``out_dir``). ``write_config``, ``append_state``, ``truncate`` and ``write_summary`` write
     on rank 0 only and use rank 0's arguments (other ranks may pass anything and return at
     once); ``open_vtx``, ``write_vtx`` and ``close`` are collective.
-    An existing path.h5 is appended to; call ``truncate(n)`` when restarting from a
-    checkpoint taken after n rows, or ``truncate(0)`` to start a fresh path.
+    An existing path.h5 is appended to; call ``cut_back(n)`` when restarting from a
+    checkpoint taken after n rows, or ``clear()`` to start a fresh run.
     """
 
     def __init__(self, out_dir, comm=None):
@@ -197,13 +203,13 @@ class RunFiles:
     def write_config(self, config: dict):
         """config.toml from a nested dict (str/int/float/bool/lists; None values are left out)."""
         if self.rank0:
-            atomic_write_text(self.out_dir / CONFIG_FILE, toml_dumps(config))
+            atomic.write_text(self.out_dir / CONFIG_FILE, toml_dumps(config))
 
     def write_summary(self, summary: dict):
         """summary.json (indent 1); numpy values converted, NaN/inf written as null."""
         if self.rank0:
             text = json.dumps(_json_safe(summary), indent=1, allow_nan=False)
-            atomic_write_text(self.out_dir / SUMMARY_FILE, text + "\n")
+            atomic.write_text(self.out_dir / SUMMARY_FILE, text + "\n")
 
     def n_rows(self) -> int:
         """Rows in path.h5 (0 without the file). Rank 0 only (other ranks get 0)."""
@@ -224,22 +230,17 @@ class RunFiles:
         if not self.rank0:
             return -1
         path = self.path_file
-        tmp = _tmp_path(path, ".h5.tmp")
-        try:
+        rows = []
+
+        def write(tmp):
             if path.exists():
                 shutil.copyfile(path, tmp)
-                mode = "r+"
-            else:
-                mode = "w"
-            with h5py.File(tmp, mode) as f:
-                row = int(f.attrs.get("n_rows", 0))
-                _write_row(f, record, sample, row)
-            _fsync(tmp)
-            os.replace(tmp, path)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
-        return row
+            with h5py.File(tmp, "r+" if path.exists() else "w") as f:
+                rows.append(int(f.attrs.get("n_rows", 0)))
+                _write_row(f, record, sample, rows[0])
+
+        atomic.replace_with(path, write, ".h5.tmp")
+        return rows[0]
 
     def truncate(self, n_rows: int):
         """Keep only the first ``n_rows`` rows of path.h5 (and their surfaces); rank 0."""
@@ -247,35 +248,33 @@ class RunFiles:
             return
         if n_rows >= self.n_rows():
             return
-        tmp = _tmp_path(self.path_file, ".h5.tmp")
-        try:
-            with h5py.File(self.path_file, "r") as src, h5py.File(tmp, "w") as dst:
-                for k, v in src.attrs.items():
-                    dst.attrs[k] = v
-                if "grid" in src:
-                    src.copy("grid", dst)
-                for top in ("steps", "measures", "energies"):
-                    if top not in src:
-                        continue
 
-                    def cut(name, obj, top=top):
-                        if isinstance(obj, h5py.Dataset):
-                            d = dst.require_group(top).create_dataset(
-                                name, data=obj[:n_rows], dtype=obj.dtype, maxshape=(None,), chunks=(256,))
-                            d.attrs.update(obj.attrs)
-                    dst.require_group(top)
-                    src[top].visititems(cut)
-                if "surfaces" in src:
-                    dst.require_group("surfaces")
-                    for name in src["surfaces"]:
-                        if int(name) < n_rows:
-                            src.copy(f"surfaces/{name}", dst["surfaces"], name=name)
-                dst.attrs["n_rows"] = n_rows
-            _fsync(tmp)
-            os.replace(tmp, self.path_file)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
+        def write(tmp):
+            with h5py.File(self.path_file, "r") as src, h5py.File(tmp, "w") as dst:
+                _copy_rows(src, dst, n_rows)
+
+        atomic.replace_with(self.path_file, write, ".h5.tmp")
+
+    def clear(self):
+        """Remove every file a run writes (RUN_FILES) from the folder; other files stay. Rank 0."""
+        if not self.rank0:
+            return
+        for name in RUN_FILES:
+            p = self.out_dir / name
+            if p.is_dir() and not p.is_symlink():
+                shutil.rmtree(p)
+            else:
+                p.unlink(missing_ok=True)
+
+    def cut_back(self, n_rows: int):
+        """Before a restart from a checkpoint with ``n_rows`` records: path.h5 and states/ cut
+        back to them, and the summary (of the run being continued) removed. Rank 0."""
+        if not self.rank0:
+            return
+        (self.out_dir / SUMMARY_FILE).unlink(missing_ok=True)
+        (self.out_dir / ERROR_FILE).unlink(missing_ok=True)
+        self.truncate(n_rows)
+        states.cut_rows(self.out_dir, n_rows)
 
     # ---- collective field output --------------------------------------------------------
     def open_vtx(self, functions, name: str = VTX_FILE):

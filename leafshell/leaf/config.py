@@ -1,126 +1,103 @@
-"""The leaf scenario's configuration: defaults (the paper's Fig. 3 leaf), TOML, checks.
+"""The leaf scenario's configuration: LeafConfig, made from the option table, its checks, TOML.
 
 Units: lengths in mm, moduli in MPa (N/mm^2), so energies are in N mm. Every value is
-checked before anything is computed or written (ValueError with the offending key).
+checked before anything is computed or written (ValueError naming the key). The fields,
+their defaults and the checks of single values come from
+:data:`leafshell.leaf.option_table.OPTIONS`; :func:`validate` adds the checks that tie
+options together.
 """
 
 from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, field, fields, make_dataclass
 
-MODELS = ("koiter", "naghdi", "fvk")
-SHAPES = ("rectangle", "ellipse", "outline")
-MIDVEINS = ("cylinder", "strip")
-PROFILES = ("step", "tanh")
-SEEDS = ("none", "C", "S", "random", "eigenmode")
-SEED_AS = ("state", "geometry")
-CONTINUATIONS = ("natural", "arclength")
+from leafshell.leaf.option_table import BY_NAME, OPTIONS, rule_test, rule_text
+
+_PY_TYPES = {"float": float, "int": int, "str": str, "floats": list, "points": list}
 
 
-@dataclass
-class LeafConfig:
-    """Leaf W x L (mm), lamina thickness h, midvein half-width R, moduli E_l, E_v (MPa), nu.
+def _field(o):
+    if isinstance(o.default, list):
+        return o.name, list, field(default_factory=lambda d=o.default: list(d))
+    return o.name, _PY_TYPES[o.type], field(default=o.default)
 
-    midvein: 'cylinder' (strip equivalent to a cylinder of radius R, modulus E_v) or 'strip'
-    (explicit strip_thickness, strip_modulus). profile: 'step' or 'tanh' (zeta0).
-    penalty: interior-penalty parameter of koiter/fvk (0: the default, 10 for P2).
-    h_lamina: mesh size away from the midvein; cells_across_vein (>= 4); mesh_grading: growth
-    of the mesh size per unit distance from the midvein (a ratio, mm/mm); vein_cell_aspect
-    (>= 1): midvein cells that many times longer along the strip than across it (structured
-    layers; the lamina next to the strip starts from that length; tapered strips and
-    outlines whose layers are not four-sided bands stay isotropic).
-    eps0_start: shrinkage of the first state (solved from the seeded state); eps0_max: final
-    shrinkage; step/max_step: continuation steps in eps0; eps0_stations: strains the path lands
-    on exactly (besides its adaptive steps), e.g. those of a figure; bisect_rtol: relative
-    width of the bracket eps0_c is bisected to; newton_step_limit: largest displacement
-    change of one Newton update as a fraction of W (longer updates are scaled down; 0: no
-    limit), which keeps Newton from leaping away from a poor predictor near soft modes;
-    newton_max_it: Newton iterations before a step counts as failed (and is cut);
-    newton_divergence: a step counts as failed as soon as Newton's residual norm exceeds this
-    multiple of its first one (0: off), so a diverging attempt hands over to the energy
-    descent early;
-    descent_step: 0 (default) tries an energy descent whenever Newton fails on a step (it
-    finds the state a fold snaps to, but may also leave a branch Newton merely lost); > 0
-    only for failed steps up to this size (in eps0), longer ones being halved first, which
-    follows a chosen branch (e.g. a seeded S-mode) more faithfully; continuation: 'natural'
-    (with branch switching) or 'arclength' (passes limit points, no switching).
-    seed: 'none', 'C', 'S', 'random' or 'eigenmode' (the softest Hessian mode of the flat leaf
-    at eps0 = seed_eps0, 0: the first step), of amplitude seed_amplitude (mm, max |w|);
-    seed_as: 'state' (a perturbation of the initial state) or 'geometry' (an imperfection of
-    the stress-free reference surface, z = amplitude * shape; koiter and naghdi only).
-    """
 
-    W: float = 10.0
-    L: float = 20.0
-    h: float = 0.075
-    R: float = 0.25
-    E_l: float = 30.0
-    E_v: float = 1000.0
-    nu: float = 0.48
-    shape: str = "rectangle"
-    outline: list = field(default_factory=list)
-    taper_tip: float = -1.0  # R at the tip; negative: no taper
-    midvein: str = "cylinder"
-    strip_thickness: float = 0.0
-    strip_modulus: float = 0.0
-    profile: str = "step"
-    zeta0: float = 0.0
-    model: str = "koiter"
-    penalty: float = 0.0
-    h_lamina: float = 1.0
-    cells_across_vein: int = 4
-    mesh_grading: float = 0.2
-    vein_cell_aspect: float = 4.0
-    eps0_start: float = 0.0
-    eps0_max: float = 0.1
-    continuation: str = "natural"
-    step: float = 0.002
-    max_step: float = 0.01
-    bisect_rtol: float = 1e-3
-    newton_step_limit: float = 0.025
-    newton_max_it: int = 25
-    newton_divergence: float = 100.0
-    descent_step: float = 0.0
-    seed: str = "none"
-    seed_amplitude: float = 0.0
-    seed_as: str = "state"
-    seed_eps0: float = 0.0
-    eps0_stations: list = field(default_factory=list)
-    sample_nx: int = 81
-    sample_ny: int = 41
-    surfaces_every: int = 1
+def _as_dict(self) -> dict:
+    return asdict(self)
 
-    def as_dict(self) -> dict:
-        return asdict(self)
+
+LeafConfig = make_dataclass("LeafConfig", [_field(o) for o in OPTIONS], namespace={"as_dict": _as_dict})
+LeafConfig.__module__ = __name__
+LeafConfig.__doc__ = ("A leaf run's options (defaults: the paper's Fig. 3 leaf); see docs/options.md.\n\n"
+                      + "\n".join(o.help_line() for o in OPTIONS))
+
+# the choices, by name, for callers that list them
+MODELS, SHAPES, MIDVEINS, PROFILES, SEEDS, SEED_AS, CONTINUATIONS = (
+    BY_NAME[k].choices for k in ("model", "shape", "midvein", "profile", "seed", "seed_as", "continuation"))
 
 
 def _fail(key, msg):
     raise ValueError(f"config: {key}: {msg}")
 
 
-def validate(c: LeafConfig) -> LeafConfig:
-    """Raise ValueError for any bad value; returns c."""
-    for k in ("W", "L", "h", "R", "E_l", "E_v", "h_lamina", "mesh_grading", "step", "max_step", "bisect_rtol"):
-        v = getattr(c, k)
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            _fail(k, f"must be a positive number, got {v!r}")
-    if not (isinstance(c.vein_cell_aspect, (int, float)) and math.isfinite(c.vein_cell_aspect)
-            and c.vein_cell_aspect >= 1):
-        _fail("vein_cell_aspect", f"must be a number >= 1, got {c.vein_cell_aspect!r}")
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def coerce(key: str, value):
+    """``value`` as option ``key``'s type (ValueError naming the key otherwise): a float
+    option takes any finite number but not a bool, an int option an integral number, a str
+    option text, a list option a list of finite numbers (or of [x, y] pairs)."""
+    o = BY_NAME[key]
+    t = o.type
+    if t == "float":
+        if not _is_number(value):
+            _fail(key, f"expects a number, got {value!r}")
+        if not math.isfinite(value):
+            _fail(key, f"must be a finite number, got {value!r}")
+        return float(value)
+    if t == "int":
+        if not _is_number(value) or not math.isfinite(value) or value != int(value):
+            _fail(key, f"expects an integer, got {value!r}")
+        return int(value)
+    if t == "str":
+        if not isinstance(value, str):
+            _fail(key, f"expects one of {', '.join(o.choices)}, got {value!r}" if o.choices
+                  else f"expects text, got {value!r}")
+        return value
+    if t == "floats":
+        if not (isinstance(value, list) and all(_is_number(v) and math.isfinite(v) for v in value)):
+            _fail(key, f"expects a list of numbers like [0.01, 0.02], got {value!r}")
+        return [float(v) for v in value]
+    # points
+    if not (isinstance(value, list) and all(isinstance(p, list) and len(p) == 2 and all(
+            _is_number(v) and math.isfinite(v) for v in p) for p in value)):
+        _fail(key, f"expects a list of [x, y] points like [[0, 0], [10, 0], [5, 8]], got {value!r}")
+    return [[float(x), float(y)] for x, y in value]
+
+
+def _check_single(c) -> None:
+    """Type, rule and choices of every option, one at a time."""
+    for o in OPTIONS:
+        v = coerce(o.name, getattr(c, o.name))
+        if o.choices and v not in o.choices:
+            _fail(o.name, f"unknown value {v!r}; choose one of {', '.join(o.choices)}")
+        if o.rule:
+            test = rule_test(o.rule)
+            values = v if isinstance(v, list) else [v]
+            bad = [x for x in values if not test(x)]
+            if bad:
+                what = "each must be" if isinstance(v, list) else "must be"
+                _fail(o.name, f"{what} {rule_text(o.rule)}, got {bad if isinstance(v, list) else v!r}")
+
+
+def validate(c):
+    """Raise ValueError for any bad value (naming the key); returns c."""
+    _check_single(c)
     if c.R >= c.W / 2:
         _fail("R", f"midvein half-width R = {c.R} must be below W/2 = {c.W / 2}")
-    if not -1.0 < c.nu < 0.5:
-        _fail("nu", f"Poisson ratio must lie in (-1, 0.5), got {c.nu}")
-    if not 0.0 <= c.eps0_max < 1.0:
-        _fail("eps0_max", f"shrinkage must lie in [0, 1), got {c.eps0_max}")
-    for key, choices in (("model", MODELS), ("shape", SHAPES), ("midvein", MIDVEINS), ("profile", PROFILES),
-                         ("seed", SEEDS), ("seed_as", SEED_AS), ("continuation", CONTINUATIONS)):
-        if getattr(c, key) not in choices:
-            _fail(key, f"unknown value {getattr(c, key)!r}; choose one of {', '.join(choices)}")
-    if not (math.isfinite(c.penalty) and c.penalty >= 0):
-        _fail("penalty", f"must be >= 0 (0: the model's default), got {c.penalty}")
     if c.penalty > 0 and c.model == "naghdi":
         _fail("penalty", "naghdi has no interior penalty (koiter and fvk do)")
     if c.midvein == "strip" and not (c.strip_thickness > 0 and c.strip_modulus > 0):
@@ -129,75 +106,87 @@ def validate(c: LeafConfig) -> LeafConfig:
         _fail("zeta0", "the tanh profile needs zeta0 > 0")
     if c.shape == "outline" and len(c.outline) < 3:
         _fail("outline", "shape 'outline' needs at least 3 points [[x, y], ...]")
-    if not (math.isfinite(c.descent_step) and c.descent_step >= 0):
-        _fail("descent_step", f"must be >= 0 (0: descent on any failed step), got {c.descent_step}")
-    if c.newton_max_it < 2:
-        _fail("newton_max_it", f"must be at least 2, got {c.newton_max_it}")
-    if not (math.isfinite(c.newton_divergence) and (c.newton_divergence == 0 or c.newton_divergence > 1)):
-        _fail("newton_divergence", f"must be > 1 (or 0: off), got {c.newton_divergence}")
-    if c.cells_across_vein < 4:
-        _fail("cells_across_vein", f"need at least 4 elements across the midvein, got {c.cells_across_vein}")
     if c.seed != "none" and not c.seed_amplitude > 0:
         _fail("seed_amplitude", "a seed needs seed_amplitude > 0")
     if c.seed != "none" and c.seed_as == "geometry" and c.model == "fvk":
         _fail("seed_as", "a geometric imperfection needs a curved reference: use model koiter or naghdi")
-    if not (c.eps0_start == 0.0 or 0.0 < c.eps0_start < c.eps0_max):
+    if not (c.eps0_start == 0.0 or c.eps0_start < c.eps0_max):
         _fail("eps0_start", f"must lie in [0, eps0_max = {c.eps0_max}), got {c.eps0_start}")
     if c.seed != "none" and c.seed_as == "state" and c.eps0_start == 0.0:
         _fail("seed_as", "a state seed relaxes back to the flat leaf at eps0 = 0: give eps0_start > 0 "
                          "(the seed then picks the branch) or seed_as = 'geometry'")
-    if not (math.isfinite(c.newton_step_limit) and c.newton_step_limit >= 0):
-        _fail("newton_step_limit", f"must be >= 0 (0: no limit), got {c.newton_step_limit}")
-    bad = [v for v in c.eps0_stations if not (isinstance(v, (int, float)) and 0.0 < v <= c.eps0_max)]
+    bad = [v for v in c.eps0_stations if v > c.eps0_max]
     if bad:
         _fail("eps0_stations", f"each must lie in (0, eps0_max = {c.eps0_max}], got {bad}")
-    if not 0.0 <= c.seed_eps0 < 1.0:
-        _fail("seed_eps0", f"must lie in [0, 1), got {c.seed_eps0}")
     return c
 
 
-def _coerce(key, value, default):
-    if isinstance(default, bool):
-        return value if isinstance(value, bool) else str(value).lower() in ("1", "true", "yes")
-    if isinstance(default, int) and not isinstance(default, bool):
-        return int(value)
-    if isinstance(default, float):
-        return float(value)
-    if isinstance(default, list):
-        return list(value)
-    return str(value)
-
-
-def from_dict(d: dict) -> LeafConfig:
+def from_dict(d: dict):
     """A checked LeafConfig from a flat dict; unknown keys are an error."""
-    names = {f.name: f for f in fields(LeafConfig)}
-    base = LeafConfig()
+    names = [f.name for f in fields(LeafConfig)]
     unknown = sorted(set(d) - set(names))
     if unknown:
         raise ValueError(f"config: unknown option(s) {', '.join(unknown)}; known: {', '.join(names)}")
-    kwargs = {}
-    for k, v in d.items():
-        try:
-            kwargs[k] = _coerce(k, v, getattr(base, k))
-        except (TypeError, ValueError):
-            _fail(k, f"cannot read {v!r} as {type(getattr(base, k)).__name__}")
-    return validate(LeafConfig(**{**base.as_dict(), **kwargs}))
+    return validate(LeafConfig(**{k: coerce(k, v) for k, v in d.items()}))
 
 
-def load(path=None, overrides=()) -> LeafConfig:
-    """Config from a TOML file (optional) and 'key=value' overrides (applied last)."""
-    d = {}
-    if path is not None:
+def parse_value(text: str):
+    """A ``--set`` value: a TOML value (number, true/false, "text", [list]), else the bare text."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        if text.lstrip().startswith(("[", "{", '"', "'")):
+            raise ValueError(f"cannot read {text!r} as a TOML value") from None
+        return text
+
+
+def read_toml(path) -> dict:
+    """The options in the TOML file ``path``: the keys of its [leaf] table, or its top-level
+    keys if it has none. Anything else (a key beside [leaf], another table) is an error."""
+    try:
         with open(path, "rb") as f:
             d = tomllib.load(f)
-        d = d.get("leaf", d)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: not valid TOML ({exc})") from None
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read ({exc.strerror})") from None
+    if "leaf" in d and isinstance(d["leaf"], dict):
+        others = sorted(set(d) - {"leaf"})
+        if others:
+            raise ValueError(f"{path}: {', '.join(others)} outside [leaf]; put every option under [leaf]")
+        d = d["leaf"]
+    tables = sorted(k for k, v in d.items() if isinstance(v, dict))
+    if tables:
+        raise ValueError(f"{path}: unknown table(s) {', '.join(f'[{t}]' for t in tables)}; options go at top "
+                         f"level or under [leaf]")
+    return d
+
+
+def load(path=None, overrides=()):
+    """Config from a TOML file (optional) and 'key=value' overrides (applied last)."""
+    d = read_toml(path) if path is not None else {}
     for item in overrides:
         if "=" not in item:
-            raise ValueError(f"--set expects key=value, got {item!r}")
+            raise ValueError(f"--set expects KEY=VALUE, got {item!r}")
         k, v = item.split("=", 1)
         k = k.strip()
-        v = v.strip()
-        if v.startswith("["):
-            v = tomllib.loads(f"v = {v}")["v"]
-        d[k] = v
+        try:
+            d[k] = parse_value(v.strip())
+        except ValueError as exc:
+            raise ValueError(f"config: {k}: {exc}") from None
     return from_dict(d)
+
+
+def differences(a, b, *, resumable=False) -> list[str]:
+    """The options in which LeafConfigs ``a`` and ``b`` differ, as 'key: a -> b'. With
+    ``resumable``, options that may change on --restart (option_table's ``resume``) are
+    left out: eps0_max only when it is raised."""
+    out = []
+    for o in OPTIONS:
+        va, vb = getattr(a, o.name), getattr(b, o.name)
+        if va == vb:
+            continue
+        if resumable and (o.resume == "any" or (o.resume == "raise" and vb > va)):
+            continue
+        out.append(f"{o.name}: {va!r} -> {vb!r}")
+    return out

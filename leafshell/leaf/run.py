@@ -1,9 +1,11 @@
 """One leaf run: continuation in eps0 with stability, measurements and outputs in one folder.
 
 Outputs (OUT/): config.toml, path.h5 (every accepted state: eps0, energies by kind and
-region, measurements, inertia, stable, mode, deformed-surface samples), displacement.bp
-(VTX, for ParaView: warp the parameter mesh by the displacement), shape_final.png,
-curves.png, edge_profiles.png, summary.json, checkpoint.* (for --restart).
+region, measurements, inertia, stable, mode, deformed-surface samples), states/ (the full
+state of each row), displacement.bp (VTX, for ParaView: warp the parameter mesh by the
+displacement), shape_final.png, curves.png, edge_profiles.png, summary.json (with the
+configuration), checkpoint.npz and checkpoint.prev.npz (for --restart). What the folder
+guarantees is in leafshell.leaf.run_folder and docs/reliability.md.
 """
 
 from __future__ import annotations
@@ -13,12 +15,16 @@ from pathlib import Path
 
 import numpy as np
 
+from leafshell import kill_points
 from leafshell.analysis import SurfaceSample, classify, measure_all
+from leafshell.errors import ComputationFailed, on_rank0
+from leafshell.io import states
 from leafshell.io.run_files import RunFiles
+from leafshell.leaf import run_folder
 from leafshell.leaf.config import LeafConfig
+from leafshell.leaf.options import continuation_options
 from leafshell.leaf.scenario import build_leaf
 from leafshell.shell.probe import evaluate
-from leafshell.leaf.options import continuation_options
 from leafshell.solve.continuation import Continuation
 from leafshell.solve.factor_clock import FactorClock
 
@@ -45,8 +51,12 @@ class SurfaceSampler:
         if leaf.imperfection is not None:
             self.z0 = evaluate(leaf.imperfection, self.points, outside="nan")[:, 0].reshape(nx, ny)
 
-    def sample(self) -> SurfaceSample:
+    def update(self):
+        """The displacement field ``u`` (what the field output writes) from the current state."""
         self.u.interpolate(self._expr)
+
+    def sample(self) -> SurfaceSample:
+        self.update()
         vals = evaluate(self.u, self.points, outside="nan")
         X = np.zeros((len(self.x), len(self.y), 3))
         X[..., 0] = self.points[:, 0].reshape(X.shape[:2]) + vals[:, 0].reshape(X.shape[:2])
@@ -55,27 +65,42 @@ class SurfaceSampler:
         return SurfaceSample(self.x, self.y, X, self.W, self.L, self.R)
 
 
-def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=True) -> dict:
+def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, comm=None, progress=True) -> dict:
     """Run the leaf scenario; returns the summary (also written to OUT/summary.json).
 
-    The caller should check summary['stable'] and summary['converged']."""
+    Everything is checked before anything is written (leafshell.leaf.run_folder.plan: a
+    UserError on every rank). restart: resume from OUT's checkpoint (a finished run returns
+    its summary and writes nothing); overwrite: replace a run in OUT. Raises
+    ContinuationError when the path cannot go on and ComputationFailed when the final state
+    fails its re-check (no summary then; path.h5 and the checkpoint stay). The caller should
+    check summary['stable']; summary['converged'] is the final state's re-check."""
     from mpi4py import MPI
 
     comm = comm or MPI.COMM_WORLD
     t0 = time.perf_counter()
     out = Path(out_dir)
+    say = print if comm.rank == 0 and progress else (lambda *a, **k: None)
+    plan = run_folder.plan(config, out, restart=restart, overwrite=overwrite, comm=comm)
+    for note in plan.notes:
+        say(f"note: {note}")
+    if plan.finished is not None:
+        say(f"{out}: the run is finished (eps0 = {plan.finished.get('eps0_final')}); nothing to resume")
+        return plan.finished
     leaf = build_leaf(config, comm)
     prob = leaf.problem
-    say = print if comm.rank == 0 and progress else (lambda *a, **k: None)
     say(f"leaf: {leaf.mesh.describe()}")
-    say(f"      model {config.model}, {prob.num_dofs} dofs; B_v/B_l = {leaf.stiffness_formula} = "
-        f"{leaf.stiffness_ratio:.4g}")
+    say(f"      model {config.model}, {prob.num_dofs} dofs (estimated {plan.estimate}); "
+        f"B_v/B_l = {leaf.stiffness_formula} = {leaf.stiffness_ratio:.4g}")
     files = RunFiles(out, comm)
-    if not restart:
-        files.truncate(0)
+    if plan.restart:
+        files.cut_back(plan.rows)
+    else:
+        files.clear()
     files.write_config({"leaf": config.as_dict()})
     sampler = SurfaceSampler(leaf, config.sample_nx, config.sample_ny)
     files.open_vtx([sampler.u])
+    if plan.restart:
+        _replay(files, sampler, prob, plan)
     state = {"last": None, "output_seconds": 0.0}
 
     def on_state(problem, rec):
@@ -87,6 +112,8 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
         record = {**rec.__dict__, "measures": m, "energies": energies, "mode": mode}
         keep = rec.step % max(1, config.surfaces_every) == 0
         files.append_state(record, sample if keep else None)
+        kill_points.reached(f"row:{rec.step}")
+        states.save_row(out, rec.step, problem)
         files.write_vtx(float(rec.parameter))
         state["last"] = (rec, m, mode)
         state["output_seconds"] += time.perf_counter() - t_out
@@ -98,12 +125,17 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
     factor_clock = FactorClock(comm)
     t_run = time.perf_counter()
     try:
-        path = cont.run(config.eps0_max, restart=restart)
+        path = cont.run(config.eps0_max, restart=plan.restart)
     finally:
         files.close()
     solve_seconds = comm.allreduce(time.perf_counter() - t_run - state["output_seconds"], op=MPI.MAX)
     factor_seconds = factor_clock.seconds()
+    if state["last"] is None:  # resumed at the end: the checkpoint's state is the last one
+        sample = sampler.sample()
+        m = measure_all(sample)
+        state["last"] = (path.records[-1], m, classify(m, sample))
     rec, m, mode = state["last"]
+    check = final_check(cont)
     reactions, scale = prob.support_reactions()
     summary = {
         "eps0_c": path.critical[0]["parameter"] if path.critical else None,
@@ -116,9 +148,12 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
         "mode": mode,
         "stable": bool(rec.stable),
         "negative_directions": rec.negative,
-        "converged": True,  # every reported state is a converged Newton solve (else an error is raised)
+        "converged": check.converged,
+        "final_check_iterations": check.iterations,
+        "final_residual": check.residual,
         "B_v_over_B_l": leaf.stiffness_ratio,
         "dofs": prob.num_dofs,
+        "dofs_estimated": plan.estimate,
         "steps": len(path.records),
         "support_reaction_max": reactions,
         "residual_scale": scale,
@@ -126,16 +161,50 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
         "solve_seconds": solve_seconds,
         "factorisation_seconds": factor_seconds,
         "critical_parameter": path.critical[0]["parameter"] if path.critical else None,
+        "config": config.as_dict(),
     }
+    if not check.converged:
+        raise ComputationFailed(f"the final state at eps0 = {rec.parameter:.6g} fails its re-check: Newton from it "
+                                f"{check.reason_name} after {check.iterations} iterations (residual "
+                                f"{check.residual:.3e}); no summary written")
     files.write_summary(summary)
-    if comm.rank == 0:
-        from leafshell.plot.run_plots import plot_run
-
-        written = plot_run(out)
-        say(f"results in {out}: " + ", ".join(p.name for p in written) + ", path.h5, summary.json, displacement.bp")
-        say(f"eps0_c = {summary['eps0_c']}, final eps0 = {rec.parameter:.4g}: mode {mode}, "
-            f"kappa_x = {m['kappa_x']:.4g} /mm, w_max/W = {m['w_max_over_W']:.4g}, stable = {rec.stable}")
-        say(f"solve time {solve_seconds:.1f} s (measurements and output excluded), of it factorisations "
-            f"{factor_seconds:.1f} s: ratio {solve_seconds / max(factor_seconds, 1e-300):.2f}")
-    comm.barrier()
+    written = on_rank0(comm, _pictures, out)
+    say(f"results in {out}: " + ", ".join(written) + ", path.h5, summary.json, displacement.bp")
+    say(f"eps0_c = {summary['eps0_c']}, final eps0 = {rec.parameter:.4g}: mode {mode}, "
+        f"kappa_x = {m['kappa_x']:.4g} /mm, w_max/W = {m['w_max_over_W']:.4g}, stable = {rec.stable}")
+    say(f"solve time {solve_seconds:.1f} s (measurements and output excluded), of it factorisations "
+        f"{factor_seconds:.1f} s: ratio {solve_seconds / max(factor_seconds, 1e-300):.2f}")
     return summary
+
+
+def _pictures(out) -> list[str]:
+    from leafshell.plot.run_plots import plot_run
+
+    return [p.name for p in plot_run(out)]
+
+
+def _replay(files, sampler, problem, plan):
+    """Rebuild the field output of the rows a restart keeps from their saved states (the
+    output is opened afresh); problem.q is restored."""
+    q = problem.q.x.array.copy()
+    rows = on_rank0(problem.comm, states.rows_present, plan.out)
+    for row in range(min(rows, plan.rows)):
+        problem.q.x.array[:] = states.load_row(plan.out, row, problem)
+        sampler.update()
+        files.write_vtx(float(plan.parameters[row]))
+    problem.q.x.array[:] = q
+
+
+def final_check(cont):
+    """Newton from the final state (state restored afterwards): an equilibrium converges at
+    once (at most one round-off update). Returns the NewtonResult; converged is False if it
+    did not converge or needed more iterations."""
+    prob = cont.problem
+    q = prob.q.x.array.copy()
+    try:
+        res = cont.solver.solve(check=False)
+    finally:
+        prob.q.x.array[:] = q
+        prob.q.x.scatter_forward()
+    res.converged = bool(res.converged and res.iterations <= 1)
+    return res

@@ -43,24 +43,33 @@ class Leaf:
         return "(E_v pi R^4/4) / (E_l h^3 W/12)"
 
 
+def mesh_arguments(c: LeafConfig) -> dict:
+    """The keyword arguments of geometry.leaf_mesh (and leaf_spec) for ``c``, without comm."""
+    kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, grading=c.mesh_grading,
+              vein_aspect=c.vein_cell_aspect)
+    if c.shape == "outline":
+        kw.update(outline=np.asarray(c.outline, dtype=float))
+    else:
+        kw.update(W=c.W, L=c.L, shape=c.shape)
+    if c.taper_tip >= 0:
+        kw.update(taper=(c.R, c.taper_tip))
+    else:
+        kw.update(R=c.R)
+    return kw
+
+
+def model_options(c: LeafConfig) -> dict:
+    """The shell model's keyword arguments for ``c`` (ShellProblem's model_options)."""
+    return {"penalty": c.penalty} if c.penalty > 0 else {}
+
+
 def build_leaf(config: LeafConfig, comm=None) -> Leaf:
     """Mesh the leaf, set up its targets and fields, and the free-floating shell problem."""
     from mpi4py import MPI
 
     c = config
     comm = comm or MPI.COMM_WORLD
-    shape = c.shape if c.shape != "outline" else "rectangle"
-    kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, grading=c.mesh_grading,
-              vein_aspect=c.vein_cell_aspect, comm=comm)
-    if c.shape == "outline":
-        kw.update(outline=np.asarray(c.outline, dtype=float))
-    else:
-        kw.update(W=c.W, L=c.L, shape=shape)
-    if c.taper_tip >= 0:
-        kw.update(taper=(c.R, c.taper_tip))
-    else:
-        kw.update(R=c.R)
-    lm = leaf_mesh(**kw)
+    lm = leaf_mesh(**mesh_arguments(c), comm=comm)
     strip = {} if c.midvein == "cylinder" else dict(strip_thickness=c.strip_thickness, strip_modulus=c.strip_modulus)
     support = FreeFloating(origin=(0.0, 0.0), axis_point=(lm.L / 4, 0.0), side_point=(0.0, lm.W / 4))
 
@@ -68,9 +77,8 @@ def build_leaf(config: LeafConfig, comm=None) -> Leaf:
         phys = leaf_physics(lm.mesh, lm.cell_tags, h=c.h, E_l=c.E_l, nu=c.nu, R=c.R,
                             E_v=c.E_v if c.midvein == "cylinder" else None, profile=c.profile,
                             zeta0=c.zeta0 or None, reference=reference, **strip)
-        options = {"penalty": c.penalty} if c.penalty > 0 else {}
-        prob = ShellProblem(lm.mesh, material=phys.material, model=c.model, model_options=options, cell_tags=lm.cell_tags,
-                            facet_tags=lm.facet_tags, region_names=lm.region_names, abar=phys.abar,
+        prob = ShellProblem(lm.mesh, material=phys.material, model=c.model, model_options=model_options(c),
+                            cell_tags=lm.cell_tags, facet_tags=lm.facet_tags, region_names=lm.region_names, abar=phys.abar,
                             bbar=phys.bbar, conditions=[support], reference=reference)
         return Leaf(c, lm, phys, prob)
 

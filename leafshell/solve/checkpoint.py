@@ -1,85 +1,113 @@
-"""Checkpoints of a continuation: the state and the path so far, written atomically.
+"""Checkpoints of a continuation: the state, the path so far and what the driver does next.
 
-The state is stored per rank (owned dofs), so a restart needs the same number of ranks and
-the same mesh (both are checked). Files: DIR/checkpoint.npz and DIR/checkpoint.json,
-each replaced atomically (write to a temporary file, then rename).
+One file, DIR/checkpoint.npz: each rank's owned dofs of the state (and of any extra arrays,
+e.g. the predictor's previous state) and the meta (JSON) as its "header", replaced
+atomically. The checkpoint before it is kept as DIR/checkpoint.prev.npz; a newest file that
+cannot be read is passed over for it (the caller is told). A restart needs the same number
+of ranks and the same mesh (both checked).
 """
 
 from __future__ import annotations
 
 import json
 import os
-import tempfile
+import shutil
+import zipfile
 from pathlib import Path
 
 import numpy as np
 
+from leafshell import kill_points
+from leafshell.errors import UserError, on_rank0
+from leafshell.io import states
 
-def _atomic_write(path: Path, write):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+CHECKPOINT, PREVIOUS, LEGACY_META = "checkpoint.npz", "checkpoint.prev.npz", "checkpoint.json"
+
+
+def _keep_previous(directory: Path):
+    """checkpoint.prev.npz := checkpoint.npz (a hard link, else a copy); the newest stays in place."""
+    current = directory / CHECKPOINT
+    if not current.exists():
+        return
+    tmp = directory / f".{PREVIOUS}.tmp"
+    tmp.unlink(missing_ok=True)
     try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        os.link(current, tmp)
+    except OSError:
+        shutil.copyfile(current, tmp)
+    os.replace(tmp, directory / PREVIOUS)
 
 
-def save(directory, problem, meta: dict, extra: dict | None = None):
-    """Write the state of ``problem``, ``meta`` (JSON-serialisable) and ``extra`` dof arrays
-    (name -> full dof array, e.g. a previous state) to ``directory`` (collective)."""
-    comm = problem.comm
-    n_owned = problem.V.dofmap.index_map.size_local * problem.V.dofmap.index_map_bs
-    local = {"state": problem.q.x.array[:n_owned].copy()}
-    for name, arr in (extra or {}).items():
-        local[name] = np.asarray(arr)[:n_owned].copy()
-    parts = comm.gather(local, root=0)
-    if comm.rank == 0:
-        directory = Path(directory)
-        arrays = {f"{name}_rank{r}": a for r, d in enumerate(parts) for name, a in d.items()}
-        _atomic_write(directory / "checkpoint.npz", lambda f: np.savez(f, **arrays))
-        info = dict(meta, ranks=comm.size, num_dofs=problem.num_dofs)
-        _atomic_write(directory / "checkpoint.json", lambda f: f.write(json.dumps(info, indent=1).encode()))
-    comm.barrier()
+def save(directory, problem, meta: dict, extra: dict | None = None, state=None):
+    """Write ``state`` (default: problem.q), ``meta`` (JSON-serialisable) and ``extra`` dof
+    arrays (name -> full dof array) to ``directory`` (collective)."""
+    directory = Path(directory)
+    info = dict(meta, ranks=problem.comm.size, num_dofs=problem.num_dofs)
+    arrays = {"state": problem.q.x.array if state is None else state, **(extra or {})}
+    if problem.comm.rank == 0:
+        directory.mkdir(parents=True, exist_ok=True)
+        _keep_previous(directory)
+    states.save(directory / CHECKPOINT, problem, arrays, header=json.dumps(info).encode())
+    kill_points.reached(f"checkpoint:{len(meta.get('path', {}).get('records', [])) - 1}")
+
+
+def _read(path: Path) -> dict:
+    """The meta of checkpoint file ``path``, after reading every array (ValueError if any part
+    of the file is damaged)."""
+    with np.load(path) as data:
+        for name in data.files:  # reads and CRC-checks every member
+            data[name]
+        if "header" in data.files:
+            return json.loads(data["header"].tobytes())
+    legacy = path.with_name(LEGACY_META)
+    if path.name == CHECKPOINT and legacy.exists():  # the two-file format of earlier versions
+        return json.loads(legacy.read_text())
+    raise ValueError("no meta data")
+
+
+def select(directory):
+    """(file name, meta, note) of the checkpoint to resume from in ``directory``: the newest,
+    or the previous one if the newest cannot be read (``note`` then says why). Raises
+    UserError if there is none, or none can be read. Not collective (rank 0's job)."""
+    directory = Path(directory)
+    problems = []
+    for name in (CHECKPOINT, PREVIOUS):
+        path = directory / name
+        if not path.exists():
+            continue
+        try:
+            meta = _read(path)
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+            problems.append(f"{path} cannot be read ({type(exc).__name__}: {exc})")
+            continue
+        note = f"{'; '.join(problems)}: resuming from {name}" if problems else ""
+        return name, meta, note
+    if problems:
+        raise UserError("; ".join(problems) + "; no checkpoint left to resume from")
+    raise UserError(f"{directory}: no checkpoint to resume from (run without --restart to start a new run)")
 
 
 def load(directory, problem) -> dict:
-    """Restore the state saved in ``directory`` into ``problem``; returns the saved meta, with
-    meta['extra'] = {name: full dof array (ghosts updated)} for the saved extra arrays.
+    """Restore the checkpoint of ``directory`` (see :func:`select`) into ``problem``;
+    returns its meta, with meta['extra'] = {name: full dof array (ghosts updated)} for the
+    saved extra arrays and meta['file'], meta['note'] as from select (collective).
 
-    Raises FileNotFoundError if there is no checkpoint and ValueError if it was written with
-    another number of ranks or another discretisation.
+    Raises UserError if there is none, or it was written with another number of ranks or
+    another discretisation.
     """
     directory = Path(directory)
     comm = problem.comm
-    meta = json.loads((directory / "checkpoint.json").read_text())
+    name, meta, note = on_rank0(comm, select, directory)
     if meta["ranks"] != comm.size or meta["num_dofs"] != problem.num_dofs:
-        raise ValueError(f"checkpoint in {directory} was written with {meta['ranks']} ranks and "
-                         f"{meta['num_dofs']} dofs; this run has {comm.size} ranks and {problem.num_dofs} dofs")
-    n_owned = problem.V.dofmap.index_map.size_local * problem.V.dofmap.index_map_bs
-    suffix = f"_rank{comm.rank}"
-    with np.load(directory / "checkpoint.npz") as data:
-        arrays = {k[: -len(suffix)]: data[k] for k in data.files if k.endswith(suffix)}
-    if len(arrays["state"]) != n_owned:
-        raise ValueError("checkpoint partition does not match this run's (same ranks, same mesh needed)")
-    saved = problem.q.x.array.copy()
-    meta["extra"] = {}
-    for name, arr in arrays.items():
-        problem.q.x.array[:n_owned] = arr
-        problem.q.x.scatter_forward()
-        if name != "state":
-            meta["extra"][name] = problem.q.x.array.copy()
-    problem.q.x.array[:n_owned] = arrays["state"]
-    problem.q.x.scatter_forward()
-    del saved
+        raise UserError(f"{directory / name} was written with {meta['ranks']} ranks and {meta['num_dofs']} dofs; "
+                        f"this run has {comm.size} ranks and {problem.num_dofs} dofs")
+    arrays = states.load(directory / name, problem)
+    problem.q.x.array[:] = arrays.pop("state")
+    meta.update(extra=arrays, file=name, note=note)
     return meta
 
 
 def exists(directory) -> bool:
+    """True if ``directory`` holds a checkpoint file (readable or not)."""
     d = Path(directory)
-    return (d / "checkpoint.json").exists() and (d / "checkpoint.npz").exists()
+    return (d / CHECKPOINT).exists() or (d / PREVIOUS).exists()

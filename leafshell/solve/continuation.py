@@ -53,6 +53,19 @@ class StepRecord:
 
 
 @dataclass
+class Decision:
+    """A step the driver takes next from a state other than the last accepted one: the method
+    ``_<action>(**args)`` at ``parameter`` from ``state`` (e.g. the branch switch after a
+    bisection). It goes into the checkpoint before it is taken, so a restart takes the same
+    decision from the same state instead of stepping afresh."""
+
+    action: str
+    parameter: float
+    state: np.ndarray
+    args: dict = field(default_factory=dict)
+
+
+@dataclass
 class ContinuationOptions:
     """step: first step; min_step/max_step: bounds; target_its: Newton iterations aimed at;
     stability: check inertia; bisect_rtol: relative bracket width for critical parameters;
@@ -186,7 +199,9 @@ class Continuation:
                          max_deflection(self.problem), stable, time.perf_counter() - self._t0, note, extra or {})
         return rec
 
-    def _accept(self, rec, branch_changed=False):
+    def _accept(self, rec, branch_changed=False, then: Decision | None = None):
+        """Report ``rec`` (the current state) and checkpoint it, with ``then`` if the driver's
+        next move is not a regular step from it."""
         self._previous = None if branch_changed or not self.path.records else self._last
         self._last = (self.value, self.problem.q.x.array.copy())
         self.problem.after_step()
@@ -196,14 +211,37 @@ class Continuation:
                 rec.extra.update(extra)
         self.path.records.append(rec)
         self.progress.line(rec)
-        if self.opts.checkpoint_dir:
-            meta = {"parameter": self.value, "step": self.step, "path": self.path.as_dict(),
-                    "previous_parameter": None if self._previous is None else self._previous[0]}
-            extra = {} if self._previous is None else {"previous": self._previous[1]}
-            if self._tangent is not None:
-                meta["arclength"] = {"ds": self._ds, "ds0": self._ds0, "c2": self.arclength.c2, "t_lam": self._tangent.lam}
-                extra["tangent"] = self._tangent.q
-            checkpoint.save(self.opts.checkpoint_dir, self.problem, meta, extra)
+        self._checkpoint(then)
+
+    def _checkpoint(self, then: Decision | None = None):
+        """Checkpoint the last accepted state with all the driver needs to go on as it would
+        have: the path, the next step, the predictor's previous state, the arclength tangent
+        and ``then``, the decision it takes next (if not a regular step)."""
+        if not self.opts.checkpoint_dir:
+            return
+        value, state = self._last if self._last is not None else (self.value, self.problem.q.x.array)
+        meta = {"parameter": value, "step": self.step, "path": self.path.as_dict(), "start": self._start,
+                "previous_parameter": None if self._previous is None else self._previous[0]}
+        extra = {} if self._previous is None else {"previous": self._previous[1]}
+        if self._tangent is not None:
+            meta["arclength"] = {"ds": self._ds, "ds0": self._ds0, "c2": self.arclength.c2, "t_lam": self._tangent.lam}
+            extra["tangent"] = self._tangent.q
+        if then is not None:
+            meta["then"] = {"action": then.action, "parameter": then.parameter, "args": then.args}
+            extra["then_state"] = then.state
+        checkpoint.save(self.opts.checkpoint_dir, self.problem, meta, extra, state=state)
+
+    def _take(self, d: Decision):
+        """Take decision ``d``: from its state and parameter, call ``_<action>(**args)``."""
+        self._set(d.parameter)
+        self.problem.q.x.array[:] = d.state
+        self.problem.q.x.scatter_forward()
+        getattr(self, "_" + d.action)(**d.args)
+
+    def _decide(self, d: Decision):
+        """Checkpoint decision ``d``, then take it."""
+        self._checkpoint(then=d)
+        self._take(d)
 
     def _inertia(self):
         return self.hessian.inertia() if self.opts.stability else None
@@ -225,26 +263,35 @@ class Continuation:
         o = self.opts
         self.step = o.step
         resumed = restart and o.checkpoint_dir and checkpoint.exists(o.checkpoint_dir)
-        start = self.value
+        start = self._start = self.value
+        then = None
         if resumed:
             meta = checkpoint.load(o.checkpoint_dir, self.problem)
             self._set(meta["parameter"])
             self.step = meta["step"]
             self.path = Path.from_dict(meta["path"])
-            self._last = (self.value, self.problem.q.x.array.copy())
+            start = self._start = meta.get("start", self.path.records[0].parameter if self.path.records else start)
+            self._last = (self.value, self.problem.q.x.array.copy()) if self.path.records else None
+            self._t0 = time.perf_counter() - (self.path.records[-1].seconds if self.path.records else 0.0)
+            if "then" in meta:
+                t = meta["then"]
+                then = Decision(t["action"], t["parameter"], meta["extra"]["then_state"], t["args"])
             if meta.get("previous_parameter") is not None:
                 self._previous = (meta["previous_parameter"], meta["extra"]["previous"])
             if "arclength" in meta and self.arclength is not None:
                 a = meta["arclength"]
                 self._ds, self._ds0, self.arclength.c2 = a["ds"], a["ds0"], a["c2"]
                 self._tangent = Tangent(meta["extra"]["tangent"], a["t_lam"])
-        self.progress = Progress(self.problem.comm, start if not resumed else self.path.records[0].parameter, stop,
-                                 name=self.name, enabled=o.progress)
+        self.progress = Progress(self.problem.comm, start, stop, name=self.name, enabled=o.progress)
         try:
             if resumed:
+                if meta["note"]:
+                    self.progress.message(f"      {meta['note']}")
                 self.progress.message(f"resumed from checkpoint at {self.name} = {self.value:.6g} "
-                                      f"({len(self.path.records)} states)")
+                                      f"({len(self.path.records)} states" + (f"; then {then.action}" if then else "") + ")")
                 self.problem.after_step()
+                if then is not None:
+                    self._take(then)
             else:
                 note = ""
                 q_start = self.problem.q.x.array.copy()
@@ -312,8 +359,8 @@ class Continuation:
         self.step = float(np.clip(self.step * step_factor(res.iterations, o.target_its), o.min_step, o.max_step))
         if inertia is not None and was_stable and inertia.negative > 0 and (o.switch or o.stop_at_instability):
             self._bifurcate(lam, q_lo, trial, res)
-        elif inertia is not None and inertia.negative > 0 and o.switch:
-            self._switch(res.iterations)  # still unstable: try again further along
+        elif inertia is not None and inertia.negative > 0 and o.switch:  # still unstable: try again further along
+            self._decide(Decision("switch", trial, self.problem.q.x.array.copy(), {"its": res.iterations}))
         else:
             self._accept(self._record("step", res.iterations, inertia, note=note))
 
@@ -355,22 +402,21 @@ class Continuation:
                                    "bisected": bool((hi - lo) <= o.bisect_rtol * abs(hi))})
         self.progress.message(f"      stability lost: critical {self.name} = {critical:.6g} (bracket [{lo:.6g}, {hi:.6g}])")
         # the stable side is a valid state: report it
+        # then switch from the end of the step, further past the critical point than hi, where
+        # the critical eigenvalue is clearly negative and the buckled branch clearly lower
+        then = None if o.stop_at_instability else Decision("switch", trial, q_trial, {"its": its_trial})
         self._set(lo)
         self.problem.q.x.array[:] = q_lo
         self._accept(self._record("bisect", 0, self.hessian.inertia(), note="last stable before instability"),
-                     branch_changed=True)
+                     branch_changed=True, then=then)
         if o.stop_at_instability:
             self.stopped = True
             return
-        # switch from the end of the step, further past the critical point than hi, where the
-        # critical eigenvalue is clearly negative and the buckled branch clearly lower
-        self._set(trial)
-        self.problem.q.x.array[:] = q_trial
-        self._switch(its_trial)
+        self._take(then)
 
     def _bifurcate_at_start(self, rec):
         self.progress.message(f"      start state unstable ({rec.negative} negative directions): switching")
-        self._switch(rec.newton_its)
+        self._decide(Decision("switch", self.value, self.problem.q.x.array.copy(), {"its": rec.newton_its}))
 
     def _switch(self, its):
         o = self.opts

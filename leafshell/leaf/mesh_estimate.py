@@ -1,0 +1,125 @@
+"""The number of unknowns of a leaf's mesh, estimated before meshing, and the guard on it.
+
+The estimate integrates the cell density of the mesh-size field that geometry.leaf_mesh
+gives gmsh (h_vein in and within R of the midvein strip, growing by mesh_grading per unit
+distance up to h_lamina) over the leaf: 4 / (sqrt(3) h^2) triangles per unit area where
+cells are isotropic, 2 / (h_vein h_edge) in a strip of structured cells (vein_cell_aspect
+> 1), times FILL (gmsh's Frontal-Delaunay triangles come out about 10 % more numerous than
+equilateral ones). Vertices and edges follow from Euler's formula with the boundary's vertices, and the
+unknowns from the shell model's element (dofs per vertex, edge and cell). On the leaves
+checked in tests/test_mesh_estimate.py it is within 15 % of the real count.
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+
+from leafshell.errors import UserError
+
+_ISO = 4.0 / math.sqrt(3.0)  # triangles per unit area per 1/h^2 (equilateral triangles of side h)
+FILL = 1.1  # gmsh's triangles are about 10 % more than equilateral ones of side h (tests/test_mesh_estimate.py)
+
+
+def _outline(spec, n=720) -> np.ndarray:
+    """The outer boundary as a closed polygon (n points for an ellipse)."""
+    if spec.outline is not None:
+        return np.asarray(spec.outline, dtype=float)
+    a, b = spec.L / 2, spec.W / 2
+    if spec.shape == "ellipse":
+        t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+        return np.column_stack([a * np.cos(t), b * np.sin(t)])
+    return np.array([[-a, -b], [a, -b], [a, b], [-a, b]])
+
+
+def _inside(spec, poly, x, y) -> np.ndarray:
+    """Points (x, y) inside the leaf (an outline: even-odd rule, vectorised)."""
+    if spec.outline is None:
+        a, b = spec.L / 2, spec.W / 2
+        return (x / a) ** 2 + (y / b) ** 2 <= 1 if spec.shape == "ellipse" else (abs(x) <= a) & (abs(y) <= b)
+    inside = np.zeros(x.shape, dtype=bool)
+    px, py = poly[:, 0], poly[:, 1]
+    qx, qy = np.roll(px, -1), np.roll(py, -1)
+    for x0, y0, x1, y1 in zip(px, py, qx, qy):
+        crosses = (y0 > y) != (y1 > y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xc = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+        inside ^= crosses & (x < xc)
+    return inside
+
+
+def _sizes(spec, x, y, h_strip):
+    """(size, in_strip) of the mesh-size field at the points (x, y)."""
+    r = spec.radius(x)
+    h_t = h_strip * (np.maximum(r / spec.R_max, 0.25) if spec.tapered else 1.0)
+    d = np.abs(y) - r  # distance beyond the strip edge (negative inside)
+    size = np.minimum(spec.h_lamina, h_t + spec.grading * np.maximum(d - r, 0.0))
+    return size, d < 0
+
+
+def estimate_cells(spec, n=400) -> tuple[float, float]:
+    """(triangles, boundary vertices) of the mesh of LeafSpec ``spec`` (estimates)."""
+    # leaf_mesh stretches the strip's cells when its layers are four-sided bands: a constant
+    # strip through a rectangle, an ellipse or an outline with no corner inside the strip
+    stretched = spec.vein_aspect > 1 and not spec.tapered and (
+        spec.outline is None or not np.any(np.abs(np.asarray(spec.outline)[:, 1]) < spec.R_max))
+    h_edge = spec.h_vein * spec.vein_aspect if stretched else spec.h_vein
+    poly = _outline(spec)
+    lo, hi = poly.min(axis=0), poly.max(axis=0)
+    xs = np.linspace(lo[0], hi[0], 2 * n + 1)
+    # the strip is thin: sample y more finely near it than far from it
+    ys = np.unique(np.concatenate([np.linspace(lo[1], hi[1], n + 1),
+                                   np.linspace(-2 * spec.R_max, 2 * spec.R_max, n + 1)]))
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    size, strip = _sizes(spec, X, Y, h_edge)
+    density = np.where(strip & stretched, 2.0 / (spec.h_vein * h_edge), _ISO / size**2)
+    density = np.where(_inside(spec, poly, X, Y), density, 0.0)
+    cells = FILL * float(np.trapezoid(np.trapezoid(density, ys, axis=1), xs))
+    # boundary vertices: the outline's length in units of the local size
+    closed = np.vstack([poly, poly[:1]])
+    t = np.linspace(0.0, 1.0, 200)[:, None]
+    boundary = 0.0
+    for a, b in zip(closed[:-1], closed[1:]):
+        pts = a + t * (b - a)
+        s, _ = _sizes(spec, pts[:, 0], pts[:, 1], h_edge)
+        boundary += float(np.linalg.norm(b - a) * np.mean(1.0 / s))
+    return cells, boundary
+
+
+def entity_dofs(model: str, options: dict) -> tuple[int, int, int]:
+    """Unknowns per vertex, edge and cell of ``model``'s element on triangles."""
+    import basix
+
+    from leafshell.shell.models import get_model
+
+    element = get_model(model)(**options).element(SimpleNamespace(basix_cell=lambda: basix.CellType.triangle))
+    per = element.num_entity_dofs
+    return per[0][0], per[1][0], per[2][0]
+
+
+def estimate_dofs(config) -> int:
+    """Estimated number of unknowns of the leaf run ``config`` (no gmsh call).
+    Raises ValueError (from geometry.leaf_spec) for a leaf that cannot be meshed as asked."""
+    from leafshell.geometry.leaf_mesh import leaf_spec
+    from leafshell.leaf.scenario import mesh_arguments, model_options
+
+    spec = leaf_spec(**mesh_arguments(config))
+    cells, boundary = estimate_cells(spec)
+    vertices = 1 + (cells + boundary) / 2
+    edges = vertices + cells - 1
+    nv, ne, nc = entity_dofs(config.model, model_options(config))
+    return int(round(nv * vertices + ne * edges + nc * cells))
+
+
+def check_size(config) -> int:
+    """The estimate, or UserError if it exceeds config.max_dofs (before anything is meshed)."""
+    try:
+        n = estimate_dofs(config)
+    except ValueError as exc:
+        raise UserError(f"config: {exc}") from None
+    if n > config.max_dofs:
+        raise UserError(f"config: the mesh would have about {n:,} unknowns (estimate), above max_dofs = "
+                        f"{config.max_dofs:,}: coarsen h_lamina or cells_across_vein, or raise max_dofs")
+    return n

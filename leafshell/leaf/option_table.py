@@ -1,0 +1,186 @@
+"""Every option of a leaf run, in one table: name, type, default, unit, rule, choices, doc.
+
+LeafConfig's fields, the checks of single values, the reading of TOML and ``--set`` values,
+``leafshell run --help`` and docs/options.md are all made from OPTIONS. Adding an option is
+one line here (plus its use); a check that ties two options together goes in
+``leafshell.leaf.config.validate``.
+
+Types: "float" (finite; an integer is read as a float, ``true`` is not a number), "int"
+(4.0 is read as 4, 4.9 is refused), "str", "floats" (a list of numbers) and "points" (a list
+of [x, y] pairs). Rules: "> a", ">= a", "(a, b)", "[a, b)" and the like, "0 or > a".
+Units: mm for lengths, MPa for moduli (so energies are in N mm), "-" for plain numbers.
+
+Regenerate docs/options.md with ``python -m leafshell.leaf.option_table > docs/options.md``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+TYPES = ("float", "int", "str", "floats", "points")
+
+
+# ----------------------------------------------------------------------------- rules
+_NUM = r"\s*(-?[0-9.]+(?:e-?[0-9]+)?)\s*"
+
+
+def rule_test(rule: str):
+    """A predicate (number -> bool) for ``rule``; ValueError for a rule it cannot read."""
+    if m := re.fullmatch(rf"(>=|>|<=|<){_NUM}", rule):
+        op, a = m.group(1), float(m.group(2))
+        return {">": lambda v: v > a, ">=": lambda v: v >= a, "<": lambda v: v < a, "<=": lambda v: v <= a}[op]
+    if m := re.fullmatch(rf"([\[(]){_NUM},{_NUM}([\])])", rule):
+        lo, a, b, hi = m.group(1), float(m.group(2)), float(m.group(3)), m.group(4)
+        return lambda v: (v >= a if lo == "[" else v > a) and (v <= b if hi == "]" else v < b)
+    if m := re.fullmatch(rf"0 or >{_NUM}", rule):
+        a = float(m.group(1))
+        return lambda v: v == 0 or v > a
+    raise ValueError(f"cannot read the rule {rule!r}")
+
+
+def rule_text(rule: str) -> str:
+    """The rule as the end of 'must be ...' ('> 0', 'in [0, 1)', '0 or > 1')."""
+    return f"in {rule}" if rule[:1] in "[(" else rule
+
+
+# ----------------------------------------------------------------------------- the table
+@dataclass(frozen=True)
+class Option:
+    """One run option. ``rule`` constrains a number (see the module docstring); ``choices``
+    the values of a str option; ``resume``: may change on --restart ("raise": only upwards)."""
+
+    name: str
+    type: str
+    default: object
+    unit: str
+    doc: str
+    rule: str = ""
+    choices: tuple = ()
+    resume: str = ""
+
+    def __post_init__(self):
+        if self.type not in TYPES:
+            raise ValueError(f"option {self.name}: unknown type {self.type!r}")
+        if self.rule:
+            rule_test(self.rule)  # a rule that cannot be read fails at import
+
+    def allowed(self) -> str:
+        """The allowed values in words: 'one of a, b', '> 0', 'in [0, 1)' or ''."""
+        if self.choices:
+            return "one of " + ", ".join(self.choices)
+        return rule_text(self.rule) if self.rule else ""
+
+    def help_line(self) -> str:
+        """'name = default unit  doc; allowed' for --help."""
+        unit = "" if self.unit == "-" else f" {self.unit}"
+        allowed = self.allowed()
+        return f"{self.name} = {format_value(self.default)}{unit}  {self.doc}" + (f"; {allowed}" if allowed else "")
+
+
+O = Option
+OPTIONS: tuple[Option, ...] = (
+    # geometry and material
+    O("W", "float", 10.0, "mm", "leaf width, across the midvein (y)", "> 0"),
+    O("L", "float", 20.0, "mm", "leaf length, along the midvein (x)", "> 0"),
+    O("h", "float", 0.075, "mm", "lamina thickness", "> 0"),
+    O("R", "float", 0.25, "mm", "midvein half-width (the radius of the paper's cylinder), below W/2", "> 0"),
+    O("E_l", "float", 30.0, "MPa", "Young's modulus of the lamina", "> 0"),
+    O("E_v", "float", 1000.0, "MPa", "Young's modulus of the midvein cylinder (midvein = cylinder)", "> 0"),
+    O("nu", "float", 0.48, "-", "Poisson ratio", "(-1, 0.5)"),
+    O("shape", "str", "rectangle", "-", "outline of the leaf: W x L rectangle, ellipse of axes W and L, or outline",
+      choices=("rectangle", "ellipse", "outline")),
+    O("outline", "points", [], "mm", "closed polyline [[x, y], ...] around the origin (shape = outline, >= 3 points)"),
+    O("taper_tip", "float", -1.0, "mm", "midvein half-width at the tip, linear from R at the base (negative: no taper)"),
+    O("midvein", "str", "cylinder", "-", "cylinder: a strip as stiff as a cylinder (R, E_v); strip: strip_thickness, "
+      "strip_modulus", choices=("cylinder", "strip")),
+    O("strip_thickness", "float", 0.0, "mm", "thickness of an explicit midvein strip (midvein = strip)", ">= 0"),
+    O("strip_modulus", "float", 0.0, "MPa", "Young's modulus of an explicit midvein strip (midvein = strip)", ">= 0"),
+    O("profile", "str", "step", "-", "shrinkage across the midvein edge: a step, or tanh of width zeta0",
+      choices=("step", "tanh")),
+    O("zeta0", "float", 0.0, "mm", "width of the tanh shrinkage profile (profile = tanh)", ">= 0"),
+    # discretisation
+    O("model", "str", "koiter", "-", "shell model", choices=("koiter", "naghdi", "fvk")),
+    O("penalty", "float", 0.0, "-", "interior-penalty parameter of koiter and fvk (0: the model's default)", ">= 0"),
+    O("h_lamina", "float", 1.0, "mm", "mesh size away from the midvein", "> 0"),
+    O("cells_across_vein", "int", 4, "-", "elements across the midvein strip", ">= 4"),
+    O("mesh_grading", "float", 0.2, "mm/mm", "growth of the mesh size per unit distance from the midvein", "> 0"),
+    O("vein_cell_aspect", "float", 4.0, "-", "midvein cells this many times longer along the strip than across "
+      "(1: isotropic; tapered strips stay isotropic)", ">= 1"),
+    O("max_dofs", "int", 500000, "-", "refuse a mesh whose estimated number of unknowns exceeds this", ">= 1",
+      resume="any"),
+    # continuation
+    O("eps0_start", "float", 0.0, "-", "shrinkage of the first state, solved from the seeded state; below eps0_max",
+      "[0, 1)"),
+    O("eps0_max", "float", 0.1, "-", "final shrinkage (may be raised on --restart to continue a run)", "[0, 1)",
+      resume="raise"),
+    O("eps0_stations", "floats", [], "-", "shrinkages the path lands on exactly, besides its adaptive steps",
+      "(0, 1)"),
+    O("continuation", "str", "natural", "-", "natural: steps in eps0 with branch switching; arclength: passes limit "
+      "points, no switching", choices=("natural", "arclength")),
+    O("step", "float", 0.002, "-", "first continuation step in eps0", "> 0"),
+    O("max_step", "float", 0.01, "-", "largest continuation step in eps0", "> 0"),
+    O("bisect_rtol", "float", 1e-3, "-", "relative width of the bracket a critical eps0 is bisected to", "> 0"),
+    O("newton_step_limit", "float", 0.025, "W", "largest displacement change of one Newton update, as a fraction of W "
+      "(0: no limit)", ">= 0"),
+    O("newton_max_it", "int", 25, "-", "Newton iterations before a step counts as failed and is cut", ">= 2"),
+    O("newton_divergence", "float", 100.0, "-", "a step fails once Newton's residual exceeds this multiple of its "
+      "first one (0: off)", "0 or > 1"),
+    O("descent_step", "float", 0.0, "-", "0: energy descent on any failed step; > 0: only on failed steps up to this "
+      "size in eps0 (longer ones are halved first)", ">= 0"),
+    # seeds
+    O("seed", "str", "none", "-", "initial perturbation; eigenmode: the flat leaf's softest Hessian mode",
+      choices=("none", "C", "S", "random", "eigenmode")),
+    O("seed_amplitude", "float", 0.0, "mm", "seed amplitude, max |w|", ">= 0"),
+    O("seed_as", "str", "state", "-", "state: a perturbation of the first state (needs eps0_start > 0); geometry: an "
+      "imperfect stress-free reference (koiter, naghdi)", choices=("state", "geometry")),
+    O("seed_eps0", "float", 0.0, "-", "eps0 at which the eigenmode seed is computed (0: the first step)", "[0, 1)"),
+    # output
+    O("sample_nx", "int", 81, "-", "sample points along x for the measurements and path.h5's surfaces", ">= 5"),
+    O("sample_ny", "int", 41, "-", "sample points along y", ">= 5"),
+    O("surfaces_every", "int", 1, "-", "store the deformed surface in path.h5 every this many steps", ">= 1"),
+)
+del O
+
+BY_NAME = {o.name: o for o in OPTIONS}
+
+
+# ----------------------------------------------------------------------------- text
+def format_value(v) -> str:
+    """A value as it is written in TOML (strings quoted in lists only)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else str(v)
+    if isinstance(v, list):
+        return "[" + ", ".join(format_value(x) if not isinstance(x, str) else f'"{x}"' for x in v) + "]"
+    return str(v)
+
+
+def help_text() -> str:
+    """The option list of ``leafshell run --help``: every key with its default and unit."""
+    return "\n".join("  " + o.help_line() for o in OPTIONS)
+
+
+def markdown() -> str:
+    """docs/options.md (a test checks that the file is this text)."""
+    lines = ["# Options of a leaf run", "",
+             "Generated from `leafshell/leaf/option_table.py` by "
+             "`python -m leafshell.leaf.option_table > docs/options.md`; a test checks it is current.", "",
+             "Give them in a TOML file (at top level or under `[leaf]`) or as `--set KEY=VALUE` "
+             "(`leafshell run --help` lists them too). Values are read as TOML: `true` is not a number, "
+             "an integer option refuses `4.9`, `inf` and `nan` are refused. Units: mm, MPa, N mm.", "",
+             "| option | type | default | unit | allowed | meaning |", "|---|---|---|---|---|---|"]
+    for o in OPTIONS:
+        allowed = o.allowed() or "any"
+        if o.resume == "raise":
+            allowed += "; may be raised on --restart"
+        elif o.resume:
+            allowed += "; may change on --restart"
+        lines.append(f"| `{o.name}` | {o.type} | `{format_value(o.default)}` | {o.unit} | {allowed} | {o.doc} |")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    print(markdown(), end="")
