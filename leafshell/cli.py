@@ -149,13 +149,19 @@ def _guarded(name: str, command, args) -> int:
 
     comm = MPI.COMM_WORLD
     tell = (lambda text: print(text, file=sys.stderr, flush=True)) if comm.rank == 0 else (lambda text: None)
+    word = name.split()[-1] + ": "
+
+    def text(exc):  # 'leafshell sweep: sweep: ...' reads 'leafshell sweep: ...'
+        msg = str(exc)
+        return msg[len(word):] if msg.startswith(word) else msg
+
     try:
         return command(args)
     except UserError as exc:
-        tell(f"{name}: {exc}")
+        tell(f"{name}: {text(exc)}")
         return EXIT_USAGE
     except (ComputationFailed, ContinuationError, NotConverged) as exc:
-        tell(f"{name}: computation failed: {exc}")
+        tell(f"{name}: computation failed: {text(exc)}")
         return EXIT_FAILED
     except Exception:  # noqa: BLE001 (a bug: show it, and never leave a rank waiting)
         traceback.print_exc()

@@ -1,55 +1,129 @@
-"""A leaf run killed mid-way and resumed with --restart yields the same path."""
+"""A leaf run killed (SIGKILL, a real subprocess) and resumed with --restart gives the path of
+an uninterrupted run, whatever the kill point: right after the checkpoint of each record kind
+(start, step, bisect with its pending branch switch, switch, a state reached by energy
+descent) and between path.h5's row and the checkpoint. Compared: every row of path.h5 (eps0,
+kind, energies to 1e-7, mode, stability), the row count, the summary, states/ and the
+ParaView output's step count."""
 
 import json
-import signal
+import os
+import struct
 import subprocess
 import sys
-import time
 
+import numpy as np
 import pytest
 
-ARGS = ["--set", "R=0.5", "--set", "h_lamina=2.0", "--set", "eps0_max=0.02", "--quiet"]
+from leafshell.io.run_files import read_path
+
+# the coarse leaf to eps0 = 0.017; Newton capped at 4 iterations, so two steps after the branch
+# switch are reached by energy descent: start, step, step, bisect, switch, descent, descent
+ARGS = ["--set", "R=0.5", "--set", "h_lamina=2.0", "--set", "eps0_max=0.017", "--set", "newton_max_it=4", "--quiet"]
+KILL = "LEAFSHELL_KILL_AT"  # the test-only hook of leafshell.kill_points
 
 
-def leafshell_run(out, *extra):
-    return subprocess.run([sys.executable, "-m", "leafshell", "run", *ARGS, "--out", str(out), *extra],
-                          capture_output=True, text=True, timeout=900)
+def leafshell_run(out, *extra, kill_at=None, args=ARGS):
+    env = {k: v for k, v in os.environ.items() if k != KILL}
+    if kill_at:
+        env[KILL] = kill_at
+    return subprocess.run([sys.executable, "-m", "leafshell", "run", *args, "--out", str(out), *extra],
+                          capture_output=True, text=True, timeout=900, env=env)
 
 
-def states_in_checkpoint(out):
+def label(kind, note):
+    return "descent" if "energy descent" in note else kind
+
+
+def vtx_steps(folder):
+    """Steps in displacement.bp: the 's' (step) records of ADIOS2's BP5 index md.idx (a 64-byte
+    header, then records of one type byte and a uint64 length); None for another format."""
     try:
-        return len(json.loads((out / "checkpoint.json").read_text())["path"]["records"])
-    except (OSError, ValueError, KeyError):
-        return 0
+        data = (folder / "displacement.bp" / "md.idx").read_bytes()
+    except OSError:
+        return None
+    pos, steps = 64, 0
+    while pos + 9 <= len(data):
+        kind, length = data[pos:pos + 1], struct.unpack("<Q", data[pos + 1:pos + 9])[0]
+        steps += kind == b"s"
+        pos += 9 + length
+    return steps if pos == len(data) else None
+
+
+def summary(out):
+    return json.loads((out / "summary.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("restart") / "reference"
+    res = leafshell_run(out)
+    assert res.returncode == 0, res.stderr
+    path = read_path(out)
+    labels = [label(k, n) for k, n in zip(path["kind"], path["note"])]
+    assert {"start", "step", "bisect", "switch", "descent"} <= set(labels), labels
+    return out, path, labels
+
+
+def assert_same_run(out, ref):
+    """Every row, the summary, the states and the field output of ``out`` equal ``ref``'s."""
+    a, b = read_path(out), read_path(ref)
+    assert a["n_rows"] == b["n_rows"] == summary(ref)["steps"]
+    for name in ("kind", "mode", "stable", "negative", "note", "step"):
+        assert list(a[name]) == list(b[name]), name
+    np.testing.assert_allclose(a["parameter"], b["parameter"], rtol=1e-12)
+    np.testing.assert_allclose(a["energy"], b["energy"], rtol=1e-7, atol=1e-12)
+    for kind, regions in b["energies"].items():
+        for region, values in regions.items():
+            np.testing.assert_allclose(a["energies"][kind][region], values, rtol=1e-7, atol=1e-12)
+    sa, sb = summary(out), summary(ref)
+    for key in ("eps0_final", "mode", "stable", "steps", "negative_directions", "converged", "dofs"):
+        assert sa[key] == sb[key], key
+    for key in ("eps0_c", "energy", "kappa_x", "w_max_over_W"):
+        assert sa[key] == pytest.approx(sb[key], rel=1e-7, abs=1e-12), key
+    assert [c["parameter"] for c in sa["critical"]] == pytest.approx([c["parameter"] for c in sb["critical"]], rel=1e-12)
+    assert sorted(p.name for p in (out / "states").iterdir()) == sorted(p.name for p in (ref / "states").iterdir())
+    last = f"{b['n_rows'] - 1:05d}.npz"
+    with np.load(out / "states" / last) as qa, np.load(ref / "states" / last) as qb:
+        np.testing.assert_allclose(qa["state_rank0"], qb["state_rank0"], rtol=0, atol=1e-7 * np.abs(qb["state_rank0"]).max())
+    assert vtx_steps(out) in (None, b["n_rows"]) and vtx_steps(ref) in (None, b["n_rows"])
 
 
 @pytest.mark.slow
-def test_kill_and_restart_gives_the_same_path(tmp_path):
-    ref = tmp_path / "reference"
-    res = leafshell_run(ref)
+@pytest.mark.parametrize("where, kind", [("checkpoint", "start"), ("checkpoint", "step"), ("checkpoint", "bisect"),
+                                         ("checkpoint", "switch"), ("checkpoint", "descent"), ("row", "bisect")])
+def test_killed_anywhere_restart_gives_the_same_run(reference, tmp_path, where, kind):
+    ref, ref_path, labels = reference
+    n = labels.index(kind)
+    out = tmp_path / "killed"
+    res = leafshell_run(out, kill_at=f"{where}:{n}")
+    assert res.returncode == -9, res.stderr  # killed where asked
+    assert read_path(out)["n_rows"] == n + 1  # the row is written; its checkpoint too unless where == "row"
+    assert not (out / "summary.json").exists()
+    res = leafshell_run(out, "--restart")
     assert res.returncode == 0, res.stderr
-    ref_path = json.loads((ref / "checkpoint.json").read_text())["path"]["records"]
-    summary = json.loads((ref / "summary.json").read_text())  # factorisations are part of the solve time
-    assert 0 < summary["factorisation_seconds"] < summary["solve_seconds"] < summary["seconds"]
+    assert_same_run(out, ref)
 
-    cut = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "-m", "leafshell", "run", *ARGS, "--out", str(cut)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 600
-    while states_in_checkpoint(cut) < 5 and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.2)
-    assert proc.poll() is None, "the run finished before it could be killed"
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    n_before = states_in_checkpoint(cut)
-    assert 5 <= n_before < len(ref_path)
 
-    res = leafshell_run(cut, "--restart")
+@pytest.mark.slow
+def test_raising_eps0_max_continues_like_a_station(reference, tmp_path):
+    """--restart with a raised eps0_max continues a finished run: the result is the run to the
+    new eps0_max with the old one as a station (the path lands on it)."""
+    ref, _, _ = reference
+    short = [a if a != "eps0_max=0.017" else "eps0_max=0.015" for a in ARGS]
+    out = tmp_path / "continued"
+    assert leafshell_run(out, args=short).returncode == 0
+    res = leafshell_run(out, "--restart", "--set", "eps0_max=0.017", args=short)
     assert res.returncode == 0, res.stderr
-    path = json.loads((cut / "checkpoint.json").read_text())["path"]["records"]
-    assert len(path) == len(ref_path)
-    for a, b in zip(path, ref_path):
-        assert a["kind"] == b["kind"] and a["negative"] == b["negative"] and a["stable"] == b["stable"]
-        assert a["parameter"] == pytest.approx(b["parameter"], rel=1e-12)
-        assert a["energy"] == pytest.approx(b["energy"], rel=1e-7, abs=1e-12)
-        assert a["max_deflection"] == pytest.approx(b["max_deflection"], rel=1e-6, abs=1e-9)
+    station = tmp_path / "station"
+    assert leafshell_run(station, "--set", "eps0_stations=[0.015]").returncode == 0
+    assert_same_run(out, station)
+    assert summary(out)["config"]["eps0_max"] == 0.017
+
+
+def test_kill_hook_is_inert_without_the_variable(monkeypatch):
+    from leafshell import kill_points
+
+    monkeypatch.delenv(KILL, raising=False)
+    kill_points.reached("checkpoint:0")  # returns: nothing happens
+    monkeypatch.setenv(KILL, "row:3")
+    kill_points.reached("checkpoint:3")  # another point: nothing happens

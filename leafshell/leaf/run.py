@@ -10,6 +10,7 @@ guarantees is in leafshell.leaf.run_folder and docs/reliability.md.
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -80,11 +81,12 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
     t0 = time.perf_counter()
     out = Path(out_dir)
     say = print if comm.rank == 0 and progress else (lambda *a, **k: None)
+    tell = (lambda text: print(text, file=sys.stderr, flush=True)) if comm.rank == 0 else (lambda text: None)
     plan = run_folder.plan(config, out, restart=restart, overwrite=overwrite, comm=comm)
-    for note in plan.notes:
-        say(f"note: {note}")
+    for note in plan.notes:  # also with progress off
+        tell(f"note: {note}")
     if plan.finished is not None:
-        say(f"{out}: the run is finished (eps0 = {plan.finished.get('eps0_final')}); nothing to resume")
+        tell(f"note: {out}: the run is finished (eps0 = {plan.finished.get('eps0_final')}); nothing to resume")
         return plan.finished
     leaf = build_leaf(config, comm)
     prob = leaf.problem

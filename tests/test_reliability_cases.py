@@ -1,0 +1,45 @@
+"""Every case of docs/reliability.md (scripts/reliability_cases.py), serially and on two ranks:
+its exit code and one-line message, no traceback, no hang (timeout), nothing written on bad
+input, and its row in docs/reliability.md as measured here."""
+
+import importlib.util
+import stat
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("reliability_cases", ROOT / "scripts" / "reliability_cases.py")
+cases = sys.modules.setdefault("reliability_cases", importlib.util.module_from_spec(_spec))
+_spec.loader.exec_module(cases)
+DOC = ROOT / "docs" / "reliability.md"
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    return cases.finished_run(tmp_path_factory.mktemp("finished"))
+
+
+@pytest.mark.parametrize("case", cases.CASES, ids=[f"{i}-{c.setup}-{c.code}-n{c.ranks}" for i, c in enumerate(cases.CASES)])
+def test_case(case, finished, tmp_path):
+    outcome = cases.run_case(case, tmp_path, finished)
+    assert outcome["code"] == case.code, outcome["stderr"]
+    assert not outcome["traceback"], outcome["stderr"]
+    if case.message is None:
+        assert outcome["line"] == "", outcome["stderr"]
+    else:
+        assert case.message in outcome["line"], outcome["stderr"]
+    if case.code == 2:
+        assert outcome["written"] == "nothing"
+        assert outcome["stderr"].count("\n") <= 3  # argparse adds its usage lines; ours are one line
+    assert cases.row(case, outcome) in DOC.read_text(), "docs/reliability.md is stale: python scripts/reliability_cases.py"
+
+
+def test_run_files_are_readable_by_others(finished):
+    """Files are written with the usual permissions (0666 less the umask), not mkstemp's 0600."""
+    files = [p for p in finished.rglob("*") if p.is_file()]
+    names = {p.name for p in files}
+    assert {"config.toml", "path.h5", "summary.json", "checkpoint.npz", "checkpoint.prev.npz", "00000.npz"} <= names
+    for p in files:
+        assert p.stat().st_mode & stat.S_IROTH, p
