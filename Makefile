@@ -21,7 +21,7 @@ setup:
 	@scripts/setup-venv .venv
 
 demo: $(SETUP)
-	$(PY) -m leafshell run --out $(OUT)
+	$(PY) -m leafshell run --out $(OUT) --overwrite
 
 demo-cantilever: $(SETUP)
 	$(PY) demos/cantilever_rollup.py --out results/cantilever

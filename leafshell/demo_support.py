@@ -10,7 +10,6 @@ not run again, so an interrupted demo resumes.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -108,26 +107,24 @@ class Checks:
 
 
 def run_cases(cases: dict, out: Path, *, comm=None, progress=True) -> dict:
-    """Run each named LeafConfig into out/NAME (skipping finished ones); {name: summary}.
+    """Run each named LeafConfig into out/NAME (skipping finished ones, resuming interrupted
+    ones; leafshell.sweep.run_point); {name: summary}.
 
     Every reported state is converged (run_leaf raises otherwise); the caller checks
     summary['stable'] before reading a mode off it."""
     from mpi4py import MPI
 
-    from leafshell.leaf.run import run_leaf
-    from leafshell.sweep import finished
+    from leafshell.sweep import run_point
 
     comm = comm or MPI.COMM_WORLD
     say = print if comm.rank == 0 and progress else (lambda *a, **k: None)
     summaries = {}
     for i, (name, cfg) in enumerate(cases.items(), start=1):
         run_dir = Path(out) / name
-        if finished(run_dir, cfg):
-            say(f"[{i}/{len(cases)}] {name}: finished before, read from {run_dir}")
-            summaries[name] = json.loads((run_dir / "summary.json").read_text())
-            continue
         say(f"[{i}/{len(cases)}] {name}")
-        summaries[name] = run_leaf(cfg, run_dir, comm=comm, progress=progress)
+        status, summaries[name] = run_point(cfg, run_dir, comm=comm, progress=progress)
+        if status == "skipped":
+            say(f"      finished before, read from {run_dir}")
     return summaries
 
 

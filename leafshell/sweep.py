@@ -146,12 +146,29 @@ def _mode(run_dir: Path, cfg) -> str:
     return "restart" if same and checkpoint.exists(run_dir) else "overwrite"
 
 
+def run_point(cfg, run_dir: Path, *, comm=None, progress=False) -> tuple[str, dict]:
+    """Make ``run_dir`` hold a finished run of ``cfg``: ('skipped', summary) if it does,
+    else ('ok', summary) after resuming its checkpoint (same configuration) or running
+    afresh (replacing whatever else is there). Raises what run_leaf raises (collective)."""
+    from leafshell.leaf.run import run_leaf
+
+    mode = _mode(run_dir, cfg)
+    if mode == "skip":
+        return "skipped", json.loads((run_dir / "summary.json").read_text())
+    try:
+        summary = run_leaf(cfg, run_dir, comm=comm, progress=progress, restart=mode == "restart",
+                           overwrite=mode == "overwrite")
+    except UserError:
+        if mode != "restart":
+            raise
+        summary = run_leaf(cfg, run_dir, comm=comm, progress=progress, overwrite=True)  # e.g. a damaged checkpoint
+    return "ok", summary
+
+
 def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
     """Run every grid point not finished yet, gather the table (sweep.csv) and the picture.
     Returns one row per grid point on every rank, with 'status' ('ok', 'skipped', 'failed')."""
     from mpi4py import MPI
-
-    from leafshell.leaf.run import run_leaf
 
     world = comm or MPI.COMM_WORLD
     size = sweep.ranks_per_run
@@ -163,22 +180,11 @@ def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
     say = print if progress and world.rank == 0 else (lambda *a, **k: None)
     say(f"sweep: {len(sweep.runs)} runs on {n_groups} group(s) of {size} rank(s); results in {sweep.out}")
     status = {}
-    for i, (point, cfg, run_dir) in enumerate(sweep.runs):
+    for i, (_, cfg, run_dir) in enumerate(sweep.runs):
         if i % n_groups != group:
             continue
-        mode = _mode(run_dir, cfg)
-        if mode == "skip":
-            status[i] = "skipped"
-            continue
         try:
-            try:
-                run_leaf(cfg, run_dir, comm=sub, progress=False, restart=mode == "restart",
-                         overwrite=mode == "overwrite")
-            except UserError:
-                if mode != "restart":
-                    raise
-                run_leaf(cfg, run_dir, comm=sub, progress=False, overwrite=True)  # e.g. a damaged checkpoint
-            status[i] = "ok"
+            status[i], _ = run_point(cfg, run_dir, comm=sub)
             if sub.rank == 0:
                 (run_dir / "error.json").unlink(missing_ok=True)
         except Exception as exc:  # one bad point must not end the others

@@ -1,7 +1,8 @@
 """The cases of docs/reliability.md: bad input, output folders, restarts, under one and two ranks.
 
 COARSE stands for ``--set R=0.5 --set h_lamina=2.0 --set eps0_max=0.004`` (a small leaf, 2763
-unknowns, flat up to eps0 = 0.004). Each case prepares a folder (a plain file, a finished run, a damaged checkpoint, ...), runs
+unknowns, flat up to eps0 = 0.004). Each case prepares a folder (a plain file, a finished run,
+a damaged checkpoint, ...), runs
 ``leafshell`` as a user would, and records the exit code, the first line it printed on
 stderr (stdout if none) and what it wrote (the files of the case folder that changed).
 

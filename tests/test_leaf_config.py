@@ -108,12 +108,14 @@ def test_one_table_makes_the_fields_the_help_and_the_docs():
     names = [o.name for o in option_table.OPTIONS]
     assert list(lc.LeafConfig().as_dict()) == names
     assert all(getattr(lc.LeafConfig(), o.name) == o.default for o in option_table.OPTIONS)
-    res = subprocess.run([sys.executable, "-m", "leafshell", "run", "--help"], capture_output=True, text=True, timeout=60)
+    res = subprocess.run([sys.executable, "-m", "leafshell", "run", "--help"], capture_output=True, text=True,
+                         timeout=60)
     assert res.returncode == 0
     for o in option_table.OPTIONS:  # every key with its default and unit
         unit = "" if o.unit == "-" else f" {o.unit}"
         assert f"  {o.name} = {option_table.format_value(o.default)}{unit}  " in res.stdout, o.name
-    for code in ("0  the end state is stable", "1  the end state is unstable", "2  bad input", "3  a computation failed"):
+    for code in ("0  the end state is stable", "1  the end state is unstable", "2  bad input",
+                 "3  a computation failed"):
         assert code in res.stdout
     assert DOCS.read_text() == option_table.markdown(), \
         "docs/options.md is stale: python -m leafshell.leaf.option_table > docs/options.md"

@@ -21,7 +21,10 @@ def finished(tmp_path_factory):
     return cases.finished_run(tmp_path_factory.mktemp("finished"))
 
 
-@pytest.mark.parametrize("case", cases.CASES, ids=[f"{i}-{c.setup}-{c.code}-n{c.ranks}" for i, c in enumerate(cases.CASES)])
+IDS = [f"{i}-{c.setup}-{c.code}-n{c.ranks}" for i, c in enumerate(cases.CASES)]
+
+
+@pytest.mark.parametrize("case", cases.CASES, ids=IDS)
 def test_case(case, finished, tmp_path):
     outcome = cases.run_case(case, tmp_path, finished)
     assert outcome["code"] == case.code, outcome["stderr"]
@@ -33,7 +36,8 @@ def test_case(case, finished, tmp_path):
     if case.code == 2:
         assert outcome["written"] == "nothing"
         assert outcome["stderr"].count("\n") <= 3  # argparse adds its usage lines; ours are one line
-    assert cases.row(case, outcome) in DOC.read_text(), "docs/reliability.md is stale: python scripts/reliability_cases.py"
+    assert cases.row(case, outcome) in DOC.read_text(), \
+        "docs/reliability.md is stale: python scripts/reliability_cases.py"
 
 
 def test_run_files_are_readable_by_others(finished):

@@ -80,11 +80,13 @@ def assert_same_run(out, ref):
         assert sa[key] == sb[key], key
     for key in ("eps0_c", "energy", "kappa_x", "w_max_over_W"):
         assert sa[key] == pytest.approx(sb[key], rel=1e-7, abs=1e-12), key
-    assert [c["parameter"] for c in sa["critical"]] == pytest.approx([c["parameter"] for c in sb["critical"]], rel=1e-12)
+    critical = [c["parameter"] for c in sb["critical"]]
+    assert [c["parameter"] for c in sa["critical"]] == pytest.approx(critical, rel=1e-12)
     assert sorted(p.name for p in (out / "states").iterdir()) == sorted(p.name for p in (ref / "states").iterdir())
     last = f"{b['n_rows'] - 1:05d}.npz"
     with np.load(out / "states" / last) as qa, np.load(ref / "states" / last) as qb:
-        np.testing.assert_allclose(qa["state_rank0"], qb["state_rank0"], rtol=0, atol=1e-7 * np.abs(qb["state_rank0"]).max())
+        scale = np.abs(qb["state_rank0"]).max()
+        np.testing.assert_allclose(qa["state_rank0"], qb["state_rank0"], rtol=0, atol=1e-7 * scale)
     assert vtx_steps(out) in (None, b["n_rows"]) and vtx_steps(ref) in (None, b["n_rows"])
 
 

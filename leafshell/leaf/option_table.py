@@ -79,69 +79,70 @@ class Option:
         return f"{self.name} = {format_value(self.default)}{unit}  {self.doc}" + (f"; {allowed}" if allowed else "")
 
 
-O = Option
+_O = Option
 OPTIONS: tuple[Option, ...] = (
     # geometry and material
-    O("W", "float", 10.0, "mm", "leaf width, across the midvein (y)", "> 0"),
-    O("L", "float", 20.0, "mm", "leaf length, along the midvein (x)", "> 0"),
-    O("h", "float", 0.075, "mm", "lamina thickness", "> 0"),
-    O("R", "float", 0.25, "mm", "midvein half-width (the radius of the paper's cylinder), below W/2", "> 0"),
-    O("E_l", "float", 30.0, "MPa", "Young's modulus of the lamina", "> 0"),
-    O("E_v", "float", 1000.0, "MPa", "Young's modulus of the midvein cylinder (midvein = cylinder)", "> 0"),
-    O("nu", "float", 0.48, "-", "Poisson ratio", "(-1, 0.5)"),
-    O("shape", "str", "rectangle", "-", "outline of the leaf: W x L rectangle, ellipse of axes W and L, or outline",
+    _O("W", "float", 10.0, "mm", "leaf width, across the midvein (y)", "> 0"),
+    _O("L", "float", 20.0, "mm", "leaf length, along the midvein (x)", "> 0"),
+    _O("h", "float", 0.075, "mm", "lamina thickness", "> 0"),
+    _O("R", "float", 0.25, "mm", "midvein half-width (the radius of the paper's cylinder), below W/2", "> 0"),
+    _O("E_l", "float", 30.0, "MPa", "Young's modulus of the lamina", "> 0"),
+    _O("E_v", "float", 1000.0, "MPa", "Young's modulus of the midvein cylinder (midvein = cylinder)", "> 0"),
+    _O("nu", "float", 0.48, "-", "Poisson ratio", "(-1, 0.5)"),
+    _O("shape", "str", "rectangle", "-", "outline of the leaf: W x L rectangle, ellipse of axes W and L, or outline",
       choices=("rectangle", "ellipse", "outline")),
-    O("outline", "points", [], "mm", "closed polyline [[x, y], ...] around the origin (shape = outline, >= 3 points)"),
-    O("taper_tip", "float", -1.0, "mm", "midvein half-width at the tip, linear from R at the base (negative: no taper)"),
-    O("midvein", "str", "cylinder", "-", "cylinder: a strip as stiff as a cylinder (R, E_v); strip: strip_thickness, "
+    _O("outline", "points", [], "mm", "closed polyline [[x, y], ...] around the origin (shape = outline, >= 3 points)"),
+    _O("taper_tip", "float", -1.0, "mm", "midvein half-width at the tip, linear from R at the base "
+       "(negative: no taper)"),
+    _O("midvein", "str", "cylinder", "-", "cylinder: a strip as stiff as a cylinder (R, E_v); strip: strip_thickness, "
       "strip_modulus", choices=("cylinder", "strip")),
-    O("strip_thickness", "float", 0.0, "mm", "thickness of an explicit midvein strip (midvein = strip)", ">= 0"),
-    O("strip_modulus", "float", 0.0, "MPa", "Young's modulus of an explicit midvein strip (midvein = strip)", ">= 0"),
-    O("profile", "str", "step", "-", "shrinkage across the midvein edge: a step, or tanh of width zeta0",
+    _O("strip_thickness", "float", 0.0, "mm", "thickness of an explicit midvein strip (midvein = strip)", ">= 0"),
+    _O("strip_modulus", "float", 0.0, "MPa", "Young's modulus of an explicit midvein strip (midvein = strip)", ">= 0"),
+    _O("profile", "str", "step", "-", "shrinkage across the midvein edge: a step, or tanh of width zeta0",
       choices=("step", "tanh")),
-    O("zeta0", "float", 0.0, "mm", "width of the tanh shrinkage profile (profile = tanh)", ">= 0"),
+    _O("zeta0", "float", 0.0, "mm", "width of the tanh shrinkage profile (profile = tanh)", ">= 0"),
     # discretisation
-    O("model", "str", "koiter", "-", "shell model", choices=("koiter", "naghdi", "fvk")),
-    O("penalty", "float", 0.0, "-", "interior-penalty parameter of koiter and fvk (0: the model's default)", ">= 0"),
-    O("h_lamina", "float", 1.0, "mm", "mesh size away from the midvein", "> 0"),
-    O("cells_across_vein", "int", 4, "-", "elements across the midvein strip", ">= 4"),
-    O("mesh_grading", "float", 0.2, "mm/mm", "growth of the mesh size per unit distance from the midvein", "> 0"),
-    O("vein_cell_aspect", "float", 4.0, "-", "midvein cells this many times longer along the strip than across "
+    _O("model", "str", "koiter", "-", "shell model", choices=("koiter", "naghdi", "fvk")),
+    _O("penalty", "float", 0.0, "-", "interior-penalty parameter of koiter and fvk (0: the model's default)", ">= 0"),
+    _O("h_lamina", "float", 1.0, "mm", "mesh size away from the midvein", "> 0"),
+    _O("cells_across_vein", "int", 4, "-", "elements across the midvein strip", ">= 4"),
+    _O("mesh_grading", "float", 0.2, "mm/mm", "growth of the mesh size per unit distance from the midvein", "> 0"),
+    _O("vein_cell_aspect", "float", 4.0, "-", "midvein cells this many times longer along the strip than across "
       "(1: isotropic; tapered strips stay isotropic)", ">= 1"),
-    O("max_dofs", "int", 500000, "-", "refuse a mesh whose estimated number of unknowns exceeds this", ">= 1",
+    _O("max_dofs", "int", 500000, "-", "refuse a mesh whose estimated number of unknowns exceeds this", ">= 1",
       resume="any"),
     # continuation
-    O("eps0_start", "float", 0.0, "-", "shrinkage of the first state, solved from the seeded state; below eps0_max",
+    _O("eps0_start", "float", 0.0, "-", "shrinkage of the first state, solved from the seeded state; below eps0_max",
       "[0, 1)"),
-    O("eps0_max", "float", 0.1, "-", "final shrinkage (may be raised on --restart to continue a run)", "[0, 1)",
+    _O("eps0_max", "float", 0.1, "-", "final shrinkage (may be raised on --restart to continue a run)", "[0, 1)",
       resume="raise"),
-    O("eps0_stations", "floats", [], "-", "shrinkages the path lands on exactly, besides its adaptive steps",
+    _O("eps0_stations", "floats", [], "-", "shrinkages the path lands on exactly, besides its adaptive steps",
       "(0, 1)"),
-    O("continuation", "str", "natural", "-", "natural: steps in eps0 with branch switching; arclength: passes limit "
+    _O("continuation", "str", "natural", "-", "natural: steps in eps0 with branch switching; arclength: passes limit "
       "points, no switching", choices=("natural", "arclength")),
-    O("step", "float", 0.002, "-", "first continuation step in eps0", "> 0"),
-    O("max_step", "float", 0.01, "-", "largest continuation step in eps0", "> 0"),
-    O("bisect_rtol", "float", 1e-3, "-", "relative width of the bracket a critical eps0 is bisected to", "> 0"),
-    O("newton_step_limit", "float", 0.025, "W", "largest displacement change of one Newton update, as a fraction of W "
+    _O("step", "float", 0.002, "-", "first continuation step in eps0", "> 0"),
+    _O("max_step", "float", 0.01, "-", "largest continuation step in eps0", "> 0"),
+    _O("bisect_rtol", "float", 1e-3, "-", "relative width of the bracket a critical eps0 is bisected to", "> 0"),
+    _O("newton_step_limit", "float", 0.025, "W", "largest displacement change of one Newton update, as a fraction of W "
       "(0: no limit)", ">= 0"),
-    O("newton_max_it", "int", 25, "-", "Newton iterations before a step counts as failed and is cut", ">= 2"),
-    O("newton_divergence", "float", 100.0, "-", "a step fails once Newton's residual exceeds this multiple of its "
+    _O("newton_max_it", "int", 25, "-", "Newton iterations before a step counts as failed and is cut", ">= 2"),
+    _O("newton_divergence", "float", 100.0, "-", "a step fails once Newton's residual exceeds this multiple of its "
       "first one (0: off)", "0 or > 1"),
-    O("descent_step", "float", 0.0, "-", "0: energy descent on any failed step; > 0: only on failed steps up to this "
+    _O("descent_step", "float", 0.0, "-", "0: energy descent on any failed step; > 0: only on failed steps up to this "
       "size in eps0 (longer ones are halved first)", ">= 0"),
     # seeds
-    O("seed", "str", "none", "-", "initial perturbation; eigenmode: the flat leaf's softest Hessian mode",
+    _O("seed", "str", "none", "-", "initial perturbation; eigenmode: the flat leaf's softest Hessian mode",
       choices=("none", "C", "S", "random", "eigenmode")),
-    O("seed_amplitude", "float", 0.0, "mm", "seed amplitude, max |w|", ">= 0"),
-    O("seed_as", "str", "state", "-", "state: a perturbation of the first state (needs eps0_start > 0); geometry: an "
+    _O("seed_amplitude", "float", 0.0, "mm", "seed amplitude, max |w|", ">= 0"),
+    _O("seed_as", "str", "state", "-", "state: a perturbation of the first state (needs eps0_start > 0); geometry: an "
       "imperfect stress-free reference (koiter, naghdi)", choices=("state", "geometry")),
-    O("seed_eps0", "float", 0.0, "-", "eps0 at which the eigenmode seed is computed (0: the first step)", "[0, 1)"),
+    _O("seed_eps0", "float", 0.0, "-", "eps0 at which the eigenmode seed is computed (0: the first step)", "[0, 1)"),
     # output
-    O("sample_nx", "int", 81, "-", "sample points along x for the measurements and path.h5's surfaces", ">= 5"),
-    O("sample_ny", "int", 41, "-", "sample points along y", ">= 5"),
-    O("surfaces_every", "int", 1, "-", "store the deformed surface in path.h5 every this many steps", ">= 1"),
+    _O("sample_nx", "int", 81, "-", "sample points along x for the measurements and path.h5's surfaces", ">= 5"),
+    _O("sample_ny", "int", 41, "-", "sample points along y", ">= 5"),
+    _O("surfaces_every", "int", 1, "-", "store the deformed surface in path.h5 every this many steps", ">= 1"),
 )
-del O
+del _O
 
 BY_NAME = {o.name: o for o in OPTIONS}
 

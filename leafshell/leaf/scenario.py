@@ -78,8 +78,8 @@ def build_leaf(config: LeafConfig, comm=None) -> Leaf:
                             E_v=c.E_v if c.midvein == "cylinder" else None, profile=c.profile,
                             zeta0=c.zeta0 or None, reference=reference, **strip)
         prob = ShellProblem(lm.mesh, material=phys.material, model=c.model, model_options=model_options(c),
-                            cell_tags=lm.cell_tags, facet_tags=lm.facet_tags, region_names=lm.region_names, abar=phys.abar,
-                            bbar=phys.bbar, conditions=[support], reference=reference)
+                            cell_tags=lm.cell_tags, facet_tags=lm.facet_tags, region_names=lm.region_names,
+                            abar=phys.abar, bbar=phys.bbar, conditions=[support], reference=reference)
         return Leaf(c, lm, phys, prob)
 
     leaf = make()

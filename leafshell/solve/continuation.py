@@ -287,8 +287,9 @@ class Continuation:
             if resumed:
                 if meta["note"]:
                     self.progress.message(f"      {meta['note']}")
+                then_text = f"; then {then.action}" if then else ""
                 self.progress.message(f"resumed from checkpoint at {self.name} = {self.value:.6g} "
-                                      f"({len(self.path.records)} states" + (f"; then {then.action}" if then else "") + ")")
+                                      f"({len(self.path.records)} states{then_text})")
                 self.problem.after_step()
                 if then is not None:
                     self._take(then)

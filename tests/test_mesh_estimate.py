@@ -1,0 +1,54 @@
+"""The mesh-size guard's estimate of the unknowns, against the real count of gmsh's meshes.
+
+Tolerance: within 15 % (measured 0.92-1.10 of the estimate on these leaves; the guard only
+needs to tell a 10^4-unknown leaf from a 10^8 one). Marked mpi: the counts are global.
+"""
+
+import leafshell  # noqa: F401  (orders the FEniCSx imports)
+import pytest
+from mpi4py import MPI
+
+from leafshell.geometry.outline import ovate_outline
+from leafshell.leaf import config as lc
+from leafshell.leaf.mesh_estimate import estimate_dofs
+
+LEAVES = {
+    "coarse koiter": dict(R=0.5, h_lamina=2.0),
+    "default": {},
+    "coarse naghdi": dict(model="naghdi", R=0.5, h_lamina=2.0),
+    "isotropic strip, fvk": dict(model="fvk", h=0.1, R=1.0, h_lamina=2.0, mesh_grading=1.0, vein_cell_aspect=1.0),
+    "ellipse": dict(shape="ellipse", R=0.5, h_lamina=1.0),
+    "graded": dict(R=0.5, h_lamina=0.5, mesh_grading=1.0),
+    "ovate outline": dict(shape="outline", outline=ovate_outline(10, 20).tolist(), R=0.5, h_lamina=1.5),
+    "tapered": dict(R=0.5, taper_tip=0.1, h_lamina=1.5),
+}
+
+
+def real_dofs(c) -> int:
+    from leafshell.compat import dolfinx
+    from leafshell.geometry.leaf_mesh import leaf_mesh
+    from leafshell.leaf.scenario import mesh_arguments, model_options
+    from leafshell.shell.models import get_model
+
+    lm = leaf_mesh(**mesh_arguments(c), comm=MPI.COMM_WORLD)
+    V = dolfinx.fem.functionspace(lm.mesh, get_model(c.model)(**model_options(c)).element(lm.mesh))
+    return V.dofmap.index_map.size_global * V.dofmap.index_map_bs
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("name", LEAVES)
+def test_estimate_is_within_15_percent(name):
+    c = lc.from_dict(LEAVES[name])
+    estimate, real = estimate_dofs(c), real_dofs(c)
+    assert real == pytest.approx(estimate, rel=0.15), (estimate, real)
+
+
+def test_the_guard_refuses_before_meshing_and_max_dofs_raises_it():
+    from leafshell.errors import UserError
+    from leafshell.leaf.mesh_estimate import check_size
+
+    tiny = lc.from_dict(dict(h_lamina=0.002))
+    with pytest.raises(UserError, match="about 732,486,516 unknowns"):
+        check_size(tiny)
+    assert check_size(lc.from_dict(dict(h_lamina=0.002, max_dofs=10**9))) == 732486516
+    assert check_size(lc.from_dict({})) == estimate_dofs(lc.from_dict({}))

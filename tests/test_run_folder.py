@@ -1,0 +1,109 @@
+"""Failures agreed across ranks, the run-folder checks, checkpoints with a fallback.
+
+Tests marked mpi are collective and also run under ``mpiexec -n 2``."""
+
+from pathlib import Path
+
+import leafshell  # noqa: F401  (orders the FEniCSx imports)
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from leafshell.errors import UserError, agree, on_rank0
+from leafshell.leaf import config as lc
+from leafshell.leaf.run_folder import plan
+from leafshell.solve import checkpoint
+
+COARSE = dict(R=0.5, h_lamina=2.0, eps0_max=0.004)
+
+
+def shared_folder(tmp_path) -> Path:
+    """rank 0's tmp_path on every rank (the ranks share the file system)."""
+    return Path(MPI.COMM_WORLD.bcast(str(tmp_path), root=0))
+
+
+@pytest.mark.mpi
+def test_a_failure_on_one_rank_reaches_every_rank():
+    comm = MPI.COMM_WORLD
+
+    def last_rank_fails():
+        if comm.rank == comm.size - 1:
+            raise ValueError("bad on the last rank")
+        return comm.rank
+
+    with pytest.raises(UserError, match="bad on the last rank"):
+        agree(comm, last_rank_fails)
+    with pytest.raises(RuntimeError, match="KeyError: 'x'"):
+        agree(comm, lambda: {}["x"] if comm.rank == 0 else 0)
+    assert agree(comm, lambda: comm.rank) == comm.rank
+
+    def rank0_fails():
+        raise UserError("rank 0 looked and refused")
+
+    with pytest.raises(UserError, match="rank 0 looked and refused"):
+        on_rank0(comm, rank0_fails)
+    assert on_rank0(comm, lambda: comm.rank) == 0  # rank 0's value everywhere
+
+
+@pytest.mark.mpi
+def test_plan_refuses_on_every_rank_before_anything_is_written(tmp_path):
+    comm = MPI.COMM_WORLD
+    base = shared_folder(tmp_path)
+    a_file = base / "A_FILE"
+    if comm.rank == 0:
+        a_file.write_text("x")
+    comm.barrier()
+    cfg = lc.from_dict(COARSE)
+    with pytest.raises(UserError, match="exists and is not a folder"):
+        plan(cfg, a_file, comm=comm)
+    with pytest.raises(UserError, match="no checkpoint to resume from"):
+        plan(cfg, base / "none", restart=True, comm=comm)
+    with pytest.raises(UserError, match=r"about [0-9,]+ unknowns \(estimate\), above max_dofs = 500,000"):
+        plan(lc.from_dict(dict(COARSE, h_lamina=0.002)), base / "big", comm=comm)
+    assert plan(lc.from_dict(dict(COARSE, h_lamina=0.002, max_dofs=10**10)), base / "big", comm=comm).estimate > 5e8
+    with pytest.raises(UserError, match="exclude each other"):
+        plan(cfg, base / "x", restart=True, overwrite=True, comm=comm)
+    comm.barrier()
+    assert sorted(p.name for p in base.iterdir()) == ["A_FILE"]
+
+
+@pytest.mark.mpi
+def test_checkpoint_round_trip_and_fallback(tmp_path):
+    """A checkpoint restores every rank's state and meta; with the newest file damaged the
+    previous one is used and the note says why; with both damaged, a UserError names them."""
+    from leafshell.leaf.scenario import build_leaf
+
+    comm = MPI.COMM_WORLD
+    folder = shared_folder(tmp_path)
+    prob = build_leaf(lc.from_dict(COARSE), comm).problem
+    rng = np.random.default_rng(comm.rank)
+    first = rng.standard_normal(prob.q.x.array.size)
+    prob.q.x.array[:] = first
+    prob.q.x.scatter_forward()
+    first = prob.q.x.array.copy()
+    checkpoint.save(folder, prob, {"parameter": 0.1, "path": {"records": []}}, {"other": 2 * first})
+    second = first + 1.0
+    checkpoint.save(folder, prob, {"parameter": 0.2, "path": {"records": []}}, state=second)
+    prob.q.x.array[:] = 0.0
+    meta = checkpoint.load(folder, prob)
+    assert meta["parameter"] == 0.2 and meta["note"] == "" and meta["file"] == "checkpoint.npz"
+    assert np.array_equal(prob.q.x.array, second)
+    if comm.rank == 0:
+        data = (folder / "checkpoint.npz").read_bytes()
+        (folder / "checkpoint.npz").write_bytes(data[: len(data) // 2])
+    comm.barrier()
+    meta = checkpoint.load(folder, prob)
+    assert meta["parameter"] == 0.1 and "checkpoint.npz cannot be read" in meta["note"]
+    assert np.array_equal(prob.q.x.array, first) and np.array_equal(meta["extra"]["other"], 2 * first)
+    if comm.rank == 0:
+        (folder / "checkpoint.prev.npz").write_bytes(b"not a checkpoint")
+    comm.barrier()
+    with pytest.raises(UserError, match="checkpoint.prev.npz cannot be read.*no checkpoint left"):
+        checkpoint.load(folder, prob)
+
+
+def test_differences_name_the_keys():
+    a, b = lc.from_dict(COARSE), lc.from_dict(dict(COARSE, E_v=3000.0, eps0_max=0.01, max_dofs=10))
+    assert lc.differences(a, b) == ["E_v: 1000.0 -> 3000.0", "max_dofs: 500000 -> 10", "eps0_max: 0.004 -> 0.01"]
+    assert lc.differences(a, b, resumable=True) == ["E_v: 1000.0 -> 3000.0"]  # raised eps0_max, max_dofs: allowed
+    assert lc.differences(b, a, resumable=True) == ["E_v: 3000.0 -> 1000.0", "eps0_max: 0.01 -> 0.004"]
