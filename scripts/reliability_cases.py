@@ -52,6 +52,7 @@ SETUPS = {
     "path_only": "OUT holds path.h5, config.toml, no checkpoint",
     "bad_newest": "OUT: killed run, checkpoint.npz truncated",
     "bad_both": "OUT: killed run, both checkpoints truncated",
+    "short_path": "OUT: killed run, path.h5 cut to 1 row",
     "toml_outside": "FILE: `E_v = 3000` beside `[leaf]`",
     "toml_table": "FILE: a `[mesh]` table",
     "sweep_collide": "FILE: grid `h = [0.1, 0.1]`",
@@ -83,6 +84,7 @@ CASES = (
     Case((*RUN, *COARSE, "--restart"), "finished", 0, "the run is finished (eps0 = 0.004); nothing to resume"),
     Case((*RUN, *COARSE, "--restart", "--overwrite"), "finished", 2, "not allowed with argument"),
     Case((*RUN, *COARSE, "--restart"), "bad_both", 2, "no checkpoint left to resume from"),
+    Case((*RUN, *COARSE, "--restart"), "short_path", 2, "OUT/path.h5 has 1 of the checkpoint's 3 rows"),
     Case(("plot", "OUT"), "not_a_run", 2, "OUT is not a run folder (no path.h5)"),
     Case(("sweep", "FILE"), "sweep_collide", 2, "share the folder 'h=0.1'"),
     Case(("sweep", "FILE"), "no_file", 2, "leafshell sweep: FILE: cannot read (No such file or directory)"),
@@ -140,8 +142,14 @@ def prepare(case: Case, folder: Path, finished: Path):
     """Make ``folder`` hold what the case's setup names."""
     out, file = folder / "OUT", folder / "FILE"
     s = case.setup
-    if s in ("finished", "path_only", "bad_newest", "bad_both"):
+    if s in ("finished", "path_only", "bad_newest", "bad_both", "short_path"):
         shutil.copytree(finished, out)
+    if s == "short_path":
+        from leafshell.io.run_files import RunFiles
+        from mpi4py import MPI
+
+        _killed(out)
+        RunFiles(out, MPI.COMM_SELF).truncate(1)
     if s == "path_only":
         for name in ("checkpoint.npz", "checkpoint.prev.npz", "summary.json"):
             (out / name).unlink()

@@ -1,7 +1,8 @@
 """The mesh-size guard's estimate of the unknowns, against the real count of gmsh's meshes.
 
-Tolerance: within 15 % (measured 0.92-1.10 of the estimate on these leaves; the guard only
-needs to tell a 10^4-unknown leaf from a 10^8 one). Marked mpi: the counts are global.
+Tolerance: within 15 % (the guard only needs to tell a 10^4-unknown leaf from a 10^8 one).
+``PYTHONPATH=. python tests/test_mesh_estimate.py`` prints estimate, real count and ratio per leaf.
+Marked mpi: the counts are global.
 """
 
 import leafshell  # noqa: F401  (orders the FEniCSx imports)
@@ -52,3 +53,11 @@ def test_the_guard_refuses_before_meshing_and_max_dofs_raises_it():
         check_size(tiny)
     assert check_size(lc.from_dict(dict(h_lamina=0.002, max_dofs=10**9))) == 732486516
     assert check_size(lc.from_dict({})) == estimate_dofs(lc.from_dict({}))
+
+
+if __name__ == "__main__":
+    print(f"{'leaf':24s} {'estimate':>9s} {'real':>7s} real/estimate")
+    for name, values in LEAVES.items():
+        c = lc.from_dict(values)
+        e, r = estimate_dofs(c), real_dofs(c)
+        print(f"{name:24s} {e:9d} {r:7d} {r / e:.3f}")

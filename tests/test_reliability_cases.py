@@ -35,7 +35,8 @@ def test_case(case, finished, tmp_path):
         assert case.message in outcome["line"], outcome["stderr"]
     if case.code == 2:
         assert outcome["written"] == "nothing"
-        assert outcome["stderr"].count("\n") <= 3  # argparse adds its usage lines; ours are one line
+        lines = [ln for ln in outcome["stderr"].splitlines() if ln.strip() and not ln.startswith(("usage:", " "))]
+        assert len(lines) == 1, outcome["stderr"]  # one line (argparse adds its usage above it)
     assert cases.row(case, outcome) in DOC.read_text(), \
         "docs/reliability.md is stale: python scripts/reliability_cases.py"
 

@@ -22,12 +22,15 @@ ARGS = ["--set", "R=0.5", "--set", "h_lamina=2.0", "--set", "eps0_max=0.017", "-
 KILL = "LEAFSHELL_KILL_AT"  # the test-only hook of leafshell.kill_points
 
 
-def leafshell_run(out, *extra, kill_at=None, args=ARGS):
-    env = {k: v for k, v in os.environ.items() if k != KILL}
+def leafshell_run(out, *extra, kill_at=None, args=ARGS, ranks=1):
+    from leafshell.mpi_launch import mpi_env, mpiexec_command
+
+    env = {k: v for k, v in mpi_env().items() if k != KILL}
     if kill_at:
         env[KILL] = kill_at
-    return subprocess.run([sys.executable, "-m", "leafshell", "run", *args, "--out", str(out), *extra],
-                          capture_output=True, text=True, timeout=900, env=env)
+    cmd = [sys.executable, "-m", "leafshell", "run", *args, "--out", str(out), *extra]
+    return subprocess.run(mpiexec_command(ranks) + cmd if ranks > 1 else cmd, capture_output=True, text=True,
+                          timeout=900, env=env)
 
 
 def label(kind, note):
@@ -64,8 +67,9 @@ def reference(tmp_path_factory):
     return out, path, labels
 
 
-def assert_same_run(out, ref):
-    """Every row, the summary, the states and the field output of ``out`` equal ``ref``'s."""
+def assert_same_run(out, ref, same_partition=True):
+    """Every row, the summary, the states and the field output of ``out`` equal ``ref``'s
+    (the state vectors too if both ran on the same ranks)."""
     a, b = read_path(out), read_path(ref)
     assert a["n_rows"] == b["n_rows"] == summary(ref)["steps"]
     for name in ("kind", "mode", "stable", "negative", "note", "step"):
@@ -84,26 +88,31 @@ def assert_same_run(out, ref):
     assert [c["parameter"] for c in sa["critical"]] == pytest.approx(critical, rel=1e-12)
     assert sorted(p.name for p in (out / "states").iterdir()) == sorted(p.name for p in (ref / "states").iterdir())
     last = f"{b['n_rows'] - 1:05d}.npz"
+    if not same_partition:
+        return
     with np.load(out / "states" / last) as qa, np.load(ref / "states" / last) as qb:
         scale = np.abs(qb["state_rank0"]).max()
         np.testing.assert_allclose(qa["state_rank0"], qb["state_rank0"], rtol=0, atol=1e-7 * scale)
     assert vtx_steps(out) in (None, b["n_rows"]) and vtx_steps(ref) in (None, b["n_rows"])
+    assert vtx_steps(ref) is not None or (ref / "displacement.xdmf").exists()
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("where, kind", [("checkpoint", "start"), ("checkpoint", "step"), ("checkpoint", "bisect"),
-                                         ("checkpoint", "switch"), ("checkpoint", "descent"), ("row", "bisect")])
-def test_killed_anywhere_restart_gives_the_same_run(reference, tmp_path, where, kind):
+@pytest.mark.parametrize("where, kind, ranks", [
+    ("checkpoint", "start", 1), ("checkpoint", "step", 1), ("checkpoint", "bisect", 1), ("checkpoint", "switch", 1),
+    ("checkpoint", "descent", 1), ("row", "bisect", 1), ("checkpoint", "bisect", 2)])
+def test_killed_anywhere_restart_gives_the_same_run(reference, tmp_path, where, kind, ranks):
+    """On two ranks the killed and resumed run is compared with the serial one."""
     ref, ref_path, labels = reference
     n = labels.index(kind)
     out = tmp_path / "killed"
-    res = leafshell_run(out, kill_at=f"{where}:{n}")
-    assert res.returncode == -9, res.stderr  # killed where asked
+    res = leafshell_run(out, kill_at=f"{where}:{n}", ranks=ranks)
+    assert res.returncode in ((-9,) if ranks == 1 else (9, 137, -9)), res.stderr  # killed where asked
     assert read_path(out)["n_rows"] == n + 1  # the row is written; its checkpoint too unless where == "row"
     assert not (out / "summary.json").exists()
-    res = leafshell_run(out, "--restart")
+    res = leafshell_run(out, "--restart", ranks=ranks)
     assert res.returncode == 0, res.stderr
-    assert_same_run(out, ref)
+    assert_same_run(out, ref, same_partition=ranks == 1)
 
 
 @pytest.mark.slow

@@ -97,7 +97,7 @@ def check_folder(out, config, *, restart: bool, overwrite: bool, ranks: int) -> 
     records = meta["path"]["records"]
     rows = _path_rows(out)
     if rows < len(records):
-        raise UserError(f"{out / run_files.PATH_FILE} holds {rows} rows but the checkpoint {len(records)} states; "
+        raise UserError(f"{out / run_files.PATH_FILE} has {rows} of the checkpoint's {len(records)} rows; "
                         f"cannot resume (start a new run with --overwrite)")
     plan = Plan(out, restart=True, rows=len(records), parameters=[r["parameter"] for r in records],
                 notes=[note] if note else [])
