@@ -55,5 +55,5 @@ def test_full_mode_configurations_are_valid(tmp_path):
     for c in configs:  # the mesh parameters pass the checks gmsh would otherwise trip over
         taper = (c.R, c.taper_tip) if c.taper_tip >= 0 else None
         leaf_spec(W=c.W, L=c.L, R=None if taper else c.R, taper=taper, shape=c.shape, h_lamina=c.h_lamina,
-                  cells_across_vein=c.cells_across_vein, grading=c.mesh_grading)
+                  cells_across_vein=c.cells_across_vein, mesh_grading=c.mesh_grading)
     assert len(configs) == 1 + 4 + 2 + 6 + 36 + 24

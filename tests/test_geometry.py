@@ -325,10 +325,10 @@ def test_cells_across_vein(rect, ellipse, tapered, ovate):
 @pytest.mark.mpi
 @pytest.mark.parametrize("shape", ["rectangle", "ellipse"])
 def test_stretched_midvein_cells(shape):
-    """vein_aspect = 4: the strip's layers are structured bands of cells ~4 h_vein long and one
+    """vein_cell_aspect = 4: the strip's layers are structured bands of cells ~4 h_vein long and one
     layer wide; exact areas, still >= 4 cells across, and several times fewer cells."""
     iso = leaf_mesh(W=W, L=L, R=R, h_lamina=1.0, shape=shape)
-    lm = leaf_mesh(W=W, L=L, R=R, h_lamina=1.0, shape=shape, vein_aspect=4.0)
+    lm = leaf_mesh(W=W, L=L, R=R, h_lamina=1.0, shape=shape, vein_cell_aspect=4.0)
     assert lm.cells_across_vein() >= 4 * (1 - 1e-9)
     x = cell_vertices(lm, MIDVEIN)
     dx, dy = np.ptp(x[:, :, 0], axis=1), np.ptp(x[:, :, 1], axis=1)
@@ -345,7 +345,7 @@ def test_stretched_midvein_cells(shape):
 @pytest.mark.mpi
 def test_stretching_leaves_a_tapered_strip_isotropic():
     iso = leaf_mesh(W=W, L=L, taper=(0.25, 0.1), h_lamina=1.0)
-    lm = leaf_mesh(W=W, L=L, taper=(0.25, 0.1), h_lamina=1.0, vein_aspect=4.0)
+    lm = leaf_mesh(W=W, L=L, taper=(0.25, 0.1), h_lamina=1.0, vein_cell_aspect=4.0)
     assert lm.num_cells() == iso.num_cells()
 
 
@@ -424,7 +424,7 @@ BAD = {
     "R zero": (dict(R=0.0), "R must be a positive length"),
     "h_lamina zero": (dict(h_lamina=0.0), "h_lamina must be a positive length"),
     "h_vein negative": (dict(h_vein=-0.1), "h_vein must be a positive length"),
-    "vein_aspect below 1": (dict(vein_aspect=0.5), "vein_aspect .* must be >= 1"),
+    "vein_cell_aspect below 1": (dict(vein_cell_aspect=0.5), "vein_cell_aspect .* must be >= 1"),
     "R is W/2": (dict(R=5.0), r"R = 5 must be smaller than W/2 = 5"),
     "R too wide for ellipse": (dict(R=6.0, shape="ellipse"), "fit inside the ellipse"),
     "taper too wide": (dict(R=None, taper=(0.25, 5.5)), r"max\(R_base, R_tip\) = 5.5"),

@@ -33,7 +33,7 @@ EDGE, INTERFACE = 1, 2  # facet tags: outer boundary; lamina-midvein interface (
 REGION_NAMES = {LAMINA: "lamina", MIDVEIN: "midvein"}
 SHAPES = ("rectangle", "ellipse")
 
-GRADING = 0.2  # increase of the mesh size per unit distance away from the midvein
+MESH_GRADING = 0.2  # increase of the mesh size per unit distance away from the midvein
 TIP_FLOOR = 0.25  # a tapered strip keeps its layers (and cell size ~ R(x)) while R(x) >= TIP_FLOOR * R_max
 MESH_ALGORITHM = 6  # gmsh Frontal-Delaunay (triangles)
 _MIN_ACROSS = 4
@@ -64,8 +64,8 @@ class LeafSpec:
     vein_layers: int
     order: int
     outline: np.ndarray | None = None
-    grading: float = GRADING
-    vein_aspect: float = 1.0
+    mesh_grading: float = MESH_GRADING
+    vein_cell_aspect: float = 1.0
 
     @property
     def R_max(self) -> float:
@@ -162,7 +162,7 @@ def _vein_size(h_vein, h_lamina, r_max, n) -> float:
 
 
 def leaf_spec(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=None, taper=None, outline=None,
-              cells_across_vein=_MIN_ACROSS, order=1, grading=GRADING, vein_aspect=1.0) -> LeafSpec:
+              cells_across_vein=_MIN_ACROSS, order=1, mesh_grading=MESH_GRADING, vein_cell_aspect=1.0) -> LeafSpec:
     """Check the leaf parameters of :func:`leaf_mesh` and return them as a :class:`LeafSpec`.
 
     Raises ValueError with the reason for anything gmsh could not mesh as asked. No gmsh call.
@@ -175,17 +175,18 @@ def leaf_spec(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     shape, W, L, x_base, x_tip, pts = _frame(shape, W, L, outline)
     r_base, r_tip, tapered = _radii(R, taper)
     h_lamina = _length("h_lamina", h_lamina)
-    grading = _length("grading", grading)
-    vein_aspect = _length("vein_aspect", vein_aspect)
-    if vein_aspect < 1:
-        raise ValueError(f"vein_aspect (cell length along the midvein / across it) must be >= 1, got {vein_aspect!r}")
+    mesh_grading = _length("mesh_grading", mesh_grading)
+    vein_cell_aspect = _length("vein_cell_aspect", vein_cell_aspect)
+    if vein_cell_aspect < 1:
+        raise ValueError(f"vein_cell_aspect (cell length along the midvein / across it) must be >= 1, "
+                         f"got {vein_cell_aspect!r}")
     _check_fit(shape, W, r_base, r_tip, x_base, x_tip, pts)
     n = int(cells_across_vein)
     r_max = max(r_base, r_tip)
     h_v = _vein_size(h_vein, h_lamina, r_max, n)
     layers = max(n, math.ceil(2 * r_max / h_v * (1 - 1e-12)))
     return LeafSpec(shape, W, L, r_base, r_tip, tapered, x_base, x_tip, h_lamina, h_v, n, layers, int(order), pts,
-                    grading, vein_aspect)
+                    mesh_grading, vein_cell_aspect)
 
 
 # ----------------------------------------------------------------------------- gmsh model
@@ -431,14 +432,14 @@ def _radius_expr(spec: LeafSpec) -> str:
 
 
 def _stretch_vein_cells(spec: LeafSpec, vein: list[int]) -> float | None:
-    """Make every strip layer a structured band of cells vein_aspect times longer (along the
+    """Make every strip layer a structured band of cells vein_cell_aspect times longer (along the
     strip) than wide: transfinite layers, one cell across each. Only when every layer is a
     four-sided band whose two long sides have about the same length (a constant-width strip
     through a rectangle or an ellipse); returns the cell length along the strip, or None
     (nothing set: the strip is meshed isotropically)."""
     import gmsh
 
-    if spec.vein_aspect <= 1 or spec.tapered:
+    if spec.vein_cell_aspect <= 1 or spec.tapered:
         return None
     model = gmsh.model
     width = 2 * spec.R_max / spec.vein_layers
@@ -453,7 +454,7 @@ def _stretch_vein_cells(spec: LeafSpec, vein: list[int]) -> float | None:
         short.update(sides[:2])
         long_.update(sides[2:])
     longest = max(_curve_length(c) for c in long_)
-    nodes = max(2, math.ceil(longest / (spec.h_vein * spec.vein_aspect))) + 1
+    nodes = max(2, math.ceil(longest / (spec.h_vein * spec.vein_cell_aspect))) + 1
     for c in long_:
         model.mesh.setTransfiniteCurve(c, nodes)
     for c in short:
@@ -466,7 +467,7 @@ def _stretch_vein_cells(spec: LeafSpec, vein: list[int]) -> float | None:
 def _set_size_field(spec: LeafSpec, vein: list[int], h_edge: float | None = None) -> None:
     """Background size: h_vein (or h_edge, the cell length of a stretched strip) in the strip
     (scaled with R(x), down to TIP_FLOOR, if tapered) and within R(x) of it, then growing by
-    spec.grading per unit distance up to h_lamina."""
+    spec.mesh_grading per unit distance up to h_lamina."""
     import gmsh
 
     model, fld = gmsh.model, gmsh.model.mesh.field
@@ -481,7 +482,7 @@ def _set_size_field(spec: LeafSpec, vein: list[int], h_edge: float | None = None
     s = _num(h_target) if not spec.tapered else \
         f"({_num(h_target)}*max({r}/{_num(spec.R_max)}, {_num(TIP_FLOOR)}))"
     size = fld.add("MathEval")
-    fld.setString(size, "F", f"min({_num(spec.h_lamina)}, {s} + {_num(spec.grading)}*max(F{dist} - {r}, 0))")
+    fld.setString(size, "F", f"min({_num(spec.h_lamina)}, {s} + {_num(spec.mesh_grading)}*max(F{dist} - {r}, 0))")
     fld.setAsBackgroundMesh(size)
     gmsh.option.setNumber("Mesh.MeshSizeMax", spec.h_lamina)
 
@@ -604,8 +605,8 @@ class LeafMesh:
 
 
 def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=None, taper=None, outline=None,
-              cells_across_vein=_MIN_ACROSS, comm=MPI.COMM_WORLD, order=1, grading=GRADING,
-              vein_aspect=1.0) -> LeafMesh:
+              cells_across_vein=_MIN_ACROSS, comm=MPI.COMM_WORLD, order=1, mesh_grading=MESH_GRADING,
+              vein_cell_aspect=1.0) -> LeafMesh:
     """Triangle mesh of a leaf: lamina (cell tag LAMINA=1) with the midvein strip |y| < R(x) (MIDVEIN=2).
 
     W, L: width (y) and length (x) of the rectangle, or the axes of the ellipse (shape="ellipse");
@@ -616,11 +617,11 @@ def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
 
     h_lamina: mesh size far from the midvein. h_vein: size in and within R of the strip (default
     2 R / cells_across_vein; in a tapered strip 2 R_max / cells_across_vein, scaled with R(x));
-    sizes grow by ``grading`` (default GRADING) per unit distance in between. The strip is split into
+    sizes grow by ``mesh_grading`` (default MESH_GRADING) per unit distance in between. The strip is split into
     ceil(2 R_max / h_vein) >= cells_across_vein layers by guide lines y = c R(x) that are mesh
     edges (untagged), so every line across the strip crosses at least that many cells.
-    vein_aspect > 1: the layers of a constant-width strip through a rectangle or an ellipse
-    become structured bands of cells vein_aspect times longer along the strip than across it,
+    vein_cell_aspect > 1: the layers of a constant-width strip through a rectangle or an ellipse
+    become structured bands of cells vein_cell_aspect times longer along the strip than across it,
     and the lamina next to the strip starts from that longer size (far fewer cells; a tapered
     strip or an outline whose layers are not four-sided bands stays isotropic).
     order: geometric order (1 or 2).
@@ -631,7 +632,7 @@ def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     for its physics (e.g. the boundary layer next to the midvein).
     """
     spec = leaf_spec(W=W, L=L, R=R, shape=shape, h_lamina=h_lamina, h_vein=h_vein, taper=taper,
-                     outline=outline, cells_across_vein=cells_across_vein, order=order, grading=grading,
-                     vein_aspect=vein_aspect)
+                     outline=outline, cells_across_vein=cells_across_vein, order=order, mesh_grading=mesh_grading,
+                     vein_cell_aspect=vein_cell_aspect)
     mesh, cell_tags, facet_tags = _gmsh_to_dolfinx(spec, comm)
     return LeafMesh(mesh, cell_tags, facet_tags, spec.W, spec.L, spec.R, spec.taper, spec.shape, spec)

@@ -55,7 +55,7 @@ def _sizes(spec, x, y, h_strip):
     r = spec.radius(x)
     h_t = h_strip * (np.maximum(r / spec.R_max, 0.25) if spec.tapered else 1.0)
     d = np.abs(y) - r  # distance beyond the strip edge (negative inside)
-    size = np.minimum(spec.h_lamina, h_t + spec.grading * np.maximum(d - r, 0.0))
+    size = np.minimum(spec.h_lamina, h_t + spec.mesh_grading * np.maximum(d - r, 0.0))
     return size, d < 0
 
 
@@ -63,9 +63,9 @@ def estimate_cells(spec, n=400) -> tuple[float, float]:
     """(triangles, boundary vertices) of the mesh of LeafSpec ``spec`` (estimates)."""
     # leaf_mesh stretches the strip's cells when its layers are four-sided bands: a constant
     # strip through a rectangle, an ellipse or an outline with no corner inside the strip
-    stretched = spec.vein_aspect > 1 and not spec.tapered and (
+    stretched = spec.vein_cell_aspect > 1 and not spec.tapered and (
         spec.outline is None or not np.any(np.abs(np.asarray(spec.outline)[:, 1]) < spec.R_max))
-    h_edge = spec.h_vein * spec.vein_aspect if stretched else spec.h_vein
+    h_edge = spec.h_vein * spec.vein_cell_aspect if stretched else spec.h_vein
     poly = _outline(spec)
     lo, hi = poly.min(axis=0), poly.max(axis=0)
     xs = np.linspace(lo[0], hi[0], 2 * n + 1)

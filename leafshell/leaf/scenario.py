@@ -45,8 +45,8 @@ class Leaf:
 
 def mesh_arguments(c: LeafConfig) -> dict:
     """The keyword arguments of geometry.leaf_mesh (and leaf_spec) for ``c``, without comm."""
-    kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, grading=c.mesh_grading,
-              vein_aspect=c.vein_cell_aspect)
+    kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, mesh_grading=c.mesh_grading,
+              vein_cell_aspect=c.vein_cell_aspect)
     if c.shape == "outline":
         kw.update(outline=np.asarray(c.outline, dtype=float))
     else:
