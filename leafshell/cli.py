@@ -137,8 +137,9 @@ def _plot(args) -> int:
 def _guarded(name: str, command, args) -> int:
     """Run ``command(args)`` and turn its failures into exit codes (leafshell.errors): a
     UserError is one line and exit 2, a failed computation its reason and exit 3, printed by
-    rank 0. Anything else is a bug: its traceback, then exit 3 (under MPI every rank is
-    stopped, so none is left waiting)."""
+    rank 0; an OSError (e.g. a full disk) one line and exit 3. Anything else is a bug: its
+    traceback, then exit 3. Under MPI a failure that may be on one rank only stops every rank
+    (MPI_Abort), so none is left waiting."""
     import traceback
 
     from mpi4py import MPI
@@ -162,6 +163,11 @@ def _guarded(name: str, command, args) -> int:
         return EXIT_USAGE
     except (ComputationFailed, ContinuationError, NotConverged) as exc:
         tell(f"{name}: computation failed: {text(exc)}")
+        return EXIT_FAILED
+    except OSError as exc:  # e.g. a full disk: files are replaced atomically, the checkpoint stays
+        print(f"{name}: cannot go on: {exc}", file=sys.stderr, flush=True)
+        if comm.size > 1:
+            comm.Abort(EXIT_FAILED)  # it may have happened on one rank only
         return EXIT_FAILED
     except Exception:  # noqa: BLE001 (a bug: show it, and never leave a rank waiting)
         traceback.print_exc()

@@ -176,7 +176,7 @@ class RunFiles:
     on rank 0 only and use rank 0's arguments (other ranks may pass anything and return at
     once); ``open_vtx``, ``write_vtx`` and ``close`` are collective.
     An existing path.h5 is appended to; call ``cut_back(n)`` when restarting from a
-    checkpoint taken after n rows, or ``clear()`` to start a fresh run.
+    checkpoint taken after n rows, or ``clear()`` to replace a run.
     """
 
     def __init__(self, out_dir, comm=None):

@@ -96,7 +96,7 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
     files = RunFiles(out, comm)
     if plan.restart:
         files.cut_back(plan.rows)
-    else:
+    elif plan.replace:
         files.clear()
     files.write_config({"leaf": config.as_dict()})
     sampler = SurfaceSampler(leaf, config.sample_nx, config.sample_ny)

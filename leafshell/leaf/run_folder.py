@@ -30,11 +30,13 @@ from leafshell.solve import checkpoint
 
 @dataclass
 class Plan:
-    """What a run does to its folder. restart: resume from the checkpoint with ``rows``
-    records at ``parameters`` (eps0 of each); finished: the summary of a run with nothing
-    left to do; estimate: the estimated number of unknowns; notes: lines to tell the user."""
+    """What a run does to its folder. replace: remove the run there first (--overwrite);
+    restart: resume from the checkpoint with ``rows`` records at ``parameters`` (eps0 of
+    each); finished: the summary of a run with nothing left to do; estimate: the estimated
+    number of unknowns; notes: lines to tell the user."""
 
     out: Path
+    replace: bool = False
     restart: bool = False
     rows: int = 0
     parameters: list = field(default_factory=list)
@@ -81,7 +83,7 @@ def check_folder(out, config, *, restart: bool, overwrite: bool, ranks: int) -> 
     if not restart:
         if held and not overwrite:
             raise UserError(f"{out} holds a run ({', '.join(held)}): --restart resumes it, --overwrite replaces it")
-        return Plan(out)
+        return Plan(out, replace=bool(held))
     name, meta, note = checkpoint.select(out)
     if meta["ranks"] != ranks:
         raise UserError(f"{out / name} was written by {meta['ranks']} rank(s); resume it with as many "

@@ -71,7 +71,8 @@ class ContinuationOptions:
     stability: check inertia; bisect_rtol: relative bracket width for critical parameters;
     switch: switch branch at instabilities; n_modes: critical modes computed;
     switch_amplitude: (min, max) amplitudes tried along a normalised mode (length units);
-    checkpoint_dir: where to write a checkpoint after every accepted step;
+    checkpoint_dir: where to write a checkpoint after every accepted step (and before every
+    move that is not a regular step from it, see Decision);
     stop_at_instability: end the path once the first critical parameter is bisected (the last
     reported state is then the last stable one), e.g. to measure eps0_c alone;
     method: 'natural' (Newton at fixed parameter; branch switching) or 'arclength'
@@ -259,7 +260,8 @@ class Continuation:
     # --------------------------------------------------------------- driver
     def run(self, stop, *, restart=False):
         """Follow the path to ``stop``. With restart=True and a checkpoint in
-        options.checkpoint_dir, resume after its last accepted state. Returns the Path."""
+        options.checkpoint_dir, resume after its last accepted state, taking first the
+        decision it holds (if any). Returns the Path."""
         o = self.opts
         self.step = o.step
         resumed = restart and o.checkpoint_dir and checkpoint.exists(o.checkpoint_dir)
