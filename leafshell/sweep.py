@@ -127,7 +127,7 @@ def finished(run_dir: Path, cfg) -> bool:
     """True if run_dir holds a summary written for exactly the configuration cfg."""
     try:
         saved = json.loads((run_dir / "summary.json").read_text())["config"]
-        return leaf_config.from_dict(saved) == cfg
+        return leaf_config.same_result(leaf_config.from_dict(saved), cfg)
     except (OSError, ValueError, KeyError, TypeError):
         return False
 

@@ -37,8 +37,11 @@ def test_case(case, finished, tmp_path):
         assert outcome["written"] == "nothing"
         lines = [ln for ln in outcome["stderr"].splitlines() if ln.strip() and not ln.startswith(("usage:", " "))]
         assert len(lines) == 1, outcome["stderr"]  # one line (argparse adds its usage above it)
-    assert cases.row(case, outcome) in DOC.read_text(), \
-        "docs/reliability.md is stale: python scripts/reliability_cases.py"
+    from leafshell.compat import has_adios2
+
+    if has_adios2():  # the table lists displacement.bp (without ADIOS2 it is displacement.xdmf)
+        assert cases.row(case, outcome) in DOC.read_text(), \
+            "docs/reliability.md is stale: python scripts/reliability_cases.py"
 
 
 def test_run_files_are_readable_by_others(finished):

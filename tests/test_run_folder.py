@@ -107,3 +107,24 @@ def test_differences_name_the_keys():
     assert lc.differences(a, b) == ["E_v: 1000.0 -> 3000.0", "max_dofs: 500000 -> 10", "eps0_max: 0.004 -> 0.01"]
     assert lc.differences(a, b, resumable=True) == ["E_v: 1000.0 -> 3000.0"]  # raised eps0_max, max_dofs: allowed
     assert lc.differences(b, a, resumable=True) == ["E_v: 3000.0 -> 1000.0", "eps0_max: 0.01 -> 0.004"]
+    assert lc.same_result(a, lc.from_dict(dict(COARSE, max_dofs=10))) and not lc.same_result(a, b)
+
+
+@pytest.mark.mpi
+def test_final_check_tells_an_equilibrium():
+    """summary['converged'] can fail: the flat leaf at eps0 = 0.005 is no equilibrium (the
+    lamina must shrink in-plane), Newton's solution from it is."""
+    from leafshell.leaf.run import final_check
+    from leafshell.leaf.scenario import build_leaf
+    from leafshell.solve.continuation import Continuation
+
+    leaf = build_leaf(lc.from_dict(COARSE), MPI.COMM_WORLD)
+    leaf.eps0.value = 0.005
+    cont = Continuation(leaf.problem, leaf.eps0)
+    q0 = leaf.problem.q.x.array.copy()
+    before = final_check(cont)
+    assert not before["converged"] and before["change"] > 1e-3
+    assert np.array_equal(leaf.problem.q.x.array, q0)  # the state is left as it was
+    cont.solver.solve()
+    after = final_check(cont)
+    assert after["converged"] and after["change"] <= 1e-6

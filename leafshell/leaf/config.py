@@ -177,6 +177,12 @@ def load(path=None, overrides=()):
     return from_dict(d)
 
 
+def same_result(a, b) -> bool:
+    """True if LeafConfigs ``a`` and ``b`` give the same run (they differ at most in options
+    that do not change the result, option_table's resume = "any")."""
+    return all(getattr(a, o.name) == getattr(b, o.name) for o in OPTIONS if o.resume != "any")
+
+
 def differences(a, b, *, resumable=False) -> list[str]:
     """The options in which LeafConfigs ``a`` and ``b`` differ, as 'key: a -> b'. With
     ``resumable``, options that may change on --restart (option_table's ``resume``) are

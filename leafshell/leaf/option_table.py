@@ -49,7 +49,8 @@ def rule_text(rule: str) -> str:
 @dataclass(frozen=True)
 class Option:
     """One run option. ``rule`` constrains a number (see the module docstring); ``choices``
-    the values of a str option; ``resume``: may change on --restart ("raise": only upwards)."""
+    the values of a str option; ``resume``: may change on --restart ("raise": only upwards;
+    "any": it does not change the result, e.g. a limit)."""
 
     name: str
     type: str

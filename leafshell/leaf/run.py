@@ -150,9 +150,10 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
         "mode": mode,
         "stable": bool(rec.stable),
         "negative_directions": rec.negative,
-        "converged": check.converged,
-        "final_check_iterations": check.iterations,
-        "final_residual": check.residual,
+        "converged": check["converged"],
+        "final_check_iterations": check["iterations"],
+        "final_check_change": check["change"],
+        "final_residual": check["residual"],
         "B_v_over_B_l": leaf.stiffness_ratio,
         "dofs": prob.num_dofs,
         "dofs_estimated": plan.estimate,
@@ -165,10 +166,11 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
         "critical_parameter": path.critical[0]["parameter"] if path.critical else None,
         "config": config.as_dict(),
     }
-    if not check.converged:
+    if not check["converged"]:
         raise ComputationFailed(f"the final state at eps0 = {rec.parameter:.6g} fails its re-check: Newton from it "
-                                f"{check.reason_name} after {check.iterations} iterations (residual "
-                                f"{check.residual:.3e}); no summary written")
+                                f"{check['reason']} after {check['iterations']} iterations, changing it by "
+                                f"{check['change']:.2e} of max |q| (residual {check['residual']:.3e}); "
+                                f"no summary written")
     files.write_summary(summary)
     written = on_rank0(comm, _pictures, out)
     say(f"results in {out}: " + ", ".join(written) + ", path.h5, summary.json, displacement.bp")
@@ -197,16 +199,26 @@ def _replay(files, sampler, problem, plan):
     problem.q.x.array[:] = q
 
 
-def final_check(cont):
-    """Newton from the final state (state restored afterwards): an equilibrium converges at
-    once (at most one round-off update). Returns the NewtonResult; converged is False if it
-    did not converge or needed more iterations."""
+CHECK_RTOL = 1e-6  # largest change of the final state, relative to max |q|, that its re-check allows
+
+
+def final_check(cont) -> dict:
+    """Newton from the final state (the state is restored afterwards): an equilibrium is
+    where it converges without moving, so {"converged": it converged and changed the state by
+    at most CHECK_RTOL max |q| (max norm), "iterations", "residual", "change": that relative
+    change} (collective)."""
+    from mpi4py import MPI
+
     prob = cont.problem
     q = prob.q.x.array.copy()
     try:
         res = cont.solver.solve(check=False)
+        comm = prob.comm
+        change = comm.allreduce(float(np.max(np.abs(prob.q.x.array - q), initial=0.0)), op=MPI.MAX)
+        scale = comm.allreduce(float(np.max(np.abs(q), initial=0.0)), op=MPI.MAX)
     finally:
         prob.q.x.array[:] = q
         prob.q.x.scatter_forward()
-    res.converged = bool(res.converged and res.iterations <= 1)
-    return res
+    relative = change / scale if scale > 0 else change
+    return {"converged": bool(res.converged and relative <= CHECK_RTOL), "iterations": res.iterations,
+            "residual": res.residual, "change": relative, "reason": res.reason_name}
