@@ -138,9 +138,32 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
         state["last"] = (path.records[-1], m, classify(m, sample))
     rec, m, mode = state["last"]
     check = final_check(cont)
-    reactions, scale = prob.support_reactions()
-    summary = {
-        "eps0_c": path.critical[0]["parameter"] if path.critical else None,
+    if not check["converged"]:
+        raise ComputationFailed(f"the final state at eps0 = {rec.parameter:.6g} fails its re-check: Newton from it "
+                                f"{check['reason']} after {check['iterations']} iterations, changing it by "
+                                f"{check['change']:.2e} of max |q| (residual {check['residual']:.3e}); "
+                                f"no summary written")
+    times = {"seconds": time.perf_counter() - t0, "solve_seconds": solve_seconds,
+             "factorisation_seconds": factor_seconds}
+    summary = _summary(config, leaf, path, state["last"], check, plan.estimate, times)
+    files.write_summary(summary)
+    written = on_rank0(comm, _pictures, out)
+    say(f"results in {out}: " + ", ".join(written) + ", path.h5, summary.json, displacement.bp")
+    say(f"eps0_c = {summary['eps0_c']}, final eps0 = {rec.parameter:.4g}: mode {mode}, "
+        f"kappa_x = {m['kappa_x']:.4g} /mm, w_max/W = {m['w_max_over_W']:.4g}, stable = {rec.stable}")
+    say(f"solve time {solve_seconds:.1f} s (measurements and output excluded), of it factorisations "
+        f"{factor_seconds:.1f} s: ratio {solve_seconds / max(factor_seconds, 1e-300):.2f}")
+    return summary
+
+
+def _summary(config, leaf, path, last, check, estimate, times) -> dict:
+    """summary.json's content: the end state ``last`` = (record, measures, mode), the
+    critical points, the final re-check, sizes, ``times`` and the configuration."""
+    rec, m, mode = last
+    reactions, scale = leaf.problem.support_reactions()
+    eps0_c = path.critical[0]["parameter"] if path.critical else None
+    return {
+        "eps0_c": eps0_c,
         "critical": path.critical,
         "eps0_final": rec.parameter,
         "energy": rec.energy,
@@ -155,30 +178,15 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
         "final_check_change": check["change"],
         "final_residual": check["residual"],
         "B_v_over_B_l": leaf.stiffness_ratio,
-        "dofs": prob.num_dofs,
-        "dofs_estimated": plan.estimate,
+        "dofs": leaf.problem.num_dofs,
+        "dofs_estimated": estimate,
         "steps": len(path.records),
         "support_reaction_max": reactions,
         "residual_scale": scale,
-        "seconds": time.perf_counter() - t0,
-        "solve_seconds": solve_seconds,
-        "factorisation_seconds": factor_seconds,
-        "critical_parameter": path.critical[0]["parameter"] if path.critical else None,
+        **times,
+        "critical_parameter": eps0_c,
         "config": config.as_dict(),
     }
-    if not check["converged"]:
-        raise ComputationFailed(f"the final state at eps0 = {rec.parameter:.6g} fails its re-check: Newton from it "
-                                f"{check['reason']} after {check['iterations']} iterations, changing it by "
-                                f"{check['change']:.2e} of max |q| (residual {check['residual']:.3e}); "
-                                f"no summary written")
-    files.write_summary(summary)
-    written = on_rank0(comm, _pictures, out)
-    say(f"results in {out}: " + ", ".join(written) + ", path.h5, summary.json, displacement.bp")
-    say(f"eps0_c = {summary['eps0_c']}, final eps0 = {rec.parameter:.4g}: mode {mode}, "
-        f"kappa_x = {m['kappa_x']:.4g} /mm, w_max/W = {m['w_max_over_W']:.4g}, stable = {rec.stable}")
-    say(f"solve time {solve_seconds:.1f} s (measurements and output excluded), of it factorisations "
-        f"{factor_seconds:.1f} s: ratio {solve_seconds / max(factor_seconds, 1e-300):.2f}")
-    return summary
 
 
 def _pictures(out) -> list[str]:
