@@ -6,7 +6,6 @@ kind, energies to 1e-7, mode, stability), the row count, the summary, states/ an
 ParaView output's step count."""
 
 import json
-import os
 import struct
 import subprocess
 import sys
