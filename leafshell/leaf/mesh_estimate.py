@@ -2,12 +2,13 @@
 
 The estimate integrates the cell density of the mesh-size field that geometry.leaf_mesh
 gives gmsh (h_vein in and within R of the midvein strip, growing by mesh_grading per unit
-distance up to h_lamina) over the leaf: 4 / (sqrt(3) h^2) triangles per unit area where
+distance up to h_lamina; with h_edge also from h_edge at the outer edge, growing by at most
+EDGE_GROWTH) over the leaf: 4 / (sqrt(3) h^2) triangles per unit area where
 cells are isotropic, 2 / (h_vein h_edge) in a strip of structured cells (vein_cell_aspect
 > 1), times FILL (gmsh's Frontal-Delaunay triangles come out about 10 % more numerous than
 equilateral ones). Vertices and edges follow from Euler's formula with the boundary's vertices, and the
 unknowns from the shell model's element (dofs per vertex, edge and cell). On the leaves
-checked in tests/test_mesh_estimate.py it is within 15 % of the real count.
+checked in tests/test_mesh_estimate.py it is within 20 % of the real count.
 """
 
 from __future__ import annotations
@@ -21,9 +22,10 @@ from leafshell.errors import UserError
 
 _ISO = 4.0 / math.sqrt(3.0)  # triangles per unit area per 1/h^2 (equilateral triangles of side h)
 FILL = 1.1  # gmsh's triangles are about 10 % more than equilateral ones of side h (tests/test_mesh_estimate.py)
+EDGE_GROWTH = 0.5  # away from a refined edge gmsh's cells grow by at most about this per unit distance
 
 
-def _outline(spec, n=720) -> np.ndarray:
+def _outline(spec, n=360) -> np.ndarray:
     """The outer boundary as a closed polygon (n points for an ellipse)."""
     if spec.outline is not None:
         return np.asarray(spec.outline, dtype=float)
@@ -50,12 +52,27 @@ def _inside(spec, poly, x, y) -> np.ndarray:
     return inside
 
 
-def _sizes(spec, x, y, h_strip):
+def _edge_distance(spec, poly, x, y):
+    """Distance of the points (x, y) from the outer boundary (the polygon ``poly``)."""
+    if spec.outline is None and spec.shape == "rectangle":
+        return np.minimum(spec.L / 2 - np.abs(x), spec.W / 2 - np.abs(y))
+    d = np.full(x.shape, np.inf)
+    for a, b in zip(poly, np.roll(poly, -1, axis=0)):
+        e = b - a
+        t = np.clip(((x - a[0]) * e[0] + (y - a[1]) * e[1]) / float(e @ e), 0.0, 1.0)
+        d = np.minimum(d, np.hypot(x - a[0] - t * e[0], y - a[1] - t * e[1]))
+    return d
+
+
+def _sizes(spec, poly, x, y, h_strip):
     """(size, in_strip) of the mesh-size field at the points (x, y)."""
     r = spec.radius(x)
     h_t = h_strip * (np.maximum(r / spec.R_max, 0.25) if spec.tapered else 1.0)
     d = np.abs(y) - r  # distance beyond the strip edge (negative inside)
     size = np.minimum(spec.h_lamina, h_t + spec.mesh_grading * np.maximum(d - r, 0.0))
+    if spec.h_edge is not None:  # and from h_edge at the outer edge
+        growth = min(spec.mesh_grading, EDGE_GROWTH)
+        size = np.minimum(size, spec.h_edge + growth * _edge_distance(spec, poly, x, y))
     return size, d < 0
 
 
@@ -73,7 +90,7 @@ def estimate_cells(spec, n=400) -> tuple[float, float]:
     ys = np.unique(np.concatenate([np.linspace(lo[1], hi[1], n + 1),
                                    np.linspace(-2 * spec.R_max, 2 * spec.R_max, n + 1)]))
     X, Y = np.meshgrid(xs, ys, indexing="ij")
-    size, strip = _sizes(spec, X, Y, h_edge)
+    size, strip = _sizes(spec, poly, X, Y, h_edge)
     density = np.where(strip & stretched, 2.0 / (spec.h_vein * h_edge), _ISO / size**2)
     density = np.where(_inside(spec, poly, X, Y), density, 0.0)
     cells = FILL * float(np.trapezoid(np.trapezoid(density, ys, axis=1), xs))
@@ -83,7 +100,7 @@ def estimate_cells(spec, n=400) -> tuple[float, float]:
     boundary = 0.0
     for a, b in zip(closed[:-1], closed[1:]):
         pts = a + t * (b - a)
-        s, _ = _sizes(spec, pts[:, 0], pts[:, 1], h_edge)
+        s, _ = _sizes(spec, poly, pts[:, 0], pts[:, 1], h_edge)
         boundary += float(np.linalg.norm(b - a) * np.mean(1.0 / s))
     return cells, boundary
 

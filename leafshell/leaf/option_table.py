@@ -106,6 +106,8 @@ OPTIONS: tuple[Option, ...] = (
     _O("model", "str", "koiter", "-", "shell model", choices=("koiter", "naghdi", "fvk")),
     _O("penalty", "float", 0.0, "-", "interior-penalty parameter of koiter and fvk (0: the model's default)", ">= 0"),
     _O("h_lamina", "float", 1.0, "mm", "mesh size away from the midvein", "> 0"),
+    _O("h_edge", "float", 0.0, "mm", "mesh size at the outer edge, growing by mesh_grading inwards (0: no edge "
+       "refinement; the run warns when edge cells are too coarse for edge waves at eps0_max)", ">= 0"),
     _O("cells_across_vein", "int", 4, "-", "elements across the midvein strip", ">= 4"),
     _O("mesh_grading", "float", 0.2, "mm/mm", "growth of the mesh size per unit distance from the midvein", "> 0"),
     _O("vein_cell_aspect", "float", 4.0, "-", "midvein cells this many times longer along the strip than across "
@@ -123,6 +125,8 @@ OPTIONS: tuple[Option, ...] = (
       "points, no switching", choices=("natural", "arclength")),
     _O("step", "float", 0.002, "-", "first continuation step in eps0", "> 0"),
     _O("max_step", "float", 0.01, "-", "largest continuation step in eps0", "> 0"),
+    _O("max_step_rel", "float", 0.5, "-", "no step longer than this fraction of eps0 - eps0_start (0: off), so steps "
+       "past a critical strain near 0 grow geometrically", ">= 0"),
     _O("bisect_rtol", "float", 1e-3, "-", "relative width of the bracket a critical eps0 is bisected to", "> 0"),
     _O("newton_step_limit", "float", 0.025, "W", "largest displacement change of one Newton update, as a fraction of W "
       "(0: no limit)", ">= 0"),

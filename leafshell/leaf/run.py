@@ -24,6 +24,7 @@ from leafshell.io.run_files import RunFiles
 from leafshell.leaf import run_folder
 from leafshell.leaf.config import LeafConfig
 from leafshell.leaf.options import continuation_options
+from leafshell.leaf.resolution import mesh_resolution
 from leafshell.leaf.scenario import build_leaf
 from leafshell.shell.probe import evaluate
 from leafshell.solve.continuation import Continuation
@@ -93,6 +94,9 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
     say(f"leaf: {leaf.mesh.describe()}")
     say(f"      model {config.model}, {prob.num_dofs} dofs (estimated {plan.estimate}); "
         f"B_v/B_l = {leaf.stiffness_formula} = {leaf.stiffness_ratio:.4g}")
+    res = mesh_resolution(leaf)
+    for w in res.warnings():
+        say(f"      warning: {w}")
     files = RunFiles(out, comm)
     if plan.restart:
         files.cut_back(plan.rows)
@@ -137,6 +141,9 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
         m = measure_all(sample)
         state["last"] = (path.records[-1], m, classify(m, sample))
     rec, m, mode = state["last"]
+    extra = {"switch_attempts": len(path.switches),
+             "failed_switch_attempts": sum(not s.accepted for s in path.switches), "edge_wavelength_estimate": res.edge_wavelength, "edge_cell_size": res.edge_cell, **cont.counts(),
+             "work_by_kind": path.work_by_kind()}  # the continuation's counts, before the re-check's solve
     check = final_check(cont)
     if not check["converged"]:
         raise ComputationFailed(f"the final state at eps0 = {rec.parameter:.6g} fails its re-check: Newton from it "
@@ -145,7 +152,7 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
                                 f"no summary written")
     times = {"seconds": time.perf_counter() - t0, "solve_seconds": solve_seconds,
              "factorisation_seconds": factor_seconds}
-    summary = _summary(config, leaf, path, state["last"], check, plan.estimate, times)
+    summary = _summary(config, leaf, path, state["last"], check, plan.estimate, times, extra)
     files.write_summary(summary)
     written = on_rank0(comm, _pictures, out)
     say(f"results in {out}: " + ", ".join(written) + ", path.h5, summary.json, displacement.bp")
@@ -156,9 +163,9 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
     return summary
 
 
-def _summary(config, leaf, path, last, check, estimate, times) -> dict:
+def _summary(config, leaf, path, last, check, estimate, times, extra) -> dict:
     """summary.json's content: the end state ``last`` = (record, measures, mode), the
-    critical points, the final re-check, sizes, ``times`` and the configuration."""
+    critical points, the final re-check, sizes, ``times``, ``extra`` and the configuration."""
     rec, m, mode = last
     reactions, scale = leaf.problem.support_reactions()
     eps0_c = path.critical[0]["parameter"] if path.critical else None
@@ -185,6 +192,7 @@ def _summary(config, leaf, path, last, check, estimate, times) -> dict:
         "residual_scale": scale,
         **times,
         "critical_parameter": eps0_c,
+        **extra,
         "config": config.as_dict(),
     }
 

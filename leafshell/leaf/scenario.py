@@ -46,7 +46,7 @@ class Leaf:
 def mesh_arguments(c: LeafConfig) -> dict:
     """The keyword arguments of geometry.leaf_mesh (and leaf_spec) for ``c``, without comm."""
     kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, mesh_grading=c.mesh_grading,
-              vein_cell_aspect=c.vein_cell_aspect)
+              vein_cell_aspect=c.vein_cell_aspect, h_edge=c.h_edge or None)
     if c.shape == "outline":
         kw.update(outline=np.asarray(c.outline, dtype=float))
     else:
