@@ -15,9 +15,9 @@ import pytest
 
 from leafshell.io.run_files import read_path
 
-# the coarse leaf to eps0 = 0.017; Newton capped at 4 iterations, so two steps after the branch
-# switch are reached by energy descent: start, step, step, bisect, switch, descent, descent
-ARGS = ["--set", "R=0.5", "--set", "h_lamina=2.0", "--set", "eps0_max=0.017", "--set", "newton_max_it=4", "--quiet"]
+# the coarse leaf to eps0 = 0.04; Newton capped at 8 iterations, so a long step on the buckled
+# branch is reached by energy descent: start, steps, bisect, switch, steps, descent, steps
+ARGS = ["--set", "R=0.5", "--set", "h_lamina=2.0", "--set", "eps0_max=0.04", "--set", "newton_max_it=8", "--quiet"]
 KILL = "LEAFSHELL_KILL_AT"  # the test-only hook of leafshell.kill_points
 
 
@@ -68,12 +68,15 @@ def reference(tmp_path_factory):
 
 def assert_same_run(out, ref, same_partition=True):
     """Every row, the summary, the states and the field output of ``out`` equal ``ref``'s
-    (the state vectors too if both ran on the same ranks)."""
+    (the state vectors too if both ran on the same ranks). On the same ranks eps0 agrees to
+    1e-12; across rank counts, where sums are taken in another order, to 1e-7 like energies
+    (a located critical point moves with the eigenvalues' round-off)."""
+    rtol_parameter = 1e-12 if same_partition else 1e-7
     a, b = read_path(out), read_path(ref)
     assert a["n_rows"] == b["n_rows"] == summary(ref)["steps"]
     for name in ("kind", "mode", "stable", "negative", "note", "step"):
         assert list(a[name]) == list(b[name]), name
-    np.testing.assert_allclose(a["parameter"], b["parameter"], rtol=1e-12)
+    np.testing.assert_allclose(a["parameter"], b["parameter"], rtol=rtol_parameter)
     np.testing.assert_allclose(a["energy"], b["energy"], rtol=1e-7, atol=1e-12)
     for kind, regions in b["energies"].items():
         for region, values in regions.items():
@@ -82,9 +85,9 @@ def assert_same_run(out, ref, same_partition=True):
     for key in ("eps0_final", "mode", "stable", "steps", "negative_directions", "converged", "dofs"):
         assert sa[key] == sb[key], key
     for key in ("eps0_c", "energy", "kappa_x", "w_max_over_W"):
-        assert sa[key] == pytest.approx(sb[key], rel=1e-7, abs=1e-12), key
+        assert sa[key] == pytest.approx(sb[key], rel=1e-7, abs=1e-9), key
     critical = [c["parameter"] for c in sb["critical"]]
-    assert [c["parameter"] for c in sa["critical"]] == pytest.approx(critical, rel=1e-12)
+    assert [c["parameter"] for c in sa["critical"]] == pytest.approx(critical, rel=rtol_parameter)
     assert sorted(p.name for p in (out / "states").iterdir()) == sorted(p.name for p in (ref / "states").iterdir())
     last = f"{b['n_rows'] - 1:05d}.npz"
     if not same_partition:
@@ -115,19 +118,18 @@ def test_killed_anywhere_restart_gives_the_same_run(reference, tmp_path, where, 
 
 
 @pytest.mark.slow
-def test_raising_eps0_max_continues_like_a_station(reference, tmp_path):
+def test_raising_eps0_max_continues_like_a_station(tmp_path):
     """--restart with a raised eps0_max continues a finished run: the result is the run to the
     new eps0_max with the old one as a station (the path lands on it)."""
-    ref, _, _ = reference
-    short = [a if a != "eps0_max=0.017" else "eps0_max=0.015" for a in ARGS]
+    short = [a if a != "eps0_max=0.04" else "eps0_max=0.018" for a in ARGS]
     out = tmp_path / "continued"
     assert leafshell_run(out, args=short).returncode == 0
-    res = leafshell_run(out, "--restart", "--set", "eps0_max=0.017", args=short)
+    res = leafshell_run(out, "--restart", "--set", "eps0_max=0.025", args=short)
     assert res.returncode == 0, res.stderr
     station = tmp_path / "station"
-    assert leafshell_run(station, "--set", "eps0_stations=[0.015]").returncode == 0
+    assert leafshell_run(station, "--set", "eps0_max=0.025", "--set", "eps0_stations=[0.018]", args=short).returncode == 0
     assert_same_run(out, station)
-    assert summary(out)["config"]["eps0_max"] == 0.017
+    assert summary(out)["config"]["eps0_max"] == 0.025
 
 
 def test_kill_hook_is_inert_without_the_variable(monkeypatch):
