@@ -66,12 +66,28 @@ class StepRecord:
 
 
 @dataclass
+class Decision:
+    """A move the driver makes next that is not a regular step from the last accepted state:
+    the method ``_<action>(**args, **arrays)`` (arrays: full dof arrays it starts from), at
+    ``parameter`` from ``state`` if given (e.g. the branch switch past a located critical
+    point). It goes into the checkpoint before it is taken, so a restart makes the same move
+    from the same states instead of stepping afresh."""
+
+    action: str
+    args: dict = field(default_factory=dict)
+    arrays: dict = field(default_factory=dict)
+    parameter: float | None = None
+    state: np.ndarray | None = None
+
+
+@dataclass
 class ContinuationOptions:
     """step: first step; min_step/max_step: bounds; target_its: Newton iterations aimed at;
     stability: check inertia; bisect_rtol: relative bracket width for critical parameters;
     switch: switch branch at instabilities; n_modes: critical modes computed;
     switch_amplitude: (min, max) amplitudes tried along a normalised mode (length units);
-    checkpoint_dir: where to write a checkpoint after every accepted step;
+    checkpoint_dir: where to write a checkpoint after every accepted step (and before every
+    move that is not a regular step from it, see Decision);
     stop_at_instability: end the path once the first critical parameter is bisected (the last
     reported state is then the last stable one), e.g. to measure eps0_c alone;
     method: 'natural' (Newton at fixed parameter; branch switching) or 'arclength'
@@ -251,7 +267,9 @@ class Continuation:
                          max_deflection(self.problem), stable, time.perf_counter() - self._t0, note, extra or {})
         return rec
 
-    def _accept(self, rec, branch_changed=False):
+    def _accept(self, rec, branch_changed=False, then: Decision | None = None):
+        """Report ``rec`` (the current state) and checkpoint it, with ``then`` if the driver's
+        next move is not a regular step from it."""
         work = {k: v for k, v in self.counts().items() if k != "accepted_states"}
         mark = getattr(self, "_work_mark", {k: 0 for k in work})
         rec.extra["work"] = {k: work[k] - mark.get(k, 0) for k in work}  # spent since the previous state
@@ -265,14 +283,53 @@ class Continuation:
                 rec.extra.update(extra)
         self.path.records.append(rec)
         self.progress.line(rec)
-        if self.opts.checkpoint_dir:
-            meta = {"parameter": self.value, "step": self.step, "path": self.path.as_dict(),
-                    "previous_parameter": None if self._previous is None else self._previous[0]}
-            extra = {} if self._previous is None else {"previous": self._previous[1]}
-            if self._tangent is not None:
-                meta["arclength"] = {"ds": self._ds, "ds0": self._ds0, "c2": self.arclength.c2, "t_lam": self._tangent.lam}
-                extra["tangent"] = self._tangent.q
-            checkpoint.save(self.opts.checkpoint_dir, self.problem, meta, extra)
+        self._checkpoint(then)
+
+    def _checkpoint(self, then: Decision | None = None):
+        """Checkpoint the last accepted state with all the driver needs to go on as it would
+        have: the path, the next step, the predictor's previous state, the arclength tangent,
+        the Hessian's Dirichlet diagonal and ``then``, the move it makes next (if not a
+        regular step)."""
+        if not self.opts.checkpoint_dir:
+            return
+        value, state = self._last if self._last is not None else (self.value, self.problem.q.x.array)
+        meta = {"parameter": value, "step": self.step, "path": self.path.as_dict(), "start": self.start,
+                "previous_parameter": None if self._previous is None else self._previous[0],
+                "hessian_diag": self.hessian.diag}
+        extra = {} if self._previous is None else {"previous": self._previous[1]}
+        if self._tangent is not None:
+            meta["arclength"] = {"ds": self._ds, "ds0": self._ds0, "c2": self.arclength.c2, "t_lam": self._tangent.lam}
+            extra["tangent"] = self._tangent.q
+        if then is not None:
+            meta["then"] = {"action": then.action, "args": then.args, "parameter": then.parameter,
+                            "arrays": sorted(then.arrays)}
+            extra.update({f"then_{k}": a for k, a in then.arrays.items()})
+            if then.state is not None:
+                extra["then_state"] = then.state
+        checkpoint.save(self.opts.checkpoint_dir, self.problem, meta, extra, state=state)
+
+    def _take(self, d: Decision):
+        """Make move ``d``: from its state and parameter (if given), ``_<action>(**args, **arrays)``."""
+        if d.state is not None:
+            self._set(d.parameter)
+            self.problem.q.x.array[:] = d.state
+            self.problem.q.x.scatter_forward()
+        getattr(self, "_" + d.action)(**d.args, **d.arrays)
+
+    def _decide(self, d: Decision):
+        """Checkpoint move ``d``, then make it."""
+        self._checkpoint(then=d)
+        self._take(d)
+
+    @staticmethod
+    def _decision(meta) -> Decision | None:
+        """The move a checkpoint's meta says comes next (None: a regular step)."""
+        t = meta.get("then")
+        if t is None:
+            return None
+        ex = meta["extra"]
+        return Decision(t["action"], t["args"], {k: ex[f"then_{k}"] for k in t["arrays"]}, t["parameter"],
+                        ex.get("then_state"))
 
     def _inertia(self):
         return self.hessian.inertia() if self.opts.stability else None
@@ -290,34 +347,45 @@ class Continuation:
     # --------------------------------------------------------------- driver
     def run(self, stop, *, restart=False):
         """Follow the path to ``stop``. With restart=True and a checkpoint in
-        options.checkpoint_dir, resume after its last accepted state. Returns the Path."""
+        options.checkpoint_dir, resume after its last accepted state, making first the move it
+        holds (if any). Returns the Path."""
         o = self.opts
         self.step = o.step
         resumed = restart and o.checkpoint_dir and checkpoint.exists(o.checkpoint_dir)
-        start = self.value
+        self.start = self.value
+        then = None
         if resumed:
             meta = checkpoint.load(o.checkpoint_dir, self.problem)
             self._set(meta["parameter"])
             self.step = meta["step"]
             self.path = Path.from_dict(meta["path"])
-            self._last = (self.value, self.problem.q.x.array.copy())
+            self.start = meta.get("start", self.path.records[0].parameter if self.path.records else self.start)
+            self._last = (self.value, self.problem.q.x.array.copy()) if self.path.records else None
+            self._t0 = time.perf_counter() - (self.path.records[-1].seconds if self.path.records else 0.0)
+            if meta.get("hessian_diag") is not None:
+                self.hessian.diag = meta["hessian_diag"]
+            then = self._decision(meta)
             if meta.get("previous_parameter") is not None:
                 self._previous = (meta["previous_parameter"], meta["extra"]["previous"])
             if "arclength" in meta and self.arclength is not None:
                 a = meta["arclength"]
                 self._ds, self._ds0, self.arclength.c2 = a["ds"], a["ds0"], a["c2"]
                 self._tangent = Tangent(meta["extra"]["tangent"], a["t_lam"])
-        self.start = start if not resumed else self.path.records[0].parameter
         self.progress = Progress(self.problem.comm, self.start, stop,
                                  name=self.name, enabled=o.progress)
         try:
             if resumed:
+                if meta["note"]:
+                    self.progress.message(f"      {meta['note']}")
+                then_text = f"; then {then.action}" if then else ""
                 self.progress.message(f"resumed from checkpoint at {self.name} = {self.value:.6g} "
-                                      f"({len(self.path.records)} states)")
+                                      f"({len(self.path.records)} states{then_text})")
                 self.problem.after_step()
                 # the uninterrupted run's next Newton solve preconditions with this state's
                 # factor (its stability check): factor it again, so the resumed path is the same
                 self._inertia()
+                if then is not None:
+                    self._take(then)
             else:
                 note = ""
                 q_start = self.problem.q.x.array.copy()
@@ -417,8 +485,9 @@ class Continuation:
                                                self._min_step(), o.max_step)))
         if inertia is not None and was_stable and inertia.negative > 0 and (o.switch or o.stop_at_instability):
             self._bifurcate(lam, q_lo, trial, res)
-        elif inertia is not None and inertia.negative > 0 and o.switch:
-            self._switch(res.iterations)  # still unstable: try again further along
+        elif inertia is not None and inertia.negative > 0 and o.switch:  # still unstable: try again further along
+            self._decide(Decision("switch", {"its": res.iterations}, parameter=trial,
+                                  state=self.problem.q.x.array.copy()))
         else:
             self._accept(self._record("step", res.iterations, inertia, note=note))
 
@@ -473,12 +542,15 @@ class Continuation:
         self._set(lo)
         self.problem.q.x.array[:] = q_lo
         self.problem.q.x.scatter_forward()
+        then = None if o.stop_at_instability else Decision(
+            "switch_past", {"critical": critical, "hi": hi, "trial": trial, "its_trial": its_trial},
+            {"q_hi": q_hi, "q_trial": q_trial})
         self._accept(self._record("bisect", 0, inertia_lo, note="last stable before instability"),
-                     branch_changed=True)
+                     branch_changed=True, then=then)
         if o.stop_at_instability:
             self.stopped = True
             return
-        self._switch_past(critical, hi, q_hi, trial, q_trial, its_trial)
+        self._take(then)
 
     def _nearest_zero_eigenvalue(self, negative: bool):
         """The Hessian's eigenvalue nearest zero of the given sign at the current state (None
@@ -547,7 +619,8 @@ class Continuation:
 
     def _bifurcate_at_start(self, rec):
         self.progress.message(f"      start state unstable ({rec.negative} negative directions): switching")
-        self._switch(rec.newton_its)
+        self._decide(Decision("switch", {"its": rec.newton_its}, parameter=self.value,
+                              state=self.problem.q.x.array.copy()))
 
     def _switch(self, its):
         """Try to leave the current unstable state for a stable branch; record the outcome."""
