@@ -15,7 +15,7 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM ?= 1
 PYTEST_FLAGS ?= -q -p no:cacheprovider
 OUT ?= results/leaf
 
-.PHONY: setup demo demo-cantilever test test-serial test-mpi verify info clean
+.PHONY: setup demo demo-cantilever lint test test-serial test-mpi verify info clean
 
 setup:
 	@scripts/setup-venv .venv
@@ -26,7 +26,13 @@ demo: $(SETUP)
 demo-cantilever: $(SETUP)
 	$(PY) demos/cantilever_rollup.py --out results/cantilever
 
+# ruff comes with the test extra (.venv); an interpreter without it (Debian's) skips the lint, saying so
+lint: $(SETUP)
+	@if $(PY) -m ruff --version >/dev/null 2>&1; then $(PY) -m ruff check .; \
+	else echo "ruff is not installed for $(PY): lint skipped"; fi
+
 test: $(SETUP)
+	$(MAKE) --no-print-directory lint PY=$(PY) SETUP=
 	$(PY) -m pytest $(PYTEST_FLAGS) tests
 	$(MAKE) --no-print-directory test-mpi PY=$(PY) SETUP=
 

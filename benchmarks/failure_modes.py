@@ -26,7 +26,6 @@ import time
 from pathlib import Path
 
 import leafshell  # noqa: F401  (orders the FEniCSx imports)
-import numpy as np
 
 QUARTER = 0.25  # M / M_max: a quarter of the full roll-up
 

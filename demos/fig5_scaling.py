@@ -11,8 +11,9 @@ against h/W (paper: slope 2).
 
 Full mode: B with R/W = 0.0125, 0.025, 0.05 (E_v = 1000 MPa, B_v/B_l = 18, 291, 4654) to
 eps0 = 0.1; C and D with R/h = 3.33 (Fig. 3's ratio; the paper's R/h = 0.5 needs ~1e6 dofs
-at the thinnest leaf) at h/W = 5e-3, 7.5e-3, 1e-2. Coarse mode (R/W = 0.05; B_v/B_l = 10 and 100 at
-h/W = 1e-2, and 100 at h/W = 1.5e-2: C and D at fixed B_v/B_l rather than fixed R/h) runs to eps0 = 0.03 and asserts: kappa_x falls as B_v/B_l grows;
+at the thinnest leaf) at h/W = 5e-3, 7.5e-3, 1e-2. Coarse mode (R/W = 0.05; B_v/B_l = 10 and
+100 at h/W = 1e-2, and 100 at h/W = 1.5e-2: C and D at fixed B_v/B_l rather than fixed R/h)
+runs to eps0 = 0.03 and asserts: kappa_x falls as B_v/B_l grows;
 the post-buckling log slope lies in 1 +- 0.25; eps0_c grows with h/W with a log slope in 2 +- 0.5.
 Writes fig5.png and fig5.csv.
 """

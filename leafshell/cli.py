@@ -25,7 +25,8 @@ def _parser():
     speed.add_argument("--full", dest="quick", action="store_false", help="finer meshes")
     v.add_argument("--json", action="store_true", help="print one JSON list instead of a table")
     v.add_argument("--model", action="append", choices=("naghdi", "koiter", "fvk"), help="restrict to a model")
-    v.add_argument("--case", action="append", help="restrict to a case (patch, consistency, cantilever, semicylinder, convergence, compile)")
+    v.add_argument("--case", action="append",
+                   help="restrict to a case (patch, consistency, cantilever, semicylinder, convergence, compile)")
     r = sub.add_parser("run", help="run the drying-leaf scenario (default: the paper's Fig. 3 leaf)",
                        description="Run the drying-leaf scenario (default: the paper's Fig. 3 leaf) into one folder.",
                        epilog="options (KEY = default unit  meaning; allowed values), as in docs/options.md:\n"

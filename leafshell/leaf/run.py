@@ -142,7 +142,8 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
         state["last"] = (path.records[-1], m, classify(m, sample))
     rec, m, mode = state["last"]
     extra = {"switch_attempts": len(path.switches),
-             "failed_switch_attempts": sum(not s.accepted for s in path.switches), "edge_wavelength_estimate": res.edge_wavelength, "edge_cell_size": res.edge_cell, **cont.counts(),
+             "failed_switch_attempts": sum(not s.accepted for s in path.switches),
+             "edge_wavelength_estimate": res.edge_wavelength, "edge_cell_size": res.edge_cell, **cont.counts(),
              "work_by_kind": path.work_by_kind()}  # the continuation's counts, before the re-check's solve
     check = final_check(cont)
     if not check["converged"]:

@@ -240,8 +240,8 @@ class ShellProblem:
         pins = [(c.origin, (0, 1, 2)), (c.axis_point, (1, 2)), (c.side_point, (2,))]
         pts = [self.nearest_vertex(p) for p, _ in pins]
         a, b, s = (np.asarray(p) for p in pts)
-        if abs((b - a)[0] * (s - a)[1] - (b - a)[1] * (s - a)[0]) < 1e-12 * max(1.0, np.linalg.norm(b - a) * np.linalg.norm(s - a)) or \
-                np.allclose(a, b) or np.allclose(a, s):
+        cross = abs((b - a)[0] * (s - a)[1] - (b - a)[1] * (s - a)[0])
+        if cross < 1e-12 * max(1.0, np.linalg.norm(b - a) * np.linalg.norm(s - a)) or np.allclose(a, b) or np.allclose(a, s):
             raise ValueError(f"free-floating support points {pts} must be three distinct, non-collinear vertices")
         bcs = []
         zero = dolfinx.default_scalar_type(0.0)

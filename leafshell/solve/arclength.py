@@ -129,6 +129,7 @@ class ArclengthSolver:
         lam = lam0 + ds * tangent.lam
         r0 = None
         res_norm = math.inf
+        step_small = False
         for it in range(self.max_it + 1):
             self._residual(self.R, lam)
             res_norm = self.R.norm()

@@ -5,10 +5,11 @@ close to linear in the parameter, so regula falsi on mu finds its root in one or
 evaluations where bisection needs ten. Each point is the secant root nudged by 0.45 of the
 tolerance towards the side that moved least recently, so two accurate secant steps close the
 bracket from both sides; when one side moves twice in a row, the other side's eigenvalue is
-halved (the Illinois method), so a curved eigenvalue does not make the secant crawl. Without eigenvalues, or when the secant root is not inside the
-bracket, or when one side has moved three times in a row, the point is the midpoint: the
-bracket always shrinks, as fast as bisection at worst. The bracket is the inertia's (stable
-or not), never the eigenvalue's, so an eigenvalue that is off cannot misplace it.
+halved (the Illinois method), so a curved eigenvalue does not make the secant crawl. Without
+eigenvalues, or when the secant root is not inside the bracket, or when one side has moved
+three times in a row, the point is the midpoint: the bracket always shrinks, as fast as
+bisection at worst. The bracket is the inertia's (stable or not), never the eigenvalue's, so an
+eigenvalue that is off cannot misplace it.
 """
 
 from __future__ import annotations

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
 from leafshell.compat import dolfinx, petsc_matrix
 from leafshell.meshing.rectangle import LEFT, rectangle
 from leafshell.shell import Clamped, Material, ReferenceSurface, ShellProblem

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
 import ufl
 
 from leafshell.meshing.rectangle import rectangle
