@@ -1,6 +1,6 @@
 """The incompatible thin shell on a 2D parameter domain (models, fields, loads, conditions)."""
 
-from leafshell.shell.conditions import Clamped, SimplySupported, Symmetry
+from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
 from leafshell.shell.loads import EdgeForce, EdgeMoment, PointForce, Pressure
 from leafshell.shell.material import Material
 from leafshell.shell.problem import ShellProblem
@@ -10,6 +10,8 @@ __all__ = [
     "Clamped",
     "EdgeForce",
     "EdgeMoment",
+    "FixedComponents",
+    "FreeFloating",
     "Material",
     "PointForce",
     "Pressure",
