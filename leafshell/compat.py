@@ -81,10 +81,6 @@ def scalar_type():
     return dolfinx.default_scalar_type
 
 
-def real_dtype():
-    return np.float64
-
-
 def versions() -> dict:
     """Versions of the stack, as strings (MUMPS as 'yes'/'no')."""
     from mpi4py import MPI

@@ -32,10 +32,11 @@ def test_instability_detected_bisected_and_switched(followed):
     assert switches and switches[0].stable
     accepted = [s for s in path.switches if s.accepted]
     assert len(accepted) >= 1 and accepted[0].negative == 0
-    # the switched state lies below the unstable state it left
-    unstable_energy = [r.energy for r in path.records if r.kind == "bisect"][0]
+    # the switch attempt's energy is the accepted state's, which lies further along the path
+    # (at a larger eps0, hence more energy) than the last stable state before the instability
+    last_stable_energy = [r.energy for r in path.records if r.kind == "bisect"][0]
     assert accepted[0].energy > 0 and switches[0].energy == pytest.approx(accepted[0].energy)
-    assert unstable_energy < accepted[0].energy  # bisect state is at lower eps0, hence lower energy
+    assert last_stable_energy < accepted[0].energy
 
 
 def test_every_reported_stable_state_has_no_negative_direction(followed):
