@@ -90,7 +90,7 @@ CASES = (
     Case(("sweep", "FILE"), "no_file", 2, "leafshell sweep: FILE: cannot read (No such file or directory)"),
     Case((*RUN, *COARSE, "--set", "newton_max_it=2", "--set", "descent_step=1e-12", "--set",
           "newton_step_limit=1e-9"), "none", 3, "computation failed: minimum step"),
-    Case((*RUN, *COARSE, "--set", "eps0_start=0.0125", "--set", "eps0_max=0.0126", "--set", "newton_max_it=3"),
+    Case((*RUN, *COARSE, "--set", "eps0_start=0.0125", "--set", "eps0_max=0.0126", "--set", "branch_switch=false"),
          "none", 1, None),
     Case((*RUN, *COARSE, "--overwrite"), "finished", 0, None),
     Case((*RUN, *COARSE, "--restart"), "bad_newest", 0, "note: OUT/checkpoint.npz cannot be read"),
