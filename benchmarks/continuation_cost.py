@@ -122,7 +122,7 @@ def _stations(run_dir):
 
 
 def beside(args):
-    out = Path(args.out)
+    out = Path(args.out).resolve()  # the runs' working directory is each checkout
     new_tree = HERE.parent
     rows = []
     for case in args.case:
