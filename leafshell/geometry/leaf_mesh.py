@@ -430,15 +430,17 @@ def _radius_expr(spec: LeafSpec) -> str:
     return f"({_num(spec.R_base)} + ({_num(spec.R_tip - spec.R_base)})*{t})"
 
 
-def _stretch_vein_cells(spec: LeafSpec, vein: list[int]) -> float | None:
+def _stretch_vein_cells(spec: LeafSpec, vein: list[int], arrangement=None) -> float | None:
     """Make every strip layer a structured band of cells vein_aspect times longer (along the
     strip) than wide: transfinite layers, one cell across each. Only when every layer is a
     four-sided band whose two long sides have about the same length (a constant-width strip
     through a rectangle or an ellipse); returns the cell length along the strip, or None
-    (nothing set: the strip is meshed isotropically)."""
+    (nothing set: the strip is meshed isotropically). arrangement: surface tag -> gmsh's
+    diagonal arrangement of its triangles (default 'Alternate'); given, the layers are made
+    structured also at vein_aspect 1."""
     import gmsh
 
-    if spec.vein_aspect <= 1 or spec.tapered:
+    if (spec.vein_aspect <= 1 and arrangement is None) or spec.tapered:
         return None
     model = gmsh.model
     width = 2 * spec.R_max / spec.vein_layers
@@ -459,7 +461,7 @@ def _stretch_vein_cells(spec: LeafSpec, vein: list[int]) -> float | None:
     for c in short:
         model.mesh.setTransfiniteCurve(c, 2)
     for t in vein:
-        model.mesh.setTransfiniteSurface(t, arrangement="Alternate")
+        model.mesh.setTransfiniteSurface(t, arrangement=arrangement(t) if arrangement else "Alternate")
     return longest / (nodes - 1)
 
 
@@ -506,14 +508,14 @@ def build_model(spec: LeafSpec) -> None:
         gmsh.model.mesh.setOrder(spec.order)
 
 
-def _gmsh_to_dolfinx(spec: LeafSpec, comm):
-    """Mesh on rank 0 of ``comm`` and distribute; every rank raises if gmsh failed."""
+def _gmsh_to_dolfinx(spec: LeafSpec, comm, build=build_model):
+    """Mesh on rank 0 of ``comm`` with ``build(spec)`` and distribute; every rank raises if gmsh failed."""
     model, error = None, None
     with contextlib.ExitStack() as stack:
         if comm.rank == 0:
             try:
                 model = stack.enter_context(_gmsh_session("leaf"))
-                build_model(spec)
+                build(spec)
             except Exception as exc:  # reported on every rank below
                 error = f"{type(exc).__name__}: {exc}"
         error = comm.bcast(error, root=0)

@@ -39,6 +39,17 @@ class EdgeMoment:
 
 
 @dataclass(frozen=True)
+class RodMoment:
+    """Concentrated moment (force x length) about the 3D ``axis`` on a rod (ShellProblem's
+    ``rod``) at its line vertex nearest ``point``, usually an end. Its work is moment times the
+    rotation angle of the rod's tangent about ``axis`` from the reference (within pi of it)."""
+
+    point: tuple
+    axis: tuple
+    moment: float
+
+
+@dataclass(frozen=True)
 class Pressure:
     """Dead pressure along the reference normal n0, per unit reference area."""
 

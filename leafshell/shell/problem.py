@@ -16,7 +16,7 @@ from petsc4py import PETSc
 from leafshell.compat import dolfinx
 from leafshell.shell import fields
 from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
-from leafshell.shell.loads import EdgeForce, EdgeMoment, PointForce, Pressure
+from leafshell.shell.loads import EdgeForce, EdgeMoment, PointForce, Pressure, RodMoment
 from leafshell.shell.material import Material
 from leafshell.shell.models import get_model
 from leafshell.shell.models.base import ShellContext
@@ -36,12 +36,14 @@ class ShellProblem:
     reference: ReferenceSurface (default plane); abar, bbar: target metric and curvature as
       UFL 2x2 (default those of the reference); material: Material;
     cell_tags / facet_tags: MeshTags for regions and edges; region_names: {tag: name};
-    conditions: boundary conditions (leafshell.shell.conditions); loads: leafshell.shell.loads.
+    conditions: boundary conditions (leafshell.shell.conditions); loads: leafshell.shell.loads;
+    rod: a leafshell.shell.rod.Rod tied to the shell along its line (koiter, fvk), its energy
+      reported as the region 'midvein'; its facets are added to ``facet_tags``.
     """
 
     def __init__(self, mesh, *, material: Material, model="koiter", model_options=None, reference=None,
                  abar=None, bbar=None, cell_tags=None, facet_tags=None, region_names=None,
-                 conditions=(), loads=(), jit_options=None):
+                 conditions=(), loads=(), jit_options=None, rod=None):
         self.mesh = mesh
         self.comm = mesh.comm
         self.cell_tags, self.facet_tags = cell_tags, facet_tags
@@ -50,6 +52,12 @@ class ShellProblem:
         self.conditions = tuple(conditions)
         self.loads = tuple(loads)
         self._check_tags()
+        self.rod, self.rod_line = rod, None
+        if rod is not None:
+            from leafshell.shell.rod_line import find_rod_line
+
+            self.rod_line = find_rod_line(mesh, facet_tags, rod.y0)
+            self.facet_tags = self.rod_line.facet_tags
         self.jit_options = jit_options
 
         x = ufl.SpatialCoordinate(mesh)
@@ -75,6 +83,12 @@ class ShellProblem:
         self._weights = dolfinx.fem.Constant(mesh, np.ones(len(KINDS), dtype=dolfinx.default_scalar_type))
 
         terms = self.model.terms(self.ctx, self.q, self.conditions)
+        if rod is not None:
+            from leafshell.shell.rod import rod_terms
+
+            terms.facets += rod_terms(self.model, self.ctx, self.q, self.rod_line, rod)
+        self._term_regions = {t.region: dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(1.0))
+                              for t in terms.facets if t.region is not None}
         self._moment_refs = []
         total, split = self._energy(terms)
         v, dq = ufl.TestFunction(self.V), ufl.TrialFunction(self.V)
@@ -106,10 +120,13 @@ class ShellProblem:
         names = names or {}
         return {names.get(t, f"region{t}"): t for t in tags}
 
-    def measure(self, kind, degree, tag=None):
-        """UFL measure 'dx', 'ds' or 'dS' with an explicit quadrature degree (and tag)."""
-        data = {"dx": self.cell_tags, "ds": self.facet_tags, "dS": None}[kind]
-        m = ufl.Measure(kind, domain=self.mesh, subdomain_data=data, metadata={"quadrature_degree": degree})
+    def measure(self, kind, degree, tag=None, scheme=None):
+        """UFL measure 'dx', 'ds' or 'dS' with an explicit quadrature degree (and tag, and a
+        quadrature rule such as 'vertex')."""
+        data = {"dx": self.cell_tags, "ds": self.facet_tags, "dS": self.facet_tags}[kind]
+        metadata = {"quadrature_degree": degree} if scheme is None else \
+            {"quadrature_degree": degree, "quadrature_rule": scheme}
+        m = ufl.Measure(kind, domain=self.mesh, subdomain_data=data, metadata=metadata)
         return m(tag) if tag is not None else m
 
     def _energy(self, terms):
@@ -122,13 +139,16 @@ class ShellProblem:
             split += w[k] * chi * t.density * self.measure("dx", t.degree)
         for t in terms.facets:
             k = KINDS.index(t.kind)
-            m = self.measure(t.measure, t.degree, t.tag)
+            m = self.measure(t.measure, t.degree, t.tag, t.scheme)
             total += t.integrand * m
-            split += w[k] * (ufl.avg(chi) if t.measure == "dS" else chi) * t.integrand * m
+            where = self._term_regions[t.region] if t.region is not None else \
+                (ufl.avg(chi) if t.measure == "dS" else chi)
+            split += w[k] * where * t.integrand * m
         k = KINDS.index("external")
         for integrand, m in self._load_work():
             total -= self.load_factor * integrand * m
-            split -= w[k] * self.load_factor * chi * integrand * m
+            where = ufl.avg(chi) if m.integral_type() == "interior_facet" else chi
+            split -= w[k] * self.load_factor * where * integrand * m
         return total, split
 
     def _load_work(self):
@@ -147,6 +167,15 @@ class ShellProblem:
                 angle = self.model.edge_rotation(self.ctx, self.q, ld.axis, ref)
                 self._moment_refs.append((ref, self._edge_mean_forms(angle, ld.tag)))
                 w = ld.moment * angle, self.measure("ds", deg, ld.tag)
+            elif isinstance(ld, RodMoment):
+                if self.rod_line is None:
+                    raise ValueError("a RodMoment needs a rod (ShellProblem(..., rod=...))")
+                from leafshell.shell.rod import end_moment_work
+
+                from leafshell.shell.rod_line import ROD_LINE
+
+                angle, degree = end_moment_work(self.model, self.ctx, self.q, self.rod_line, ld.point, ld.axis)
+                w = ld.moment * angle, self.measure("dS", degree, ROD_LINE)
             elif isinstance(ld, PointForce):
                 continue
             else:
@@ -295,17 +324,26 @@ class ShellProblem:
         out = {}
         kinds = [k for k in KINDS if k != "shear" or self.model.has_shear]
         saved_chi = self._chi.x.array.copy()
+        regions = [(r, tag, None) for r, tag in self._region_tags.items()] + [(r, None, r) for r in self._term_regions]
         try:
-            for region, tag in self._region_tags.items():
-                self._chi.x.array[:] = fields.indicator(self.mesh, self.cell_tags, tag).x.array
+            for region, tag, term_region in regions:
+                if term_region is None:
+                    self._chi.x.array[:] = fields.indicator(self.mesh, self.cell_tags, tag).x.array
+                else:
+                    self._chi.x.array[:] = 0.0
+                for name, c in self._term_regions.items():
+                    c.value = 1.0 if name == term_region else 0.0
                 for k in kinds:
                     self._weights.value[:] = 0.0
                     self._weights.value[KINDS.index(k)] = 1.0
                     val = self.comm.allreduce(dolfinx.fem.assemble_scalar(self.split_form))
-                    out.setdefault(k, {})[region] = val
+                    part = out.setdefault(k, {})
+                    part[region] = part.get(region, 0.0) + val
         finally:
             self._weights.value[:] = 1.0
             self._chi.x.array[:] = saved_chi
+            for c in self._term_regions.values():
+                c.value = 1.0
         if self._point_dofs:
             out["external"]["points"] = -float(self.load_factor.value) * self.point_work()
         for k in out:

@@ -60,13 +60,18 @@ class CellTerm:
 
 @dataclass
 class FacetTerm:
-    """An energy integrand on interior facets ('dS') or tagged boundary facets ('ds', tag)."""
+    """An energy integrand on interior facets ('dS') or tagged boundary facets ('ds', tag).
+
+    scheme: a quadrature rule other than the default ('vertex': the facet's end points);
+    region: the name its energy is reported under (default: the regions of its cells)."""
 
     kind: str
     integrand: object
     measure: str
     degree: int
     tag: int | None = None
+    scheme: str | None = None
+    region: str | None = None
 
 
 @dataclass
