@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 from mpi4py import MPI
 
-from leafshell.geometry import leaf_mesh as lm
-from leafshell.geometry.leaf_mesh import EDGE, LAMINA, LeafMesh, leaf_spec
+from leafshell.geometry.leaf_mesh import (EDGE, GRADING, LAMINA, LeafMesh, _add_domain, _curves, _gmsh_to_dolfinx,
+                                          _set_size_field, _split_regions, _stretch_vein_cells, leaf_spec)
 
 SHAPES = ("rectangle", "ellipse")
 
@@ -26,7 +26,7 @@ def _tag_physical(surfaces: list[int]) -> None:
     import gmsh
 
     model = gmsh.model
-    outer = sorted(lm._curves(model.getBoundary([(2, t) for t in surfaces], combined=True, oriented=False)))
+    outer = sorted(_curves(model.getBoundary([(2, t) for t in surfaces], combined=True, oriented=False)))
     model.addPhysicalGroup(2, surfaces, LAMINA, name="lamina")
     model.addPhysicalGroup(1, outer, EDGE, name="edge")
 
@@ -42,15 +42,15 @@ def build_line_model(spec) -> None:
     """Build and mesh the leaf with its centre line in the current gmsh model (one rank)."""
     import gmsh
 
-    domain = lm._add_domain(spec)
-    lamina, band = lm._split_regions(spec, domain)
+    domain = _add_domain(spec)
+    lamina, band = _split_regions(spec, domain)
     _tag_physical(lamina + band)
     tol = 1e-6 * spec.R_max
-    h_edge = lm._stretch_vein_cells(spec, band, lambda t: "Right" if _touches_line(t, tol) else "Alternate")
+    h_edge = _stretch_vein_cells(spec, band, lambda t: "Right" if _touches_line(t, tol) else "Alternate")
     if h_edge is None:
         raise ValueError("the layers along the rod's line could not be made structured (they must be four-sided "
                          "bands: a rectangle or an ellipse)")
-    lm._set_size_field(spec, band, h_edge)
+    _set_size_field(spec, band, h_edge)
     gmsh.model.mesh.generate(2)
     if spec.order > 1:
         gmsh.model.mesh.setOrder(spec.order)
@@ -71,7 +71,7 @@ class LineLeafMesh(LeafMesh):
 
 
 def line_mesh(*, W, L, band, shape="rectangle", h_lamina, cells_across_band=4, comm=MPI.COMM_WORLD, order=1,
-              grading=lm.GRADING, cell_aspect=1.0) -> LineLeafMesh:
+              grading=GRADING, cell_aspect=1.0) -> LineLeafMesh:
     """Triangle mesh of a W x L rectangle or ellipse (centred at the origin, x along L) whose
     centre line y = 0 is made of mesh edges, for a midvein that is a rod on that line.
 
@@ -90,7 +90,7 @@ def line_mesh(*, W, L, band, shape="rectangle", h_lamina, cells_across_band=4, c
         spec = leaf_spec(W=W, L=L, R=band, shape=shape, h_lamina=h_lamina, cells_across_vein=spec.vein_layers + 1,
                          order=order, grading=grading, vein_aspect=cell_aspect)
     try:
-        mesh, cell_tags, facet_tags = lm._gmsh_to_dolfinx(spec, comm, build_line_model)
+        mesh, cell_tags, facet_tags = _gmsh_to_dolfinx(spec, comm, build_line_model)
     except RuntimeError as exc:
         if "could not be made structured" in str(exc):
             raise ValueError(str(exc).split(": ", 2)[-1]) from None

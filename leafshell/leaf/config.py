@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass, field, fields
 
 MODELS = ("koiter", "naghdi", "fvk")
 SHAPES = ("rectangle", "ellipse", "outline")
-MIDVEINS = ("cylinder", "strip")
+MIDVEINS = ("cylinder", "strip", "rod")
 PROFILES = ("step", "tanh")
 SEEDS = ("none", "C", "S", "random", "eigenmode")
 SEED_AS = ("state", "geometry")
@@ -23,8 +23,11 @@ CONTINUATIONS = ("natural", "arclength")
 class LeafConfig:
     """Leaf W x L (mm), lamina thickness h, midvein half-width R, moduli E_l, E_v (MPa), nu.
 
-    midvein: 'cylinder' (strip equivalent to a cylinder of radius R, modulus E_v) or 'strip'
-    (explicit strip_thickness, strip_modulus). profile: 'step' or 'tanh' (zeta0).
+    midvein: 'cylinder' (strip equivalent to a cylinder of radius R, modulus E_v), 'strip'
+    (explicit strip_thickness, strip_modulus) or 'rod' (a rod of radius R, modulus E_v, Poisson
+    ratio nu on the centre line y = 0; the lamina shrinks everywhere; koiter or fvk, profile
+    step, rectangle or ellipse; rod_band: half-width of the mesh's structured band around the
+    line, mm, 0: W/40, independent of R). profile: 'step' or 'tanh' (zeta0).
     penalty: interior-penalty parameter of koiter/fvk (0: the default, 10 for P2).
     h_lamina: mesh size away from the midvein; cells_across_vein (>= 4); mesh_grading: growth
     of the mesh size per unit distance from the midvein (a ratio, mm/mm); vein_cell_aspect
@@ -65,6 +68,7 @@ class LeafConfig:
     midvein: str = "cylinder"
     strip_thickness: float = 0.0
     strip_modulus: float = 0.0
+    rod_band: float = 0.0
     profile: str = "step"
     zeta0: float = 0.0
     model: str = "koiter"
@@ -125,6 +129,8 @@ def validate(c: LeafConfig) -> LeafConfig:
         _fail("penalty", "naghdi has no interior penalty (koiter and fvk do)")
     if c.midvein == "strip" and not (c.strip_thickness > 0 and c.strip_modulus > 0):
         _fail("strip_thickness", "an explicit midvein strip needs strip_thickness > 0 and strip_modulus > 0")
+    if c.midvein == "rod":
+        _check_rod(c)
     if c.profile == "tanh" and not c.zeta0 > 0:
         _fail("zeta0", "the tanh profile needs zeta0 > 0")
     if c.shape == "outline" and len(c.outline) < 3:
@@ -154,6 +160,18 @@ def validate(c: LeafConfig) -> LeafConfig:
     if not 0.0 <= c.seed_eps0 < 1.0:
         _fail("seed_eps0", f"must lie in [0, 1), got {c.seed_eps0}")
     return c
+
+
+def _check_rod(c: LeafConfig) -> None:
+    """A rod midvein: a model with a rod, a uniformly shrinking lamina, a band that fits."""
+    if c.model == "naghdi":
+        _fail("midvein", "a rod midvein needs model koiter or fvk (naghdi has no rod coupling)")
+    if c.profile != "step":
+        _fail("profile", "a rod midvein has a uniformly shrinking lamina: profile must be 'step'")
+    if c.shape not in ("rectangle", "ellipse"):
+        _fail("shape", "a rod midvein needs a rectangle or an ellipse")
+    if not (math.isfinite(c.rod_band) and 0 <= c.rod_band < c.W / 2):
+        _fail("rod_band", f"must lie in [0, W/2) (0: W/40), got {c.rod_band!r}")
 
 
 def _coerce(key, value, default):

@@ -7,6 +7,8 @@ bbar = eta b0 with a0, b0 its metric and curvature. The midvein, a cylinder of r
 the paper, is a strip of width 2R whose thickness and modulus match the cylinder's axial
 and bending stiffness: E' t 2R = E_v pi R^2 and E' t^3 2R / 12 = E_v pi R^4 / 4, so
 t = sqrt(3) R and E' = E_v pi / (2 sqrt 3). B_v / B_l = (E_v pi R^4 / 4) / (E_l h^3 W / 12).
+A rod midvein (leaf_rod) is the cylinder itself, on the line y = 0 of a mesh without a
+midvein region: the lamina's target is eta = 1 - eps0 everywhere, the rod keeps its length.
 """
 
 from __future__ import annotations
@@ -80,10 +82,31 @@ def leaf_physics(mesh, cell_tags, *, h, E_l, nu, R, E_v=None, strip_thickness=No
     else:
         raise ValueError(f"unknown shrinkage profile {profile!r} (step or tanh)")
     material = Material({LAMINA: h, MIDVEIN: strip_thickness}, {LAMINA: E_l, MIDVEIN: strip_modulus}, nu)
-    if reference is None or reference.flat:
-        a0, b0 = ufl.Identity(2), ufl.as_matrix([[0.0, 0.0], [0.0, 0.0]])
-    else:
-        phi0 = reference(ufl.SpatialCoordinate(mesh))
-        F0 = ufl.grad(phi0)
-        a0, b0 = metric(F0), curvature(phi0, unit_normal(F0))
+    a0, b0 = _reference_forms(mesh, reference)
     return LeafPhysics(material, eta**2 * a0, eta * b0, eps0, strip_thickness, strip_modulus)
+
+
+def _reference_forms(mesh, reference):
+    """(a0, b0) of the stress-free reference surface (the plane by default)."""
+    if reference is None or reference.flat:
+        return ufl.Identity(2), ufl.as_matrix([[0.0, 0.0], [0.0, 0.0]])
+    phi0 = reference(ufl.SpatialCoordinate(mesh))
+    F0 = ufl.grad(phi0)
+    return metric(F0), curvature(phi0, unit_normal(F0))
+
+
+def leaf_rod(mesh, *, h, E_l, nu, R, E_v, taper=None, x_range=None, reference=None):
+    """(LeafPhysics of a lamina shrinking everywhere, Rod) for a rod midvein of radius R
+    (or taper = (R_base, R_tip), linear over x_range = (x_base, x_tip)), modulus E_v and
+    Poisson ratio nu (leafshell.shell.rod.circular_rod). All cells are lamina."""
+    from leafshell.shell.rod import circular_rod
+
+    eps0 = dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(0.0))
+    radius = R
+    if taper is not None:
+        (r0, r1), (x0, x1) = taper, x_range
+        s = ufl.min_value(ufl.max_value((ufl.SpatialCoordinate(mesh)[0] - x0) / (x1 - x0), 0.0), 1.0)
+        radius = r0 + (r1 - r0) * s
+    a0, b0 = _reference_forms(mesh, reference)
+    eta = 1 - eps0
+    return LeafPhysics(Material(h, E_l, nu), eta**2 * a0, eta * b0, eps0, 0.0, 0.0), circular_rod(radius, E_v, nu)

@@ -7,11 +7,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from leafshell.geometry.leaf_mesh import leaf_mesh
+from leafshell.geometry.line_mesh import line_mesh
 from leafshell.leaf.config import LeafConfig
-from leafshell.leaf.physics import leaf_physics, stiffness_ratio, strip_stiffness_ratio
+from leafshell.leaf.physics import leaf_physics, leaf_rod, stiffness_ratio, strip_stiffness_ratio
 from leafshell.shell import ReferenceSurface, ShellProblem
 from leafshell.shell.conditions import FreeFloating
 from leafshell.shell.state_fields import coordinate_noise
+
+
+ROD_BAND_FRACTION = 40  # a rod midvein's mesh band is W / 40 wide on each side unless rod_band is set
 
 
 @dataclass
@@ -60,18 +64,29 @@ def build_leaf(config: LeafConfig, comm=None) -> Leaf:
         kw.update(taper=(c.R, c.taper_tip))
     else:
         kw.update(R=c.R)
-    lm = leaf_mesh(**kw)
+    if c.midvein == "rod":
+        lm = line_mesh(W=c.W, L=c.L, band=c.rod_band or c.W / ROD_BAND_FRACTION, shape=c.shape,
+                       h_lamina=c.h_lamina, cells_across_band=c.cells_across_vein, comm=comm,
+                       grading=c.mesh_grading, cell_aspect=c.vein_cell_aspect)
+    else:
+        lm = leaf_mesh(**kw)
     strip = {} if c.midvein == "cylinder" else dict(strip_thickness=c.strip_thickness, strip_modulus=c.strip_modulus)
     support = FreeFloating(origin=(0.0, 0.0), axis_point=(lm.L / 4, 0.0), side_point=(0.0, lm.W / 4))
 
     def make(reference=None):
-        phys = leaf_physics(lm.mesh, lm.cell_tags, h=c.h, E_l=c.E_l, nu=c.nu, R=c.R,
-                            E_v=c.E_v if c.midvein == "cylinder" else None, profile=c.profile,
-                            zeta0=c.zeta0 or None, reference=reference, **strip)
+        rod = None
+        if c.midvein == "rod":
+            taper = (c.R, c.taper_tip) if c.taper_tip >= 0 else None
+            phys, rod = leaf_rod(lm.mesh, h=c.h, E_l=c.E_l, nu=c.nu, R=c.R, E_v=c.E_v, taper=taper,
+                                 x_range=(-lm.L / 2, lm.L / 2), reference=reference)
+        else:
+            phys = leaf_physics(lm.mesh, lm.cell_tags, h=c.h, E_l=c.E_l, nu=c.nu, R=c.R,
+                                E_v=c.E_v if c.midvein == "cylinder" else None, profile=c.profile,
+                                zeta0=c.zeta0 or None, reference=reference, **strip)
         options = {"penalty": c.penalty} if c.penalty > 0 else {}
         prob = ShellProblem(lm.mesh, material=phys.material, model=c.model, model_options=options, cell_tags=lm.cell_tags,
                             facet_tags=lm.facet_tags, region_names=lm.region_names, abar=phys.abar,
-                            bbar=phys.bbar, conditions=[support], reference=reference)
+                            bbar=phys.bbar, conditions=[support], reference=reference, rod=rod)
         return Leaf(c, lm, phys, prob)
 
     leaf = make()
