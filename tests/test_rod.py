@@ -147,3 +147,16 @@ def test_rod_input_errors():
     with pytest.raises(ValueError, match="models koiter, fvk"):
         ShellProblem(mesh, material=Material(0.1, 1.0, 0.0), model="naghdi", facet_tags=ft,
                      rod=Rod(EA=1.0, EI_out=1.0, EI_in=1.0, GJ=1.0))
+
+
+def test_rod_serial_equals_two_ranks(mpirun):
+    import json
+    from pathlib import Path
+
+    script = str(Path(__file__).with_name("scripts") / "rod_numbers.py")
+    serial = json.loads(mpirun(1, script).strip().splitlines()[-1])
+    parallel = json.loads(mpirun(2, script).strip().splitlines()[-1])
+    for key in ("energy", "rod_bending"):
+        assert parallel[key] == pytest.approx(serial[key], rel=1e-8), key
+    np.testing.assert_allclose(parallel["ends"], serial["ends"], rtol=1e-8, atol=1e-8 * L)
+    assert parallel["eps0_c"] == serial["eps0_c"]  # the same bisection steps

@@ -28,13 +28,15 @@ class CriticalStrain:
     B_v_over_B_l: float
 
 
-def critical_strain(config: LeafConfig, *, comm=None, step=None, rtol=1e-3, progress=False) -> CriticalStrain:
+def critical_strain(config: LeafConfig, *, comm=None, step=None, rtol=1e-3, progress=False,
+                    rod_options=None) -> CriticalStrain:
     """Follow the flat leaf from eps0 = 0 to config.eps0_max and bisect the first instability.
 
-    step: first continuation step (default config.step). The caller must check eps0_c is not None.
+    step: first continuation step (default config.step); rod_options: see build_leaf. The
+    caller must check eps0_c is not None.
     """
     t0 = time.perf_counter()
-    leaf = build_leaf(config, comm)
+    leaf = build_leaf(config, comm, rod_options=rod_options)
     step = step or config.step
     opts = continuation_options(config, step=step, max_step=max(step, config.max_step), bisect_rtol=rtol,
                                 stations=(), switch=False, stop_at_instability=True, progress=progress)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -47,8 +47,9 @@ class Leaf:
         return "(E_v pi R^4/4) / (E_l h^3 W/12)"
 
 
-def build_leaf(config: LeafConfig, comm=None) -> Leaf:
-    """Mesh the leaf, set up its targets and fields, and the free-floating shell problem."""
+def build_leaf(config: LeafConfig, comm=None, *, rod_options=None) -> Leaf:
+    """Mesh the leaf, set up its targets and fields, and the free-floating shell problem.
+    rod_options: fields of leafshell.shell.rod.Rod (penalty, hinges) for a rod midvein."""
     from mpi4py import MPI
 
     c = config
@@ -79,6 +80,7 @@ def build_leaf(config: LeafConfig, comm=None) -> Leaf:
             taper = (c.R, c.taper_tip) if c.taper_tip >= 0 else None
             phys, rod = leaf_rod(lm.mesh, h=c.h, E_l=c.E_l, nu=c.nu, R=c.R, E_v=c.E_v, taper=taper,
                                  x_range=(-lm.L / 2, lm.L / 2), reference=reference)
+            rod = replace(rod, **(rod_options or {}))
         else:
             phys = leaf_physics(lm.mesh, lm.cell_tags, h=c.h, E_l=c.E_l, nu=c.nu, R=c.R,
                                 E_v=c.E_v if c.midvein == "cylinder" else None, profile=c.profile,
