@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 from mpi4py import MPI
 
-from leafshell.geometry.leaf_mesh import (EDGE, GRADING, LAMINA, LeafMesh, _add_domain, _curves, _gmsh_to_dolfinx,
+from leafshell.geometry.leaf_mesh import (EDGE, LAMINA, MESH_GRADING, LeafMesh, _add_domain, _curves, _gmsh_to_dolfinx,
                                           _set_size_field, _split_regions, _stretch_vein_cells, leaf_spec)
 
 SHAPES = ("rectangle", "ellipse")
@@ -71,24 +71,25 @@ class LineLeafMesh(LeafMesh):
 
 
 def line_mesh(*, W, L, band, shape="rectangle", h_lamina, cells_across_band=4, comm=MPI.COMM_WORLD, order=1,
-              grading=GRADING, cell_aspect=1.0) -> LineLeafMesh:
+              mesh_grading=MESH_GRADING, vein_cell_aspect=1.0, h_edge=None) -> LineLeafMesh:
     """Triangle mesh of a W x L rectangle or ellipse (centred at the origin, x along L) whose
     centre line y = 0 is made of mesh edges, for a midvein that is a rod on that line.
 
     band: half-width of the band of structured layers around the line (length); its
     cells_across_band layers (rounded up to even) are cells 2 band / layers wide and
-    cell_aspect times longer along x; sizes grow by ``grading`` per unit distance up to
-    h_lamina. Ghost mode shared_facet. ValueError for parameters that cannot work (before
+    vein_cell_aspect times longer along x; sizes grow by ``mesh_grading`` per unit distance up to
+    h_lamina. h_edge: as in leaf_mesh (the cell size at the outer edge). Ghost mode shared_facet. ValueError for parameters that cannot work (before
     gmsh) or layers that could not be made structured; RuntimeError if gmsh fails.
     """
     if shape not in SHAPES:
         raise ValueError(f"a leaf with a rod midvein is a rectangle or an ellipse, got shape {shape!r}")
     n = int(cells_across_band) + int(cells_across_band) % 2
     spec = leaf_spec(W=W, L=L, R=band, shape=shape, h_lamina=h_lamina, cells_across_vein=n, order=order,
-                     grading=grading, vein_aspect=cell_aspect)
+                     mesh_grading=mesh_grading, vein_cell_aspect=vein_cell_aspect, h_edge=h_edge)
     if spec.vein_layers % 2:  # more layers than asked (h_lamina below the layer width): keep y = 0 a mesh line
         spec = leaf_spec(W=W, L=L, R=band, shape=shape, h_lamina=h_lamina, cells_across_vein=spec.vein_layers + 1,
-                         order=order, grading=grading, vein_aspect=cell_aspect)
+                         order=order, mesh_grading=mesh_grading, vein_cell_aspect=vein_cell_aspect,
+                         h_edge=h_edge)
     try:
         mesh, cell_tags, facet_tags = _gmsh_to_dolfinx(spec, comm, build_line_model)
     except RuntimeError as exc:

@@ -1,24 +1,32 @@
 """One leaf run: continuation in eps0 with stability, measurements and outputs in one folder.
 
 Outputs (OUT/): config.toml, path.h5 (every accepted state: eps0, energies by kind and
-region, measurements, inertia, stable, mode, deformed-surface samples), displacement.bp
-(VTX, for ParaView: warp the parameter mesh by the displacement), shape_final.png,
-curves.png, edge_profiles.png, summary.json, checkpoint.* (for --restart).
+region, measurements, inertia, stable, mode, deformed-surface samples), states/ (the full
+state of each row), displacement.bp (VTX, for ParaView: warp the parameter mesh by the
+displacement), shape_final.png, curves.png, edge_profiles.png, summary.json (with the
+configuration), checkpoint.npz and checkpoint.prev.npz (for --restart). What the folder
+guarantees is in leafshell.leaf.run_folder and docs/reliability.md.
 """
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
+from leafshell import kill_points
 from leafshell.analysis import SurfaceSample, classify, measure_all
+from leafshell.errors import ComputationFailed, on_rank0
+from leafshell.io import states
 from leafshell.io.run_files import RunFiles
+from leafshell.leaf import run_folder
 from leafshell.leaf.config import LeafConfig
+from leafshell.leaf.options import continuation_options
+from leafshell.leaf.resolution import mesh_resolution
 from leafshell.leaf.scenario import build_leaf
 from leafshell.shell.probe import evaluate
-from leafshell.leaf.options import continuation_options
 from leafshell.solve.continuation import Continuation
 from leafshell.solve.factor_clock import FactorClock
 
@@ -45,8 +53,12 @@ class SurfaceSampler:
         if leaf.imperfection is not None:
             self.z0 = evaluate(leaf.imperfection, self.points, outside="nan")[:, 0].reshape(nx, ny)
 
-    def sample(self) -> SurfaceSample:
+    def update(self):
+        """The displacement field ``u`` (what the field output writes) from the current state."""
         self.u.interpolate(self._expr)
+
+    def sample(self) -> SurfaceSample:
+        self.update()
         vals = evaluate(self.u, self.points, outside="nan")
         X = np.zeros((len(self.x), len(self.y), 3))
         X[..., 0] = self.points[:, 0].reshape(X.shape[:2]) + vals[:, 0].reshape(X.shape[:2])
@@ -55,27 +67,46 @@ class SurfaceSampler:
         return SurfaceSample(self.x, self.y, X, self.W, self.L, self.R)
 
 
-def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=True) -> dict:
+def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, comm=None, progress=True) -> dict:
     """Run the leaf scenario; returns the summary (also written to OUT/summary.json).
 
-    The caller should check summary['stable'] and summary['converged']."""
+    Everything is checked before anything is written (leafshell.leaf.run_folder.plan: a
+    UserError on every rank). restart: resume from OUT's checkpoint (a finished run returns
+    its summary and writes nothing); overwrite: replace a run in OUT. Raises
+    ContinuationError when the path cannot go on and ComputationFailed when the final state
+    fails its re-check (no summary then; path.h5 and the checkpoint stay). The caller should
+    check summary['stable']; summary['converged'] is the final state's re-check."""
     from mpi4py import MPI
 
     comm = comm or MPI.COMM_WORLD
     t0 = time.perf_counter()
     out = Path(out_dir)
+    say = print if comm.rank == 0 and progress else (lambda *a, **k: None)
+    tell = (lambda text: print(text, file=sys.stderr, flush=True)) if comm.rank == 0 else (lambda text: None)
+    plan = run_folder.plan(config, out, restart=restart, overwrite=overwrite, comm=comm)
+    for note in plan.notes:  # also with progress off
+        tell(f"note: {note}")
+    if plan.finished is not None:
+        tell(f"note: {out}: the run is finished (eps0 = {plan.finished.get('eps0_final')}); nothing to resume")
+        return plan.finished
     leaf = build_leaf(config, comm)
     prob = leaf.problem
-    say = print if comm.rank == 0 and progress else (lambda *a, **k: None)
     say(f"leaf: {leaf.mesh.describe()}")
-    say(f"      model {config.model}, {prob.num_dofs} dofs; B_v/B_l = {leaf.stiffness_formula} = "
-        f"{leaf.stiffness_ratio:.4g}")
+    say(f"      model {config.model}, {prob.num_dofs} dofs (estimated {plan.estimate}); "
+        f"B_v/B_l = {leaf.stiffness_formula} = {leaf.stiffness_ratio:.4g}")
+    res = mesh_resolution(leaf)
+    for w in res.warnings():
+        say(f"      warning: {w}")
     files = RunFiles(out, comm)
-    if not restart:
-        files.truncate(0)
+    if plan.restart:
+        files.cut_back(plan.rows)
+    elif plan.replace:
+        files.clear()
     files.write_config({"leaf": config.as_dict()})
     sampler = SurfaceSampler(leaf, config.sample_nx, config.sample_ny)
     files.open_vtx([sampler.u])
+    if plan.restart:
+        _replay(files, sampler, prob, plan)
     state = {"last": None, "output_seconds": 0.0}
 
     def on_state(problem, rec):
@@ -87,6 +118,8 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
         record = {**rec.__dict__, "measures": m, "energies": energies, "mode": mode}
         keep = rec.step % max(1, config.surfaces_every) == 0
         files.append_state(record, sample if keep else None)
+        kill_points.reached(f"row:{rec.step}")
+        states.save_row(out, rec.step, problem)
         files.write_vtx(float(rec.parameter))
         state["last"] = (rec, m, mode)
         state["output_seconds"] += time.perf_counter() - t_out
@@ -98,15 +131,46 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
     factor_clock = FactorClock(comm)
     t_run = time.perf_counter()
     try:
-        path = cont.run(config.eps0_max, restart=restart)
+        path = cont.run(config.eps0_max, restart=plan.restart)
     finally:
         files.close()
     solve_seconds = comm.allreduce(time.perf_counter() - t_run - state["output_seconds"], op=MPI.MAX)
     factor_seconds = factor_clock.seconds()
+    if state["last"] is None:  # resumed at the end: the checkpoint's state is the last one
+        sample = sampler.sample()
+        m = measure_all(sample)
+        state["last"] = (path.records[-1], m, classify(m, sample))
     rec, m, mode = state["last"]
-    reactions, scale = prob.support_reactions()
-    summary = {
-        "eps0_c": path.critical[0]["parameter"] if path.critical else None,
+    extra = {"switch_attempts": len(path.switches),
+             "failed_switch_attempts": sum(not s.accepted for s in path.switches), "edge_wavelength_estimate": res.edge_wavelength, "edge_cell_size": res.edge_cell, **cont.counts(),
+             "work_by_kind": path.work_by_kind()}  # the continuation's counts, before the re-check's solve
+    check = final_check(cont)
+    if not check["converged"]:
+        raise ComputationFailed(f"the final state at eps0 = {rec.parameter:.6g} fails its re-check: Newton from it "
+                                f"{check['reason']} after {check['iterations']} iterations, changing it by "
+                                f"{check['change']:.2e} of max |q| (residual {check['residual']:.3e}); "
+                                f"no summary written")
+    times = {"seconds": time.perf_counter() - t0, "solve_seconds": solve_seconds,
+             "factorisation_seconds": factor_seconds}
+    summary = _summary(config, leaf, path, state["last"], check, plan.estimate, times, extra)
+    files.write_summary(summary)
+    written = on_rank0(comm, _pictures, out)
+    say(f"results in {out}: " + ", ".join(written) + ", path.h5, summary.json, displacement.bp")
+    say(f"eps0_c = {summary['eps0_c']}, final eps0 = {rec.parameter:.4g}: mode {mode}, "
+        f"kappa_x = {m['kappa_x']:.4g} /mm, w_max/W = {m['w_max_over_W']:.4g}, stable = {rec.stable}")
+    say(f"solve time {solve_seconds:.1f} s (measurements and output excluded), of it factorisations "
+        f"{factor_seconds:.1f} s: ratio {solve_seconds / max(factor_seconds, 1e-300):.2f}")
+    return summary
+
+
+def _summary(config, leaf, path, last, check, estimate, times, extra) -> dict:
+    """summary.json's content: the end state ``last`` = (record, measures, mode), the
+    critical points, the final re-check, sizes, ``times``, ``extra`` and the configuration."""
+    rec, m, mode = last
+    reactions, scale = leaf.problem.support_reactions()
+    eps0_c = path.critical[0]["parameter"] if path.critical else None
+    return {
+        "eps0_c": eps0_c,
         "critical": path.critical,
         "eps0_final": rec.parameter,
         "energy": rec.energy,
@@ -116,26 +180,61 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, comm=None, progress=
         "mode": mode,
         "stable": bool(rec.stable),
         "negative_directions": rec.negative,
-        "converged": True,  # every reported state is a converged Newton solve (else an error is raised)
+        "converged": check["converged"],
+        "final_check_iterations": check["iterations"],
+        "final_check_change": check["change"],
+        "final_residual": check["residual"],
         "B_v_over_B_l": leaf.stiffness_ratio,
-        "dofs": prob.num_dofs,
+        "dofs": leaf.problem.num_dofs,
+        "dofs_estimated": estimate,
         "steps": len(path.records),
         "support_reaction_max": reactions,
         "residual_scale": scale,
-        "seconds": time.perf_counter() - t0,
-        "solve_seconds": solve_seconds,
-        "factorisation_seconds": factor_seconds,
-        "critical_parameter": path.critical[0]["parameter"] if path.critical else None,
+        **times,
+        "critical_parameter": eps0_c,
+        **extra,
+        "config": config.as_dict(),
     }
-    files.write_summary(summary)
-    if comm.rank == 0:
-        from leafshell.plot.run_plots import plot_run
 
-        written = plot_run(out)
-        say(f"results in {out}: " + ", ".join(p.name for p in written) + ", path.h5, summary.json, displacement.bp")
-        say(f"eps0_c = {summary['eps0_c']}, final eps0 = {rec.parameter:.4g}: mode {mode}, "
-            f"kappa_x = {m['kappa_x']:.4g} /mm, w_max/W = {m['w_max_over_W']:.4g}, stable = {rec.stable}")
-        say(f"solve time {solve_seconds:.1f} s (measurements and output excluded), of it factorisations "
-            f"{factor_seconds:.1f} s: ratio {solve_seconds / max(factor_seconds, 1e-300):.2f}")
-    comm.barrier()
-    return summary
+
+def _pictures(out) -> list[str]:
+    from leafshell.plot.run_plots import plot_run
+
+    return [p.name for p in plot_run(out)]
+
+
+def _replay(files, sampler, problem, plan):
+    """Rebuild the field output of the rows a restart keeps from their saved states (the
+    output is opened afresh); problem.q is restored."""
+    q = problem.q.x.array.copy()
+    rows = on_rank0(problem.comm, states.rows_present, plan.out)
+    for row in range(min(rows, plan.rows)):
+        problem.q.x.array[:] = states.load_row(plan.out, row, problem)
+        sampler.update()
+        files.write_vtx(float(plan.parameters[row]))
+    problem.q.x.array[:] = q
+
+
+CHECK_RTOL = 1e-6  # largest change of the final state, relative to max |q|, that its re-check allows
+
+
+def final_check(cont) -> dict:
+    """Newton from the final state (the state is restored afterwards): an equilibrium is
+    where it converges without moving, so {"converged": it converged and changed the state by
+    at most CHECK_RTOL max |q| (max norm), "iterations", "residual", "change": that relative
+    change} (collective)."""
+    from mpi4py import MPI
+
+    prob = cont.problem
+    q = prob.q.x.array.copy()
+    try:
+        res = cont.solver.solve(check=False)
+        comm = prob.comm
+        change = comm.allreduce(float(np.max(np.abs(prob.q.x.array - q), initial=0.0)), op=MPI.MAX)
+        scale = comm.allreduce(float(np.max(np.abs(q), initial=0.0)), op=MPI.MAX)
+    finally:
+        prob.q.x.array[:] = q
+        prob.q.x.scatter_forward()
+    relative = change / scale if scale > 0 else change
+    return {"converged": bool(res.converged and relative <= CHECK_RTOL), "iterations": res.iterations,
+            "residual": res.residual, "change": relative, "reason": res.reason_name}

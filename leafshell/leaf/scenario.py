@@ -14,7 +14,6 @@ from leafshell.shell import ReferenceSurface, ShellProblem
 from leafshell.shell.conditions import FreeFloating
 from leafshell.shell.state_fields import coordinate_noise
 
-
 ROD_BAND_FRACTION = 40  # a rod midvein's mesh band is W / 40 wide on each side unless rod_band is set
 
 
@@ -47,6 +46,37 @@ class Leaf:
         return "(E_v pi R^4/4) / (E_l h^3 W/12)"
 
 
+def mesh_arguments(c: LeafConfig) -> dict:
+    """The keyword arguments of geometry.leaf_mesh (and leaf_spec) for ``c``, without comm. A rod
+    midvein: R is the half-width of the line mesh's structured band (see build_leaf), not the rod's."""
+    kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, mesh_grading=c.mesh_grading,
+              vein_cell_aspect=c.vein_cell_aspect, h_edge=c.h_edge or None)
+    if c.midvein == "rod":
+        return kw | dict(W=c.W, L=c.L, shape=c.shape, R=c.rod_band or c.W / ROD_BAND_FRACTION)
+    if c.shape == "outline":
+        kw.update(outline=np.asarray(c.outline, dtype=float))
+    else:
+        kw.update(W=c.W, L=c.L, shape=c.shape)
+    if c.taper_tip >= 0:
+        kw.update(taper=(c.R, c.taper_tip))
+    else:
+        kw.update(R=c.R)
+    return kw
+
+
+def model_options(c: LeafConfig) -> dict:
+    """The shell model's keyword arguments for ``c`` (ShellProblem's model_options)."""
+    return {"penalty": c.penalty} if c.penalty > 0 else {}
+
+
+def _mesh(c: LeafConfig, comm):
+    kw = mesh_arguments(c)
+    if c.midvein != "rod":
+        return leaf_mesh(**kw, comm=comm)
+    band, cells = kw.pop("R"), kw.pop("cells_across_vein")
+    return line_mesh(band=band, cells_across_band=cells, **kw, comm=comm)
+
+
 def build_leaf(config: LeafConfig, comm=None, *, rod_options=None) -> Leaf:
     """Mesh the leaf, set up its targets and fields, and the free-floating shell problem.
     rod_options: fields of leafshell.shell.rod.Rod (penalty, hinges) for a rod midvein."""
@@ -54,23 +84,7 @@ def build_leaf(config: LeafConfig, comm=None, *, rod_options=None) -> Leaf:
 
     c = config
     comm = comm or MPI.COMM_WORLD
-    shape = c.shape if c.shape != "outline" else "rectangle"
-    kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, grading=c.mesh_grading,
-              vein_aspect=c.vein_cell_aspect, comm=comm)
-    if c.shape == "outline":
-        kw.update(outline=np.asarray(c.outline, dtype=float))
-    else:
-        kw.update(W=c.W, L=c.L, shape=shape)
-    if c.taper_tip >= 0:
-        kw.update(taper=(c.R, c.taper_tip))
-    else:
-        kw.update(R=c.R)
-    if c.midvein == "rod":
-        lm = line_mesh(W=c.W, L=c.L, band=c.rod_band or c.W / ROD_BAND_FRACTION, shape=c.shape,
-                       h_lamina=c.h_lamina, cells_across_band=c.cells_across_vein, comm=comm,
-                       grading=c.mesh_grading, cell_aspect=c.vein_cell_aspect)
-    else:
-        lm = leaf_mesh(**kw)
+    lm = _mesh(c, comm)
     strip = {} if c.midvein == "cylinder" else dict(strip_thickness=c.strip_thickness, strip_modulus=c.strip_modulus)
     support = FreeFloating(origin=(0.0, 0.0), axis_point=(lm.L / 4, 0.0), side_point=(0.0, lm.W / 4))
 
@@ -85,10 +99,9 @@ def build_leaf(config: LeafConfig, comm=None, *, rod_options=None) -> Leaf:
             phys = leaf_physics(lm.mesh, lm.cell_tags, h=c.h, E_l=c.E_l, nu=c.nu, R=c.R,
                                 E_v=c.E_v if c.midvein == "cylinder" else None, profile=c.profile,
                                 zeta0=c.zeta0 or None, reference=reference, **strip)
-        options = {"penalty": c.penalty} if c.penalty > 0 else {}
-        prob = ShellProblem(lm.mesh, material=phys.material, model=c.model, model_options=options, cell_tags=lm.cell_tags,
-                            facet_tags=lm.facet_tags, region_names=lm.region_names, abar=phys.abar,
-                            bbar=phys.bbar, conditions=[support], reference=reference, rod=rod)
+        prob = ShellProblem(lm.mesh, material=phys.material, model=c.model, model_options=model_options(c),
+                            cell_tags=lm.cell_tags, facet_tags=lm.facet_tags, region_names=lm.region_names,
+                            abar=phys.abar, bbar=phys.bbar, conditions=[support], reference=reference, rod=rod)
         return Leaf(c, lm, phys, prob)
 
     leaf = make()

@@ -4,20 +4,24 @@ Used to leave a saddle (an unstable equilibrium) for a nearby local minimum: New
 indefinite Hessian is attracted back to the saddle; here each step solves
 (H + sigma D) dx = -g, with D = diag(H) and sigma raised until the shifted matrix is
 positive definite (checked by its inertia), then takes a backtracking (Armijo) line search
-on the energy, so the energy decreases monotonically. sigma shrinks after good steps. The
-result is only a starting point: the caller must polish it with Newton and check it.
+on the energy, so the energy decreases monotonically. sigma shrinks after good steps. An
+energy, gradient or Hessian that is not finite ends the descent (never a step taken). Every
+step factors its own state's shifted Hessian: reusing an earlier state's factor as the model
+(any positive-definite one gives a descent direction) saved a quarter of the factorisations
+on a coarse leaf's branch switch but crept, and on the thin Fig. 6 leaf never left the
+saddle's basin. The result is only a starting point: the caller must polish it with Newton
+and check it.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from petsc4py import PETSc
 
 from leafshell.compat import dolfinx, function_vector
-from leafshell.solve.direct import mumps_ksp
-from leafshell.solve.stability import factor_inertia
 
 
 @dataclass
@@ -27,6 +31,7 @@ class DescentResult:
     gradient_norm: float
     sigma: float
     converged: bool
+    factorisations: int = 0
 
 
 def _gradient(problem, b):
@@ -40,39 +45,54 @@ def _gradient(problem, b):
 # C): the small first steps follow the energy downhill from where the state is.
 SIGMA0 = 1e-2  # first shift, relative to diag(H)
 SHRINK = 0.25  # sigma *= SHRINK after a full (alpha = 1) step, *= 2 after a shortened one
+SIGMA_MAX = 1e12  # a shift this large that still leaves H + sigma D indefinite ends the descent
+
+
+def _shift_until_definite(hessian, sigma):
+    """Factor H + sigma |diag H| at the current state, raising sigma until it is positive
+    definite. Returns (sigma, d) or (None, None) when H is not finite or no shift helps."""
+    A = hessian.assemble()
+    d = A.getDiagonal()
+    d.abs()
+    if not math.isfinite(d.norm(PETSc.NormType.INFINITY)):
+        d.destroy()
+        return None, None
+    while not hessian.shifted_inertia(sigma, d).stable:
+        sigma = max(10.0 * sigma, 1e-6)
+        if sigma > SIGMA_MAX:  # diag(H) has zeros where H is not positive: no shift helps
+            d.destroy()
+            return None, None
+    return sigma, d
 
 
 def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=SHRINK, report=None) -> DescentResult:
-    """Decrease the energy of ``problem`` from its current state (collective).
+    """Decrease the energy of ``problem`` from its current state (collective). ``hessian``: the
+    problem's leafshell.solve.stability.Hessian (its shifted factorisation keeps one
+    symbolic analysis for every shift and every call).
 
-    Stops when |g| <= rtol |g_0| with sigma below 1e-8, or after max_it iterations."""
+    Stops when |g| <= rtol |g_0| with sigma below 1e-8, or after max_it iterations, or when
+    the energy, the gradient or the Hessian is not finite (converged False)."""
     q = problem.q
     x = function_vector(q)
     b = x.duplicate()
     dx = x.duplicate()
-    ksp = mumps_ksp(problem.comm, "cholesky")
     sigma = sigma0
     energy = problem.energy()
     g0 = _gradient(problem, b).norm()
     gnorm = g0
-    it = 0
-    shifted = None  # one matrix for every shift, so MUMPS reuses its symbolic analysis
+    it = factorisations = 0
+    finite = math.isfinite(energy) and math.isfinite(g0)
     for it in range(1, max_it + 1):
-        A = hessian.assemble()
-        d = A.getDiagonal()
-        d.abs()
-        while True:  # shift until positive definite
-            if shifted is None:
-                shifted = A.copy()
-            else:
-                A.copy(shifted, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
-            shifted.setDiagonal(_axpy_copy(A.getDiagonal(), sigma, d), addv=PETSc.InsertMode.INSERT_VALUES)
-            if factor_inertia(ksp, shifted).stable:
-                break
-            sigma = max(10.0 * sigma, 1e-6)
+        if not finite:
+            break
+        sigma, d = _shift_until_definite(hessian, sigma)
+        factorisations += 1
+        if sigma is None:
+            finite = False
+            break
         _gradient(problem, b)
         b.scale(-1.0)
-        ksp.solve(b, dx)
+        hessian.solve_shifted(b, dx)
         slope = -b.dot(dx)  # g . dx < 0
         q0 = q.x.array.copy()
         alpha, accepted = 1.0, False
@@ -94,17 +114,13 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=S
         energy = e_new
         sigma = sigma * shrink if alpha == 1.0 else sigma * 2.0
         gnorm = _gradient(problem, b).norm()
+        if not math.isfinite(gnorm):
+            finite = False
+            break
         if report:
             report(it, energy, gnorm, sigma, alpha)
         if gnorm <= rtol * g0 and sigma < 1e-8:
             break
-    for obj in (b, dx, ksp, shifted):
-        if obj is not None:
-            obj.destroy()
-    return DescentResult(it, energy, gnorm, sigma, bool(gnorm <= rtol * max(g0, 1e-300)))
-
-
-def _axpy_copy(y, a, x):
-    """y + a x (y is modified and returned)."""
-    y.axpy(a, x)
-    return y
+    for obj in (b, dx):
+        obj.destroy()
+    return DescentResult(it, energy, gnorm, sigma, bool(finite and gnorm <= rtol * max(g0, 1e-300)), factorisations)
