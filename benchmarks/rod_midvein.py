@@ -1,18 +1,18 @@
-"""The midvein as a rod (midvein = rod) on the Fig. 3 leaf, against the resolved strip.
+"""The midvein as a rod (midvein = rod) against the resolved strip.
 
-Prints eps0_c (leafshell.leaf.critical.critical_strain) of: the rod on the default mesh and
-two refinements; the cylinder-equivalent strip (2R wide) on two meshes; strips of the same EA
-and EI but narrower (2R/2, 2R/4); the rod with vertex penalties 5, 10, 100, 1000 and without
-its vertex terms; the rod for R = 0.05 ... 0.35 on one mesh. With --runs, compares kappa_x,
-w_max/W and the fold angle at eps0 = 0.03, 0.04, 0.05 of finished leaf runs (path.h5 folders:
-the first is the reference), e.g. of
+Prints, on the Fig. 3 leaf (eps0 to 0.02), eps0_c (leafshell.leaf.critical.critical_strain)
+of: the rod on the default mesh and two refinements; the cylinder-equivalent strip (2R wide)
+on two meshes; strips of the same EA and EI but narrower (2R/2, 2R/4); the rod with vertex
+penalties 5, 100, 1000 and without its vertex terms; the rod for R = 0.05 ... 0.35 on one
+mesh. Then, on the coarse rod leaf of tests/test_rod_leaf.py (h/W = 1e-2, R = 0.5,
+B_v/B_l = 1963), kappa_x, w_max/W and the fold angle (lamina halves |y| > R for every
+model) at eps0 = 0.02 and 0.03 of the rod and of strips 2R, R, R/2 wide with the rod's EA
+and EI (leafshell.leaf.shape_at), each against the rod, and the strips' differences
+extrapolated linearly in the width to zero.
 
-    leafshell run --set midvein=rod --set eps0_max=0.05 --set "eps0_stations=[0.03, 0.04, 0.05]" --out OUT/rod
-    leafshell run --set midvein=cylinder ... --out OUT/cylinder
+    python benchmarks/rod_midvein.py [--quick]
 
-    python benchmarks/rod_midvein.py [--quick] [--runs OUT/rod OUT/cylinder ...]
-
---quick: only the default-mesh rows.
+--quick: only the default-mesh rows and the post-buckling table.
 """
 
 from __future__ import annotations
@@ -22,13 +22,10 @@ import math
 import time
 
 import leafshell  # noqa: F401  (FEniCSx import order)
-import numpy as np
 from mpi4py import MPI
 
 from leafshell.leaf.config import LeafConfig, validate
 from leafshell.leaf.critical import critical_strain
-
-STATIONS = (0.03, 0.04, 0.05)
 
 
 def say(*a):
@@ -77,37 +74,50 @@ def critical_rows(quick: bool):
             say(f"  R {R:5.2f}  B_v/B_l {r.B_v_over_B_l:8.4g}  eps0_c {r.eps0_c:.6f}  {r.dofs} dofs")
 
 
-def compare_runs(folders):
-    from leafshell.io.run_files import read_path
+POST_STATIONS = (0.02, 0.03)
+POST_KEYS = ("kappa_x", "w_max_over_W", "fold_angle")
 
-    runs = [(f, read_path(f)) for f in folders]
-    ref_name, ref = runs[0]
-    say(f"post-buckling measures against {ref_name}:")
-    for eps in STATIONS:
-        for name, r in runs:
-            p = np.asarray(r["parameter"])
-            i = int(np.argmin(np.abs(p - eps)))
-            j = int(np.argmin(np.abs(np.asarray(ref["parameter"]) - eps)))
-            if abs(p[i] - eps) > 1e-9 or abs(ref["parameter"][j] - eps) > 1e-9:
-                say(f"  {name}: no state at eps0 = {eps:g}")
-                continue
-            vals = []
-            for key in ("kappa_x", "w_max_over_W", "fold_angle"):
-                v, v0 = r["measures"][key][i], ref["measures"][key][j]
-                vals.append(f"{key} {v:.5g} ({v / v0 - 1:+.2%})")
-            say(f"  eps0 {eps:g} {name}: " + ", ".join(vals) + f", {r['mode'][i]}, stable {bool(r['stable'][i])}")
+
+def post_buckling_rows():
+    from leafshell.demo_support import coarse_leaf
+    from leafshell.leaf.shape_at import shape_at
+
+    R = 0.5
+    base = dict(R=R, vein_cell_aspect=4.0, bisect_rtol=1e-3, eps0_max=POST_STATIONS[-1])
+    t = math.sqrt(3) * R
+
+    def strip(fraction):
+        Rs = R * fraction
+        return coarse_leaf(**base, midvein="strip", R=Rs, strip_thickness=t,
+                           strip_modulus=1000.0 * math.pi * R**2 / (t * 2 * Rs))
+
+    cases = [("rod", coarse_leaf(**base, midvein="rod"))] + [(f"strip {2 * f:g}R", strip(f)) for f in (1.0, 0.5, 0.25)]
+    say(f"coarse leaf, B_v/B_l 1963: measures at eps0 {', '.join(map(str, POST_STATIONS))} (vs the rod)")
+    results = {}
+    for name, c in cases:
+        t0 = time.perf_counter()
+        r = shape_at(c, POST_STATIONS, sample_R=R)
+        results[name] = r
+        say(f"  {name:10s} eps0_c {r.eps0_c:.6f}  {r.dofs} dofs  {time.perf_counter() - t0:.0f} s")
+        for eps in POST_STATIONS:
+            st = r.stations[eps]
+            ref = results["rod"].stations[eps]["measures"]
+            vals = ", ".join(f"{k} {st['measures'][k]:.5g} ({st['measures'][k] / ref[k] - 1:+.2%})" for k in POST_KEYS)
+            say(f"    eps0 {eps:g}: {vals}, {st['mode']}, stable {st['stable']}")
+    say("  strips R and R/2 extrapolated linearly to zero width, vs the rod:")
+    for eps in POST_STATIONS:
+        ref = results["rod"].stations[eps]["measures"]
+        wide, narrow = (results[n].stations[eps]["measures"] for n in ("strip 1R", "strip 0.5R"))
+        say(f"    eps0 {eps:g}: " + ", ".join(f"{k} {(2 * narrow[k] - wide[k]) / ref[k] - 1:+.2%}" for k in POST_KEYS))
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--quick", action="store_true", help="default-mesh rows only")
-    p.add_argument("--runs", nargs="*", default=[], help="leaf run folders to compare (first: reference)")
+    p.add_argument("--quick", action="store_true", help="default-mesh rows and the post-buckling table only")
     args = p.parse_args()
     t0 = time.perf_counter()
-    if args.runs:
-        compare_runs(args.runs)
-    else:
-        critical_rows(args.quick)
+    critical_rows(args.quick)
+    post_buckling_rows()
     say(f"total {time.perf_counter() - t0:.0f} s")
 
 
