@@ -10,9 +10,9 @@ model) at eps0 = 0.02 and 0.03 of the rod and of strips 2R, R, R/2 wide with the
 and EI (leafshell.leaf.shape_at), each against the rod, and the strips' differences
 extrapolated linearly in the width to zero.
 
-    python benchmarks/rod_midvein.py [--quick]
+    python benchmarks/rod_midvein.py [--quick | --post]
 
---quick: only the default-mesh rows and the post-buckling table.
+--quick: only the default-mesh rows and the post-buckling table; --post: only the table.
 """
 
 from __future__ import annotations
@@ -88,8 +88,8 @@ def post_buckling_rows():
 
     def strip(fraction):
         Rs = R * fraction
-        return coarse_leaf(**base, midvein="strip", R=Rs, strip_thickness=t,
-                           strip_modulus=1000.0 * math.pi * R**2 / (t * 2 * Rs))
+        return coarse_leaf(**{**base, "midvein": "strip", "R": Rs, "strip_thickness": t,
+                              "strip_modulus": 1000.0 * math.pi * R**2 / (t * 2 * Rs)})
 
     cases = [("rod", coarse_leaf(**base, midvein="rod"))] + [(f"strip {2 * f:g}R", strip(f)) for f in (1.0, 0.5, 0.25)]
     say(f"coarse leaf, B_v/B_l 1963: measures at eps0 {', '.join(map(str, POST_STATIONS))} (vs the rod)")
@@ -114,9 +114,11 @@ def post_buckling_rows():
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="default-mesh rows and the post-buckling table only")
+    p.add_argument("--post", action="store_true", help="the post-buckling table only")
     args = p.parse_args()
     t0 = time.perf_counter()
-    critical_rows(args.quick)
+    if not args.post:
+        critical_rows(args.quick)
     post_buckling_rows()
     say(f"total {time.perf_counter() - t0:.0f} s")
 

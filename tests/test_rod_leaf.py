@@ -1,5 +1,6 @@
 """The leaf with its midvein as a rod (midvein = rod): one mesh for every R, the narrow-strip
-limit of the resolved midvein, fvk against koiter at the onset, configuration errors."""
+limit of the resolved midvein (eps0_c and the folded shape), fvk against koiter at the onset,
+configuration errors."""
 
 import math
 
@@ -10,8 +11,10 @@ from leafshell.demo_support import coarse_leaf
 from leafshell.leaf.config import from_dict
 from leafshell.leaf.critical import critical_strain
 from leafshell.leaf.scenario import build_leaf
+from leafshell.leaf.shape_at import shape_at
 
 R_ROD = 0.5  # B_v/B_l = 1963 on the coarse leaf (h/W = 1e-2)
+MEASURES = ("kappa_x", "w_max_over_W", "fold_angle")
 
 
 def rod_leaf(**changes):
@@ -38,20 +41,36 @@ def test_rod_leaf_has_one_mesh_for_every_R():
     assert eps0_c(rod_leaf(rod_band=0.5)) == pytest.approx(values[2], rel=0.01)
 
 
-@pytest.mark.mpi
-def test_rod_is_the_narrow_strip_limit():
-    # the resolved strip (width 2 Rs, thickness sqrt(3) R and modulus keeping the rod's EA and
-    # EI) buckles later the wider it is: measured +14.9 % at Rs = R/2 and +6.8 % at R/4 over the
-    # rod's 0.013743, halving with the width; extrapolated linearly to zero width it lands
-    # within 1.4 % of the rod
-    rod = eps0_c(rod_leaf())
+def narrow_strip(Rs):
+    """The resolved strip |y| < Rs with the rod's EA and EI (thickness sqrt(3) R_ROD, modulus
+    scaled by R_ROD / Rs)."""
     t = math.sqrt(3) * R_ROD
-    modulus = lambda Rs: 1000.0 * math.pi * R_ROD**2 / (t * 2 * Rs)  # noqa: E731
-    strips = [eps0_c(rod_leaf(midvein="strip", R=Rs, strip_thickness=t, strip_modulus=modulus(Rs)))
-              for Rs in (R_ROD / 2, R_ROD / 4)]
-    wide, narrow = (s / rod - 1 for s in strips)
-    assert wide > narrow > 0 and 1.6 < wide / narrow < 2.6, (rod, strips)
-    assert 2 * strips[1] - strips[0] == pytest.approx(rod, rel=0.02)
+    return rod_leaf(midvein="strip", R=Rs, strip_thickness=t, strip_modulus=1000.0 * math.pi * R_ROD**2 / (t * 2 * Rs))
+
+
+@pytest.mark.slow  # three paths past the buckling (measured 320 s on the loaded 2-core machine)
+def test_rod_is_the_narrow_strip_limit():
+    # the resolved strip is a non-shrinking band 2 Rs wide, the rod a line: they differ by the
+    # band's width, and the difference shrinks with it. Measured at Rs = R/2 and R/4 against
+    # the rod (fold angle of every model from the lamina halves |y| > R_ROD): eps0_c +14.9 %,
+    # +6.7 % (rod 0.013747); at eps0 = 0.03 (folded, stable) w_max/W -10.7 %, -5.2 % (rod
+    # 0.2245), fold angle -9.5 %, -4.9 % (rod 1.2235 rad): each difference halves with the
+    # width (ratios 2.2, 2.0, 1.9) and the linear extrapolation to zero width lands within
+    # 1.5 %, 0.2 %, 0.3 % of the rod. kappa_x barely depends on the width: +2.1 %, +1.8 %
+    # (rod 0.004277 /mm), extrapolated +1.5 %
+    rod, wide, narrow = (shape_at(c, (0.03,), sample_R=R_ROD)
+                         for c in (rod_leaf(), narrow_strip(R_ROD / 2), narrow_strip(R_ROD / 4)))
+    for r in (rod, wide, narrow):
+        assert r.stations[0.03]["stable"] and r.stations[0.03]["mode"] == "folded", r.stations
+    values = lambda r: {"eps0_c": r.eps0_c, **{k: r.stations[0.03]["measures"][k] for k in MEASURES}}  # noqa: E731
+    a, b, c = values(rod), values(wide), values(narrow)
+    for name in ("eps0_c", "w_max_over_W", "fold_angle"):
+        d_wide, d_narrow = b[name] / a[name] - 1, c[name] / a[name] - 1
+        assert 1.6 < d_wide / d_narrow < 2.6, (name, a, b, c)
+        assert 2 * c[name] - b[name] == pytest.approx(a[name], rel=0.02), (name, a, b, c)
+    assert b["kappa_x"] == pytest.approx(a["kappa_x"], rel=0.025), (a, b)
+    assert c["kappa_x"] == pytest.approx(a["kappa_x"], rel=0.02), (a, c)
+    assert 2 * c["kappa_x"] - b["kappa_x"] == pytest.approx(a["kappa_x"], rel=0.02), (a, b, c)
 
 
 def test_rod_leaf_fvk_matches_koiter_at_onset():
