@@ -520,8 +520,10 @@ def build_model(spec: LeafSpec) -> None:
         gmsh.model.mesh.setOrder(spec.order)
 
 
-def _gmsh_to_dolfinx(spec: LeafSpec, comm, build=build_model):
-    """Mesh on rank 0 of ``comm`` with ``build(spec)`` and distribute; every rank raises if gmsh failed."""
+def _gmsh_to_dolfinx(spec: LeafSpec, comm, build=None):
+    """Mesh on rank 0 of ``comm`` with ``build(spec)`` (default build_model) and distribute;
+    every rank raises if gmsh failed."""
+    build = build or build_model  # looked up at the call (a test replaces build_model)
     model, error = None, None
     with contextlib.ExitStack() as stack:
         if comm.rank == 0:
