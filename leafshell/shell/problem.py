@@ -131,7 +131,8 @@ class ShellProblem:
     def measure(self, kind, degree, tag=None, scheme=None):
         """UFL measure 'dx', 'ds' or 'dS' with an explicit quadrature degree (and tag, and a
         quadrature rule such as 'vertex')."""
-        data = {"dx": self.cell_tags, "ds": self.facet_tags, "dS": self.facet_tags}[kind]
+        # interior facets carry tags only along a rod's line: other problems keep untagged dS
+        data = {"dx": self.cell_tags, "ds": self.facet_tags, "dS": self.facet_tags if self.rod_line is not None else None}[kind]
         metadata = {"quadrature_degree": degree} if scheme is None else \
             {"quadrature_degree": degree, "quadrature_rule": scheme}
         m = ufl.Measure(kind, domain=self.mesh, subdomain_data=data, metadata=metadata)
@@ -268,8 +269,8 @@ class ShellProblem:
         pins = [(c.origin, (0, 1, 2)), (c.axis_point, (1, 2)), (c.side_point, (2,))]
         pts = [self.nearest_vertex(p) for p, _ in pins]
         a, b, s = (np.asarray(p) for p in pts)
-        if abs((b - a)[0] * (s - a)[1] - (b - a)[1] * (s - a)[0]) < 1e-12 * max(1.0, np.linalg.norm(b - a) * np.linalg.norm(s - a)) or \
-                np.allclose(a, b) or np.allclose(a, s):
+        cross = abs((b - a)[0] * (s - a)[1] - (b - a)[1] * (s - a)[0])
+        if cross < 1e-12 * max(1.0, np.linalg.norm(b - a) * np.linalg.norm(s - a)) or np.allclose(a, b) or np.allclose(a, s):
             raise ValueError(f"free-floating support points {pts} must be three distinct, non-collinear vertices")
         bcs = []
         zero = dolfinx.default_scalar_type(0.0)
