@@ -3,7 +3,6 @@ the exact arc, its vertex terms against C0 hinges, the unloaded state's inertia.
 
 import numpy as np
 import pytest
-import ufl
 
 from leafshell.compat import dolfinx
 from leafshell.meshing.rectangle import rectangle

@@ -78,8 +78,9 @@ def line_mesh(*, W, L, band, shape="rectangle", h_lamina, cells_across_band=4, c
     band: half-width of the band of structured layers around the line (length); its
     cells_across_band layers (rounded up to even) are cells 2 band / layers wide and
     vein_cell_aspect times longer along x; sizes grow by ``mesh_grading`` per unit distance up to
-    h_lamina. h_edge: as in leaf_mesh (the cell size at the outer edge). Ghost mode shared_facet. ValueError for parameters that cannot work (before
-    gmsh) or layers that could not be made structured; RuntimeError if gmsh fails.
+    h_lamina. h_edge: as in leaf_mesh (the cell size at the outer edge). Ghost mode
+    shared_facet. ValueError for parameters that cannot work (before gmsh) or layers that
+    could not be made structured; RuntimeError if gmsh fails.
     """
     if shape not in SHAPES:
         raise ValueError(f"a leaf with a rod midvein is a rectangle or an ellipse, got shape {shape!r}")
