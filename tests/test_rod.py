@@ -158,4 +158,6 @@ def test_rod_serial_equals_two_ranks(mpirun):
     for key in ("energy", "rod_bending"):
         assert parallel[key] == pytest.approx(serial[key], rel=1e-8), key
     np.testing.assert_allclose(parallel["ends"], serial["ends"], rtol=1e-8, atol=1e-8 * L)
-    assert parallel["eps0_c"] == serial["eps0_c"]  # the same bisection steps
+    # eps0_c is located by regula falsi on the Hessian's eigenvalue, which carries the
+    # round-off of the rank count (measured 2.7e-9 relative)
+    assert parallel["eps0_c"] == pytest.approx(serial["eps0_c"], rel=1e-7)
