@@ -10,6 +10,7 @@ import pytest
 from leafshell.demo_support import coarse_leaf
 from leafshell.leaf.config import from_dict
 from leafshell.leaf.critical import critical_strain
+from leafshell.leaf.mesh_estimate import estimate_dofs
 from leafshell.leaf.scenario import build_leaf
 from leafshell.leaf.shape_at import shape_at
 
@@ -36,6 +37,8 @@ def test_rod_leaf_has_one_mesh_for_every_R():
     a, b = build_leaf(rod_leaf(R=0.3)), build_leaf(rod_leaf(R=0.5))
     assert a.problem.num_dofs == b.problem.num_dofs
     np.testing.assert_array_equal(a.mesh.mesh.geometry.x, b.mesh.mesh.geometry.x)
+    # the size guard's estimate knows the line mesh (measured 4196 against 4635 dofs)
+    assert estimate_dofs(rod_leaf()) == pytest.approx(b.problem.num_dofs, rel=0.2)
     values = [eps0_c(rod_leaf(R=R)) for R in (0.3, 0.4, 0.5)]
     assert values[0] < values[1] < values[2], values
     assert eps0_c(rod_leaf(rod_band=0.5)) == pytest.approx(values[2], rel=0.01)
