@@ -106,6 +106,8 @@ def validate(c):
         _fail("penalty", "naghdi has no interior penalty (koiter and fvk do)")
     if c.midvein == "strip" and not (c.strip_thickness > 0 and c.strip_modulus > 0):
         _fail("strip_thickness", "an explicit midvein strip needs strip_thickness > 0 and strip_modulus > 0")
+    if c.midvein == "rod":
+        _check_rod(c)
     if c.profile == "tanh" and not c.zeta0 > 0:
         _fail("zeta0", "the tanh profile needs zeta0 > 0")
     if c.shape == "outline" and len(c.outline) < 3:
@@ -123,6 +125,18 @@ def validate(c):
     if bad:
         _fail("eps0_stations", f"each must lie in (0, eps0_max = {c.eps0_max}], got {bad}")
     return c
+
+
+def _check_rod(c) -> None:
+    """A rod midvein: a model with a rod, a uniformly shrinking lamina, a band that fits."""
+    if c.model == "naghdi":
+        _fail("midvein", "a rod midvein needs model koiter or fvk (naghdi has no rod coupling)")
+    if c.profile != "step":
+        _fail("profile", "a rod midvein has a uniformly shrinking lamina: profile must be 'step'")
+    if c.shape not in ("rectangle", "ellipse"):
+        _fail("shape", "a rod midvein needs a rectangle or an ellipse")
+    if not c.rod_band < c.W / 2:
+        _fail("rod_band", f"must lie in [0, W/2 = {c.W / 2}) (0: W/40), got {c.rod_band!r}")
 
 
 def from_dict(d: dict):

@@ -89,7 +89,7 @@ OPTIONS: tuple[Option, ...] = (
     _O("h", "float", 0.075, "mm", "lamina thickness", "> 0"),
     _O("R", "float", 0.25, "mm", "midvein half-width (the radius of the paper's cylinder), below W/2", "> 0"),
     _O("E_l", "float", 30.0, "MPa", "Young's modulus of the lamina", "> 0"),
-    _O("E_v", "float", 1000.0, "MPa", "Young's modulus of the midvein cylinder (midvein = cylinder)", "> 0"),
+    _O("E_v", "float", 1000.0, "MPa", "Young's modulus of the midvein cylinder or rod (midvein = cylinder, rod)", "> 0"),
     _O("nu", "float", 0.48, "-", "Poisson ratio", "(-1, 0.5)"),
     _O("shape", "str", "rectangle", "-", "outline of the leaf: W x L rectangle, ellipse of axes W and L, or outline",
       choices=("rectangle", "ellipse", "outline")),
@@ -97,9 +97,12 @@ OPTIONS: tuple[Option, ...] = (
     _O("taper_tip", "float", -1.0, "mm", "midvein half-width at the tip, linear from R at the base "
        "(negative: no taper)"),
     _O("midvein", "str", "cylinder", "-", "cylinder: a strip as stiff as a cylinder (R, E_v); strip: strip_thickness, "
-      "strip_modulus", choices=("cylinder", "strip")),
+      "strip_modulus; rod: a rod of radius R, modulus E_v, Poisson ratio nu on the centre line y = 0, the lamina "
+      "shrinking everywhere (koiter or fvk, profile step, rectangle or ellipse)", choices=("cylinder", "strip", "rod")),
     _O("strip_thickness", "float", 0.0, "mm", "thickness of an explicit midvein strip (midvein = strip)", ">= 0"),
     _O("strip_modulus", "float", 0.0, "MPa", "Young's modulus of an explicit midvein strip (midvein = strip)", ">= 0"),
+    _O("rod_band", "float", 0.0, "mm", "half-width of the structured mesh band around a rod midvein's line "
+       "(midvein = rod; 0: W/40; the mesh does not depend on R), below W/2", ">= 0"),
     _O("profile", "str", "step", "-", "shrinkage across the midvein edge: a step, or tanh of width zeta0",
       choices=("step", "tanh")),
     _O("zeta0", "float", 0.0, "mm", "width of the tanh shrinkage profile (profile = tanh)", ">= 0"),

@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from leafshell.geometry.leaf_mesh import leaf_mesh
+from leafshell.geometry.line_mesh import line_mesh
 from leafshell.leaf.config import LeafConfig
-from leafshell.leaf.physics import leaf_physics, stiffness_ratio, strip_stiffness_ratio
+from leafshell.leaf.physics import leaf_physics, leaf_rod, stiffness_ratio, strip_stiffness_ratio
 from leafshell.shell import ReferenceSurface, ShellProblem
 from leafshell.shell.conditions import FreeFloating
 from leafshell.shell.state_fields import coordinate_noise
+
+ROD_BAND_FRACTION = 40  # a rod midvein's mesh band is W / 40 wide on each side unless rod_band is set
 
 
 @dataclass
@@ -44,9 +47,12 @@ class Leaf:
 
 
 def mesh_arguments(c: LeafConfig) -> dict:
-    """The keyword arguments of geometry.leaf_mesh (and leaf_spec) for ``c``, without comm."""
+    """The keyword arguments of geometry.leaf_mesh (and leaf_spec) for ``c``, without comm. A rod
+    midvein: R is the half-width of the line mesh's structured band (see build_leaf), not the rod's."""
     kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, mesh_grading=c.mesh_grading,
               vein_cell_aspect=c.vein_cell_aspect, h_edge=c.h_edge or None)
+    if c.midvein == "rod":
+        return kw | dict(W=c.W, L=c.L, shape=c.shape, R=c.rod_band or c.W / ROD_BAND_FRACTION)
     if c.shape == "outline":
         kw.update(outline=np.asarray(c.outline, dtype=float))
     else:
@@ -63,23 +69,39 @@ def model_options(c: LeafConfig) -> dict:
     return {"penalty": c.penalty} if c.penalty > 0 else {}
 
 
-def build_leaf(config: LeafConfig, comm=None) -> Leaf:
-    """Mesh the leaf, set up its targets and fields, and the free-floating shell problem."""
+def _mesh(c: LeafConfig, comm):
+    kw = mesh_arguments(c)
+    if c.midvein != "rod":
+        return leaf_mesh(**kw, comm=comm)
+    band, cells = kw.pop("R"), kw.pop("cells_across_vein")
+    return line_mesh(band=band, cells_across_band=cells, **kw, comm=comm)
+
+
+def build_leaf(config: LeafConfig, comm=None, *, rod_options=None) -> Leaf:
+    """Mesh the leaf, set up its targets and fields, and the free-floating shell problem.
+    rod_options: fields of leafshell.shell.rod.Rod (penalty, hinges) for a rod midvein."""
     from mpi4py import MPI
 
     c = config
     comm = comm or MPI.COMM_WORLD
-    lm = leaf_mesh(**mesh_arguments(c), comm=comm)
+    lm = _mesh(c, comm)
     strip = {} if c.midvein == "cylinder" else dict(strip_thickness=c.strip_thickness, strip_modulus=c.strip_modulus)
     support = FreeFloating(origin=(0.0, 0.0), axis_point=(lm.L / 4, 0.0), side_point=(0.0, lm.W / 4))
 
     def make(reference=None):
-        phys = leaf_physics(lm.mesh, lm.cell_tags, h=c.h, E_l=c.E_l, nu=c.nu, R=c.R,
-                            E_v=c.E_v if c.midvein == "cylinder" else None, profile=c.profile,
-                            zeta0=c.zeta0 or None, reference=reference, **strip)
+        rod = None
+        if c.midvein == "rod":
+            taper = (c.R, c.taper_tip) if c.taper_tip >= 0 else None
+            phys, rod = leaf_rod(lm.mesh, h=c.h, E_l=c.E_l, nu=c.nu, R=c.R, E_v=c.E_v, taper=taper,
+                                 x_range=(-lm.L / 2, lm.L / 2), reference=reference)
+            rod = replace(rod, **(rod_options or {}))
+        else:
+            phys = leaf_physics(lm.mesh, lm.cell_tags, h=c.h, E_l=c.E_l, nu=c.nu, R=c.R,
+                                E_v=c.E_v if c.midvein == "cylinder" else None, profile=c.profile,
+                                zeta0=c.zeta0 or None, reference=reference, **strip)
         prob = ShellProblem(lm.mesh, material=phys.material, model=c.model, model_options=model_options(c),
                             cell_tags=lm.cell_tags, facet_tags=lm.facet_tags, region_names=lm.region_names,
-                            abar=phys.abar, bbar=phys.bbar, conditions=[support], reference=reference)
+                            abar=phys.abar, bbar=phys.bbar, conditions=[support], reference=reference, rod=rod)
         return Leaf(c, lm, phys, prob)
 
     leaf = make()
