@@ -80,21 +80,25 @@ def plot(rows, png):
 
     from leafshell.plot.phase_diagram import STYLE
 
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4))
+    by_h = {}
     for r in rows:
         if r["level"] != 1 or r["B_v_over_B_l"] is None:
             continue
         marker, colour = STYLE.get(r["mode"], ("x", "k"))
         face = colour if r["stable"] else "none"
         ax.scatter(r["B_v_over_B_l"], r["h_over_W"], marker=marker, s=70, edgecolors=colour, facecolors=face)
-        bx.scatter(r["dofs"], r["seconds"], marker=marker, color=colour)
-        bx.annotate(f"{r['h_over_W']:g}", (r["dofs"], r["seconds"]), fontsize=6)
+        by_h.setdefault(r["h_over_W"], []).append((r["B_v_over_B_l"], r["seconds"]))
+    for hw, pts in sorted(by_h.items()):
+        pts.sort()
+        bx.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=f"h/W = {hw:g}")
     for mode, (marker, colour) in STYLE.items():
         ax.scatter([], [], marker=marker, color=colour, label=mode)
     ax.set(xscale="log", yscale="log", xlabel="$B_v/B_l$", ylabel="h/W",
            title=f"final mode at eps0 = {EPS0_MAX} (hollow: unstable)")
-    ax.legend(fontsize=7)
-    bx.set(xlabel="dofs", ylabel="wall time (s, one rank)", title="cost per leaf (labels: h/W)")
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
+    bx.set(xscale="log", xlabel="$B_v/B_l$", ylabel="wall time (s, one rank)", title="cost per leaf")
+    bx.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(png, dpi=120)
     plt.close(fig)
