@@ -60,8 +60,9 @@ OURS_RUNNER = """
 import json, sys
 sys.path.insert(0, sys.argv[1])
 import work_precision as wp
-r = (wp.semicylinder_sequenced("naghdi", 20) if sys.argv[2] == "2 meshes"
-     else wp.semicylinder_case("naghdi", 20, one_step=sys.argv[2] == "1 step"))
+reuse = sys.argv[3:] != ["exact"]  # "exact": newton_reuse off, a factorisation per Newton iteration
+r = (wp.semicylinder_sequenced("naghdi", 20, newton_reuse=reuse) if sys.argv[2] == "2 meshes"
+     else wp.semicylinder_case("naghdi", 20, one_step=sys.argv[2] == "1 step", newton_reuse=reuse))
 print(json.dumps(dict(seconds=r["seconds"], w=r["value"], newton_its=r["newton_its"], steps=r["steps"],
                       dofs=r["dofs"])))
 """
@@ -124,6 +125,9 @@ def main():
     variants["leafshell naghdi, 1 capped Newton solve"] = ["-c", OURS_RUNNER, str(HERE), "1 step"]
     variants["leafshell naghdi, 10x10 then 20x20"] = ["-c", OURS_RUNNER, str(HERE), "2 meshes"]
     variants["leafshell naghdi, adaptive continuation"] = ["-c", OURS_RUNNER, str(HERE), "continuation"]
+    for label, kind in (("1 capped Newton solve", "1 step"), ("10x10 then 20x20", "2 meshes"),
+                        ("adaptive continuation", "continuation")):
+        variants[f"leafshell naghdi, {label}, exact Newton"] = ["-c", OURS_RUNNER, str(HERE), kind, "exact"]
 
     def run(name, cache=None):
         return run_json(variants[name], work, cache)
