@@ -18,7 +18,6 @@ from leafshell.solve.load_loop import load_loop
 from leafshell.verify.result import compare
 
 L, B, T, E = 12.0, 1.0, 0.1, 1.2e6
-M_MAX = 2 * np.pi * E * (B * T**3 / 12) / L
 
 
 def exact_tip(lam: float) -> np.ndarray:

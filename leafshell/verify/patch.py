@@ -14,8 +14,15 @@ import ufl
 from leafshell.meshing.rectangle import rectangle
 from leafshell.shell import Material, ReferenceSurface, ShellProblem
 from leafshell.shell.state_fields import random_state
-from leafshell.verify.random_state import residual_norm
 from leafshell.verify.result import CaseResult
+
+
+def residual_norm(problem):
+    """Euclidean norm of the residual at the current state (collective)."""
+    b = problem.assemble_residual()
+    n = b.norm()
+    b.destroy()
+    return n
 
 
 def run(model, quick=True):

@@ -18,7 +18,6 @@ CASES = {
     "compile": (compile_time, ("naghdi", "koiter", "fvk")),
 }
 FULL_ONLY = {"compile"}  # run with --full or when asked for by --case
-QUICK_MESH = {"cantilever": {"koiter": "48x2", "naghdi": "24x2"}}
 
 
 def run_cases(*, quick=True, models=None, cases=None, progress=None):
