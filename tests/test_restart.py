@@ -68,10 +68,11 @@ def reference(tmp_path_factory):
 
 def assert_same_run(out, ref, same_partition=True):
     """Every row, the summary, the states and the field output of ``out`` equal ``ref``'s
-    (the state vectors too if both ran on the same ranks). On the same ranks eps0 agrees to
-    1e-12; across rank counts, where sums are taken in another order, to 1e-7 like energies
-    (a located critical point moves with the eigenvalues' round-off)."""
-    rtol_parameter = 1e-12 if same_partition else 1e-7
+    (the state vectors too if both ran on the same ranks). eps0 agrees to 1e-7 like the
+    energies: a located critical point is the root of eigenvalues from iterative solves
+    (SLEPc, Newton to its tolerance), so it moves with their round-off (measured: 1.2e-9
+    relative between a run and its restart on the same rank; 2.7e-9 across rank counts)."""
+    rtol_parameter = 1e-7
     a, b = read_path(out), read_path(ref)
     assert a["n_rows"] == b["n_rows"] == summary(ref)["steps"]
     for name in ("kind", "mode", "stable", "negative", "note", "step"):
