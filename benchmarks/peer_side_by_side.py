@@ -122,12 +122,10 @@ def main():
         path.write_text(peer_variant(source, s))
         variants[f"FEniCSx-Shells, {s} steps"] = ["-c", PEER_RUNNER, str(path)]
     peers = set(variants)
-    variants["leafshell naghdi, 1 capped Newton solve"] = ["-c", OURS_RUNNER, str(HERE), "1 step"]
-    variants["leafshell naghdi, 10x10 then 20x20"] = ["-c", OURS_RUNNER, str(HERE), "2 meshes"]
-    variants["leafshell naghdi, adaptive continuation"] = ["-c", OURS_RUNNER, str(HERE), "continuation"]
-    for label, kind in (("1 capped Newton solve", "1 step"), ("10x10 then 20x20", "2 meshes"),
-                        ("adaptive continuation", "continuation")):
-        variants[f"leafshell naghdi, {label}, exact Newton"] = ["-c", OURS_RUNNER, str(HERE), kind, "exact"]
+    for newton, extra in (("", []), (", exact Newton", ["exact"])):
+        for label, kind in (("1 capped Newton solve", "1 step"), ("10x10 then 20x20", "2 meshes"),
+                            ("adaptive continuation", "continuation")):
+            variants[f"leafshell naghdi, {label}{newton}"] = ["-c", OURS_RUNNER, str(HERE), kind, *extra]
 
     def run(name, cache=None):
         return run_json(variants[name], work, cache)
