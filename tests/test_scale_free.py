@@ -72,10 +72,10 @@ def test_negative_elastic_energy_and_non_finite_states_are_never_recorded():
     prob.q.x.scatter_forward()
     assert prob.elastic_energy() < -cont.energy_tol
     with pytest.raises(DiscretisationError, match="negative elastic energy"):
-        cont._record("step", 1, None)
+        cont.record("step", 1, None)
     prob.q.x.array[:] = np.nan
     with pytest.raises(DiscretisationError, match="non-finite"):
-        cont._record("step", 1, None)
+        cont.record("step", 1, None)
 
 
 def test_a_non_finite_energy_along_a_mode_is_never_the_best_amplitude(monkeypatch):

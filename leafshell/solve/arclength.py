@@ -23,7 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from leafshell.compat import function_vector, petsc_vector
-from leafshell.solve.newton import NewtonResult
+from leafshell.solve.newton import NewtonResult, NotConverged
+from leafshell.solve.path import ContinuationError, step_factor
 
 
 @dataclass
@@ -173,3 +174,122 @@ class ArclengthSolver:
     def destroy(self):
         for obj in (self.R, self.Rp, self.Rm, self.a, self.b):
             obj.destroy()
+
+
+class ArclengthStepper:
+    """The pseudo-arclength steps of ``driver`` (a Continuation with method 'arclength'): limit
+    points are passed and located, states past one are reported unstable, and critical points
+    are recorded but not switched at. It keeps the tangent and the arclength step."""
+
+    def __init__(self, driver):
+        self.c = driver
+        self.solver = ArclengthSolver(driver.problem, driver.parameter, driver.solver)
+        self.tangent = self.ds = self.ds0 = None
+
+    # ------------------------------------------------------------- driver hooks
+    def accepted(self, last, branch_changed):
+        """A state was accepted (nothing to keep: the tangent is updated by the step)."""
+
+    def save(self, meta, extra):
+        """Add the tangent and the step lengths to a checkpoint's meta and arrays."""
+        if self.tangent is not None:
+            meta["arclength"] = {"ds": self.ds, "ds0": self.ds0, "c2": self.solver.c2, "t_lam": self.tangent.lam}
+            extra["tangent"] = self.tangent.q
+
+    def restore(self, meta):
+        """The tangent and step lengths from a checkpoint's meta (see save)."""
+        if "arclength" in meta:
+            a = meta["arclength"]
+            self.ds, self.ds0, self.solver.c2 = a["ds"], a["ds0"], a["c2"]
+            self.tangent = Tangent(meta["extra"]["tangent"], a["t_lam"])
+
+    def start(self, rec):
+        """Accept the start state (no branch switch in arclength mode)."""
+        self.c.accept(rec)
+
+    # ------------------------------------------------------------- steps
+    def advance(self, stop):
+        """One pseudo-arclength step; lands exactly on ``stop`` with a Newton solve at fixed parameter."""
+        c, o, al = self.c, self.c.opts, self.solver
+        if self.tangent is None:
+            self.tangent = al.tangent(None)
+            self.ds = self.ds0 = al.parameter_length(self.tangent, c.step)
+        # step bounds in arclength, in the ratio of the parameter bounds to the first step
+        ds_min, ds_max = self.ds0 * o.min_step / o.step, self.ds0 * o.max_step / o.step
+        lam0, q0, t = c.value, c.problem.q.x.array.copy(), self.tangent
+        prev = c.path.records[-1]
+        if t.lam > 0 and lam0 + self.ds * t.lam >= stop:
+            s = (stop - lam0) / t.lam
+            try:
+                res = c.solve_at(stop, q0 + s * t.q)
+                self.finish(res, lam0, t, prev, s, q0)
+                return
+            except NotConverged as exc:
+                c.set_value(lam0)
+                self.ds = 0.5 * s
+                c.progress.message(f"      final step to {stop:.6g} failed ({exc.result.reason_name}); "
+                                   f"arclength step halved")
+                return
+        res = al.correct(q0, lam0, t, self.ds)
+        if not res.converged:
+            self.ds *= 0.5
+            c.progress.message(f"      arclength step from {c.name} = {lam0:.6g} failed ({res.reason_name}); "
+                               f"step halved")
+            if self.ds < ds_min:
+                raise ContinuationError(f"minimum arclength step reached at {c.name} = {lam0:.6g}", c.path)
+            return
+        ds = self.ds
+        self.ds = float(np.clip(ds * step_factor(res.iterations, o.target_its), ds_min, ds_max))
+        self.finish(res, lam0, t, prev, ds, q0)
+
+    def locate_limit(self, lam0, q0, t, ds, t_end, tol=1e-9, max_it=12):
+        """(parameter, located) at the limit point between (lam0, q0) and the current state: the
+        zero of dlam/ds along the step by the secant (Illinois) method on s in [0, ds], to solver
+        tolerance (located True); if a corrector fails, the estimate with dlam/ds linear in s
+        (located False). The current state is restored."""
+        c = self.c
+        q_end, lam_end = c.problem.q.x.array.copy(), c.value
+        a, fa, b, fb = 0.0, t.lam, ds, t_end.lam
+        best = lam0 + 0.5 * t.lam * ds * t.lam / (t.lam - t_end.lam)
+        refined = False
+        for _ in range(max_it):
+            s = (a * fb - b * fa) / (fb - fa)
+            res = self.solver.correct(q0, lam0, t, s)
+            if not res.converged:
+                refined = False
+                break
+            best, refined = c.value, True
+            f = self.solver.tangent(t).lam
+            if abs(f) <= tol * abs(t.lam) or abs(b - a) <= tol * ds:
+                break
+            if f * fb < 0:
+                a, fa = b, fb
+            else:
+                fa *= 0.5  # Illinois: keep the retained end from stalling
+            b, fb = s, f
+        c.problem.q.x.array[:] = q_end
+        c.problem.q.x.scatter_forward()
+        c.set_value(lam_end)
+        return best, refined
+
+    def finish(self, res, lam0, t, prev, ds, q0):
+        """Inertia, new tangent, limit-point and stability-change bookkeeping; accept the state."""
+        c = self.c
+        inertia = c.inertia()
+        new_t = self.solver.tangent(t)
+        lam = c.value
+        notes = []
+        if new_t.lam * t.lam < 0:
+            lam_star, refined = self.locate_limit(lam0, q0, t, ds, new_t)
+            kind = "limit (maximum)" if t.lam > 0 else "limit (minimum)"
+            c.path.critical.append({"parameter": lam_star, "bracket": sorted([lam0, lam]), "kind": kind,
+                                    "located": refined})
+            notes.append(f"{kind} passed near {c.name} = {lam_star:.6g}")
+        elif inertia is not None and prev.negative >= 0 and inertia.negative != prev.negative:
+            c.path.critical.append({"parameter": 0.5 * (lam0 + lam), "bracket": sorted([lam0, lam]),
+                                    "kind": "bifurcation"})
+            notes.append("stability changed without a limit point (bifurcation; not switched in arclength mode)")
+        if inertia is not None and inertia.negative > 0:
+            notes.append("UNSTABLE")
+        self.tangent = new_t
+        c.accept(c.record("step", res.iterations, inertia, note="; ".join(notes)))

@@ -1,0 +1,260 @@
+"""Natural-parameter steps: Newton at a fixed parameter, and branch switching where the
+state loses stability.
+
+A step goes from the last accepted state to parameter + step, from a tangent (or secant)
+predictor; a failed Newton solve tries an energy descent, then halves the step. When the
+inertia shows new negative directions, the critical parameter is located inside the
+bracket (leafshell.solve.locate) and the path switches onto a stable branch along the
+critical modes (leafshell.solve.branch_switch), or says it found none.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from leafshell.solve.branch_switch import switch_branch
+from leafshell.solve.locate import CriticalBracket
+from leafshell.solve.newton import NotConverged
+from leafshell.solve.path import ContinuationError, Decision, step_factor
+
+SWITCH_TRIES = 3  # switch points past a critical one: switch_offset, 4 and 16 times it
+
+
+class NaturalStepper:
+    """The steps and branch switches of ``driver`` (a Continuation) in its natural parameter.
+
+    It keeps the secant predictor's previous state of the current branch; the driver's
+    Decisions name its methods (``switch``, ``switch_past``)."""
+
+    def __init__(self, driver):
+        self.c = driver
+        self.previous = None  # (parameter, state) accepted before the last one on this branch
+
+    # ------------------------------------------------------------- driver hooks
+    def accepted(self, last, branch_changed):
+        """A state was accepted after ``last`` (the previous accepted (parameter, state))."""
+        self.previous = None if branch_changed or not self.c.path.records else last
+
+    def save(self, meta, extra):
+        """Add the stepper's state to a checkpoint's meta and arrays."""
+        meta["previous_parameter"] = None if self.previous is None else self.previous[0]
+        if self.previous is not None:
+            extra["previous"] = self.previous[1]
+
+    def restore(self, meta):
+        """The stepper's state from a checkpoint's meta (see save)."""
+        if meta.get("previous_parameter") is not None:
+            self.previous = (meta["previous_parameter"], meta["extra"]["previous"])
+
+    def start(self, rec):
+        """Accept the start state ``rec``, or switch from it if it is unstable."""
+        c = self.c
+        if rec.negative > 0 and c.opts.switch:
+            c.progress.message(f"      start state unstable ({rec.negative} negative directions): switching")
+            c.decide(Decision("switch", {"its": rec.newton_its}, parameter=c.value,
+                              state=c.problem.q.x.array.copy()))
+        else:
+            c.accept(rec)
+
+    # ------------------------------------------------------------- steps
+    def advance(self, stop):
+        """One step towards ``stop`` (at most to it): accepted, halved, or followed by a
+        bisection and branch switch where stability is lost."""
+        c, o = self.c, self.c.opts
+        lam = c.value
+        q_lo = c.problem.q.x.array.copy()
+        was_stable = not c.path.records or c.path.records[-1].stable
+        c.step = c.capped(c.step)
+        trial = min(lam + c.step, stop)
+        note = ""
+        try:
+            try:
+                res = c.solve_at(trial, self.predict(trial))
+            except NotConverged:
+                if not o.descent or (o.descent_step is not None and trial - lam > o.descent_step * (1 + 1e-9)):
+                    raise
+                res = c.descend_at(trial, q_lo)  # globalised: energy descent, then Newton
+                note = "reached by energy descent (Newton alone failed)"
+        except NotConverged as exc:
+            c.set_value(lam)
+            c.step *= 0.5
+            c.progress.message(f"      step to {trial:.6g} failed ({exc.result.reason_name}); "
+                               f"step halved to {c.step:.3g}")
+            if c.step < c.min_step():
+                raise ContinuationError(f"minimum step {c.min_step():.3g} reached at {c.name} = {lam:.6g}",
+                                        c.path) from exc
+            return
+        inertia = c.inertia()
+        # the next step is chosen before the state is accepted, so the checkpoint holds it
+        c.step = c.capped(float(np.clip(c.step * step_factor(res.iterations, o.target_its),
+                                        c.min_step(), o.max_step)))
+        if inertia is not None and was_stable and inertia.negative > 0 and (o.switch or o.stop_at_instability):
+            self.bifurcate(lam, q_lo, trial, res)
+        elif inertia is not None and inertia.negative > 0 and o.switch:  # still unstable: try again further along
+            c.decide(Decision("switch", {"its": res.iterations}, parameter=trial, state=c.problem.q.x.array.copy()))
+        else:
+            c.accept(c.record("step", res.iterations, inertia, note=note))
+
+    def predict(self, trial):
+        """The state Newton starts from at ``trial``: the tangent predictor q + (trial - value)
+        dq/dparameter when the Hessian's factor is of the current state (after its stability
+        check: dq/dparameter costs two residuals and one solve, and gets the membrane stresses
+        right to first order, so the lagged factor stays a good preconditioner); else the secant
+        through the last two accepted states of the current branch; else the current state."""
+        c = self.c
+        q = c.problem.q.x.array.copy()
+        if c.opts.predictor == "tangent" and c.hessian.factor_is_current:
+            return q + (trial - c.value) * self.tangent_q()
+        if self.previous is None:
+            return q
+        lam_prev, q_prev = self.previous
+        lam = c.value
+        if lam == lam_prev:
+            return q
+        return q + (trial - lam) / (lam - lam_prev) * (q - q_prev)
+
+    def tangent_q(self):
+        """dq/dparameter = -H^-1 dR/dparameter at the current state (a full dof array), with the
+        current factor; dR/dparameter by a central difference."""
+        from leafshell.compat import dolfinx
+
+        c = self.c
+        prob, lam = c.problem, c.value
+        d = 1e-6 * max(abs(lam), abs(c.opts.step))
+        rp = prob.assemble_residual(None)
+        c.set_value(lam + d)
+        prob.assemble_residual(rp)
+        c.set_value(lam - d)
+        rm = prob.assemble_residual(None)
+        c.set_value(lam)
+        rp.axpy(-1.0, rm)
+        rp.scale(-1.0 / (2 * d))
+        rp.array[c.hessian.dirichlet_rows] = 0.0
+        t = dolfinx.fem.Function(prob.V)
+        c.hessian.solve(rp, t.x.petsc_vec)
+        t.x.scatter_forward()
+        for v in (rp, rm):
+            v.destroy()
+        return t.x.array.copy()
+
+    # ------------------------------------------------------------- critical points
+    def bifurcate(self, lo, q_lo, hi, res_hi):
+        """Stability lost between lo (stable, state q_lo) and hi: locate the critical parameter
+        (leafshell.solve.locate: regula falsi on the eigenvalue nearest zero, inside the
+        inertia's bracket), then switch branch."""
+        c, o = self.c, self.c.opts
+        q_trial, trial, its_trial = c.problem.q.x.array.copy(), hi, res_hi.iterations
+        q_hi = q_trial
+        mu_hi = self.nearest_zero_eigenvalue(negative=True)
+        c.set_value(lo)
+        c.problem.q.x.array[:] = q_lo
+        inertia_lo = c.hessian.inertia()
+        bracket = CriticalBracket(lo, hi, o.bisect_rtol, self.nearest_zero_eigenvalue(negative=False), mu_hi)
+        while not bracket.done():
+            point = bracket.next_point()
+            try:
+                c.solve_at(point, q_lo + (point - lo) / (hi - lo) * (q_hi - q_lo))
+            except NotConverged:
+                try:
+                    c.solve_at(point, q_lo)
+                except NotConverged:
+                    c.progress.message(f"      critical point search stopped: Newton failed at {c.name} = {point:.6g}")
+                    break
+            inertia = c.hessian.inertia()
+            stable = inertia.negative == 0
+            bracket.update(point, stable, self.nearest_zero_eigenvalue(negative=not stable))
+            if stable:
+                lo, q_lo, inertia_lo = point, c.problem.q.x.array.copy(), inertia
+            else:
+                hi, q_hi = point, c.problem.q.x.array.copy()
+        critical = 0.5 * (lo + hi)
+        c.path.critical.append({"parameter": critical, "bracket": [lo, hi], "kind": "bifurcation",
+                                "bisected": bool(bracket.done()), "evaluations": bracket.evaluations})
+        c.progress.message(f"      stability lost: critical {c.name} = {critical:.6g} (bracket [{lo:.6g}, {hi:.6g}], "
+                           f"{bracket.evaluations} states)")
+        # the stable side is a valid state: report it (its inertia is the one computed there)
+        c.set_value(lo)
+        c.problem.q.x.array[:] = q_lo
+        c.problem.q.x.scatter_forward()
+        then = None if o.stop_at_instability else Decision(
+            "switch_past", {"critical": critical, "hi": hi, "trial": trial, "its_trial": its_trial},
+            {"q_hi": q_hi, "q_trial": q_trial})
+        c.accept(c.record("bisect", 0, inertia_lo, note="last stable before instability"), branch_changed=True,
+                 then=then)
+        if o.stop_at_instability:
+            c.stopped = True
+            return
+        c.take(then)
+
+    def nearest_zero_eigenvalue(self, negative: bool):
+        """The Hessian's eigenvalue nearest zero of the given sign at the current state (None
+        if the mode search returns none)."""
+        modes = self.c.hessian.lowest_modes(1, n_negative=1 if negative else None)
+        values = [m[0] for m in modes if (m[0] < 0) == negative]
+        if not values:
+            return None
+        return max(values) if negative else min(values)
+
+    # ------------------------------------------------------------- branch switching
+    def switch_past(self, critical, hi, q_hi, trial, q_trial, its_trial):
+        """Switch branch from just past ``critical``: at critical + f (critical - start) for f =
+        switch_offset, 4 and 16 times it in turn, until one switch succeeds (never before hi,
+        the bracket's unstable end, nor past trial, the end of the step that crossed it; each
+        from the unstable state there, by Newton from the state at hi). Close past the critical
+        point few directions are negative and the new branch follows the critical mode, but in
+        a thin shell its energy is then barely below the unstable state's; further on the
+        separation is clear. The last point tried is recorded if none succeeds."""
+        c, o = self.c, self.c.opts
+        dist = abs(critical - c.start)
+        offsets = [o.switch_offset * 4**k for k in range(SWITCH_TRIES)]
+        for k, offset in enumerate(offsets):
+            lam_s = min(trial, max(hi, critical + offset * dist))
+            last = lam_s >= trial or k == len(offsets) - 1
+            its = its_trial
+            if lam_s < trial:
+                try:
+                    its = c.solve_at(lam_s, q_hi).iterations
+                except NotConverged:
+                    lam_s, last = trial, True
+            if lam_s >= trial:
+                c.set_value(trial)
+                c.problem.q.x.array[:] = q_trial
+                c.problem.q.x.scatter_forward()
+            if self.attempt_switch():
+                self.accept_switch(its)
+                return
+            if last:
+                c.accept(c.record("step", its, c.hessian.inertia(), note="UNSTABLE: no stable branch found"))
+                return
+            c.progress.message(f"      no stable branch at {c.name} = {lam_s:.6g}; trying further past the critical point")
+
+    def switch(self, its):
+        """Try to leave the current unstable state for a stable branch; record the outcome."""
+        c = self.c
+        if self.attempt_switch():
+            self.accept_switch(its)
+        else:
+            c.accept(c.record("step", its, c.hessian.inertia(), note="UNSTABLE: no stable branch found"))
+
+    def accept_switch(self, its):
+        c = self.c
+        c.step = c.capped(c.opts.step)  # the new branch's slope is unknown: start it with the first step
+        c.accept(c.record("switch", its, c.hessian.inertia(), note="switched onto a stable branch"),
+                 branch_changed=True)
+
+    def attempt_switch(self) -> bool:
+        """Branch switching from the current unstable state along its negative modes (see
+        branch_switch); True with the stable state in problem.q, else the state is restored."""
+        c, o = self.c, self.c.opts
+        n_neg = c.hessian.inertia().negative
+        modes = [m for m in c.hessian.lowest_modes(o.n_modes, n_negative=n_neg) if m[0] < 0][: o.n_modes]
+        c.progress.message("      critical modes: " + ", ".join(f"{m[0]:.3e}" for m in modes))
+
+        def report(att):
+            c.path.switches.append(att)
+            c.progress.message(f"      switch mode {att.mode} sign {att.sign:+d} amplitude {att.amplitude:.3g}: "
+                               f"{att.reason} (negative {att.negative}, energy {att.energy:.7g})")
+
+        ok, _ = switch_branch(c.problem, c.solver, c.hessian, modes, a_min=o.switch_amplitude[0],
+                              a_max=o.switch_amplitude[1], energy_tol=c.energy_tol, report=report)
+        return ok
