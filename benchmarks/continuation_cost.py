@@ -33,7 +33,7 @@ from pathlib import Path
 import leafshell  # noqa: F401
 from mpi4py import MPI
 
-from leafshell.demo_support import write_csv
+from leafshell.io.tables import write_csv
 from leafshell.leaf import config as lc
 from leafshell.leaf.run import run_leaf
 from leafshell.solve.factor_clock import FactorClock

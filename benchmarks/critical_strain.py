@@ -8,6 +8,9 @@ Prints a table, writes OUT/critical_strain.csv and OUT/critical_strain.png.
 --quick: the scaling on the coarse mesh (h_lamina = 2) only, for a smoke run.
 --fixed-ratio: hold B_v/B_l at its Fig. 3 value (R varies with h) instead of R/h, to separate
 the lamina's (h/W)^2 from the midvein's stiffening (B_v/B_l grows like h/W at fixed R/h).
+--rod: the paper's Fig. 5D, R/h = 0.5 with the midvein as a rod (midvein = rod: the mesh does
+not depend on R), h/W from 1e-3 to 1e-2, on mesh levels h_lamina = 1 and 0.5 mm; rows are
+appended to OUT/critical_strain_rod.csv as they come and a rerun skips the rows it holds.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import numpy as np
 from mpi4py import MPI
 
 from leafshell.leaf.config import LeafConfig, validate
+from leafshell.io.atomic import write_text
 from leafshell.leaf.critical import critical_strain
 
 FIG3 = dict(W=10.0, L=20.0, h=0.075, R=0.25, E_l=30.0, E_v=1000.0, nu=0.48)
@@ -36,6 +40,18 @@ def radius(h_over_W, fixed_ratio):
     return FIG3["R"] * (h / FIG3["h"]) ** 0.75
 
 
+ROD_R_OVER_H = 0.5  # the paper's Fig. 5C-D
+
+
+def rod_config(h_over_W, h_lamina):
+    """The Fig. 3 leaf at h/W with a rod midvein of R/h = 0.5; the first step from eps0_c ~
+    0.12 h/W (measured at h/W = 1e-3 and 2e-3), the path to 10 times that."""
+    h = h_over_W * FIG3["W"]
+    guess = 0.12 * h_over_W
+    return validate(LeafConfig(**{**FIG3, "h": h, "R": ROD_R_OVER_H * h}, midvein="rod", h_lamina=h_lamina,
+                               eps0_max=10 * guess, step=guess / 4, max_step=guess / 2))
+
+
 def leaf_config(h_over_W, h_lamina, cells_across_vein=4, fixed_ratio=False):
     h = h_over_W * FIG3["W"]
     guess = 80.0 * h_over_W**2  # eq. CritStrainScaling with the prefactor seen at Fig. 3
@@ -44,15 +60,82 @@ def leaf_config(h_over_W, h_lamina, cells_across_vein=4, fixed_ratio=False):
                                step=guess / 4, max_step=guess / 2))
 
 
+ROD_HW = (1e-3, 2e-3, 5e-3, 1e-2)
+ROD_LEVELS = (1.0, 0.5)
+ROD_FIELDS = ["h_over_W", "R_over_h", "h_lamina", "dofs", "eps0_c", "lo", "hi", "B_v_over_B_l", "seconds"]
+
+
+def rod_study(out: Path, comm, say) -> int:
+    """eps0_c against h/W at R/h = 0.5 (rod midvein) on two mesh levels; resumable (CSV rows)."""
+    table = out / "critical_strain_rod.csv"
+    rows = list(csv.DictReader(open(table))) if table.exists() else []
+    done = {(float(r["h_over_W"]), float(r["h_lamina"])) for r in rows}
+    for hl in ROD_LEVELS:
+        for hw in ROD_HW:
+            if (hw, hl) in done:
+                continue
+            r = critical_strain(rod_config(hw, hl), comm=comm)
+            if r.eps0_c is None:
+                raise RuntimeError(f"no instability found (h/W = {hw:g}, h_lamina = {hl:g})")
+            row = dict(h_over_W=hw, R_over_h=ROD_R_OVER_H, h_lamina=hl, dofs=r.dofs, eps0_c=r.eps0_c,
+                       lo=r.bracket[0], hi=r.bracket[1], B_v_over_B_l=r.B_v_over_B_l, seconds=round(r.seconds, 1))
+            say(f"rod h/W={hw:.4g} h_lamina={hl:g} dofs={r.dofs} eps0_c={r.eps0_c:.6g} "
+                f"B_v/B_l={r.B_v_over_B_l:.4g} ({r.seconds:.0f} s)", flush=True)
+            rows.append({k: str(v) for k, v in row.items()})
+            if comm.rank == 0:
+                out.mkdir(parents=True, exist_ok=True)
+                write_text(table, _csv_text(rows))
+    curves, slopes = {}, {}
+    for hl in ROD_LEVELS:
+        x, y = np.array(sorted((float(r["h_over_W"]), float(r["eps0_c"])) for r in rows
+                               if float(r["h_lamina"]) == hl)).T
+        curves[hl], slopes[hl] = (x, y), np.polyfit(np.log(x), np.log(y), 1)[0]
+        local = np.diff(np.log(y)) / np.diff(np.log(x))
+        say(f"h_lamina = {hl:g}: log slope {slopes[hl]:.3f} (paper: 2); local slopes "
+            + ", ".join(f"{v:.3f}" for v in local))
+    if comm.rank == 0:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(4.5, 3.5))
+        for hl, (x, y) in curves.items():
+            ax.loglog(x, y, "o-", label=f"rod, h_lamina = {hl:g} mm (slope {slopes[hl]:.2f})")
+        ax.loglog(x, y[0] * (x / x[0]) ** 2, "k--", lw=0.8, label="slope 2 (paper)")
+        ax.loglog(x, y[0] * (x / x[0]), "k:", lw=0.8, label="slope 1")
+        ax.set_xlabel("h / W")
+        ax.set_ylabel(r"$\epsilon_0^c$")
+        ax.set_title("R/h = 0.5, rod midvein, L/W = 2")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out / "critical_strain_rod.png", dpi=150)
+        say(f"wrote {table}, {out / 'critical_strain_rod.png'}")
+    return 0 if all(math.isfinite(v) for v in slopes.values()) else 1
+
+
+def _csv_text(rows) -> str:
+    import io
+
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=ROD_FIELDS)
+    w.writeheader()
+    w.writerows(rows)
+    return buf.getvalue()
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="results/benchmarks")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--fixed-ratio", action="store_true")
+    ap.add_argument("--rod", action="store_true", help="R/h = 0.5 with a rod midvein (Fig. 5D)")
     args = ap.parse_args()
     comm = MPI.COMM_WORLD
     say = print if comm.rank == 0 else (lambda *a, **k: None)
     out = Path(args.out)
+    if args.rod:
+        return rod_study(out, comm, say)
     rows = []
 
     def measure(study, h_over_W, h_lamina, cells):

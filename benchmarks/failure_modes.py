@@ -82,10 +82,10 @@ def penalty():
 
 
 def _fold_leaf():
-    from leafshell import demo_support as ds
+    from leafshell.leaf.paper import coarse_leaf, cylinder_ratios, matched_strip
 
-    base = ds.coarse_leaf(R=0.5, eps0_max=0.03)
-    return ds.matched_strip(base, *ds.cylinder_ratios(2.5, 1e-2))
+    base = coarse_leaf(R=0.5, eps0_max=0.03)
+    return matched_strip(base, *cylinder_ratios(2.5, 1e-2))
 
 
 def _follow(cfg, **options):

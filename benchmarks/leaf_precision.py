@@ -31,7 +31,8 @@ from pathlib import Path
 import leafshell  # noqa: F401
 from mpi4py import MPI
 
-from leafshell import demo_support as ds
+from leafshell.sweep import run_leaves
+from leafshell.io.tables import write_csv
 from leafshell.leaf import config as lc
 
 LEVELS = {"stretched8": ["vein_cell_aspect=8"], "stretched4": ["vein_cell_aspect=4"],
@@ -100,7 +101,7 @@ def main(argv=None) -> int:
     out = Path(args.out)
     names = list(dict.fromkeys(args.levels + [args.reference]))
     cases = {name: lc.load(None, LEVELS[name]) for name in names}
-    summaries = ds.run_cases(cases, out / "leaf_precision")
+    summaries = run_leaves(cases, out / "leaf_precision")
     if args.no_compare:
         return 0
     say = print if MPI.COMM_WORLD.rank == 0 else (lambda *a, **k: None)
@@ -114,7 +115,7 @@ def main(argv=None) -> int:
             ("  ".join(f"{q} {r[q]:.6g} (err {r[f'error_{q}']:.2e})" for q in QUANTITIES) if r["comparable"]
              else "another mode than the reference: no error"))
     if MPI.COMM_WORLD.rank == 0:
-        ds.write_csv(rows, out / "leaf_precision.csv")
+        write_csv(rows, out / "leaf_precision.csv")
         plot(rows, out / "leaf_precision.png", args.reference)
     say(f"wrote {out / 'leaf_precision.csv'}, {out / 'leaf_precision.png'}")
     return 0

@@ -25,7 +25,8 @@ from pathlib import Path
 import leafshell  # noqa: F401  (FEniCSx import order)
 from mpi4py import MPI
 
-from leafshell import demo_support as ds
+from leafshell.leaf.config import LeafConfig, validate
+from leafshell.leaf.paper import paper_midvein
 from leafshell.sweep import Sweep, run_sweep
 
 RATIOS = (0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
@@ -39,13 +40,13 @@ LEVEL2 = dict(h_lamina=0.5, cells_across_vein=8)
 def point(h_over_W: float, ratio: float, level: int = 1) -> dict:
     """The grid point's LeafConfig keys that differ between points."""
     mesh = LEVEL2 if level == 2 else dict(h_lamina=1.0, cells_across_vein=4)
-    c = ds.paper_midvein(ds.validate(ds.LeafConfig(h=h_over_W * 10.0, R=0.25, mesh_grading=0.5, eps0_max=EPS0_MAX,
+    c = paper_midvein(validate(LeafConfig(h=h_over_W * 10.0, R=0.25, mesh_grading=0.5, eps0_max=EPS0_MAX,
                                                    **mesh)), ratio)
     return {k: getattr(c, k) for k in KEYS}
 
 
 def base() -> dict:
-    b = ds.LeafConfig(R=0.25, mesh_grading=0.5, eps0_max=EPS0_MAX).as_dict()
+    b = LeafConfig(R=0.25, mesh_grading=0.5, eps0_max=EPS0_MAX).as_dict()
     b = {k: v for k, v in b.items() if k not in KEYS}
     b.update(midvein="strip")
     return b

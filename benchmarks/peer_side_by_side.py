@@ -32,7 +32,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from leafshell.demo_support import write_csv
+from leafshell.io.tables import write_csv
 from leafshell.verify.semicylinder import P_MAX
 from work_precision import W_REF  # benchmarks/work_precision.py
 

@@ -79,7 +79,7 @@ POST_KEYS = ("kappa_x", "w_max_over_W", "fold_angle")
 
 
 def post_buckling_rows():
-    from leafshell.demo_support import coarse_leaf
+    from leafshell.leaf.paper import coarse_leaf
     from leafshell.leaf.shape_at import shape_at
 
     R = 0.5

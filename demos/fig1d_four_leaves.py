@@ -4,7 +4,7 @@
 fragrans, S-curled: soft midvein, a longer leaf (L/W = 3, which the paper finds favours the
 S), S imperfection; (iii) Plumeria obtusa, folded: stiff midvein; (iv) Excoecaria
 cochinchinensis, folded with wavy edges: stiffer midvein, thinner lamina. Midveins are
-strips (full: width 0.05 W; coarse: 0.2 W) with the paper's cylinder stiffness (demo_support.paper_midvein).
+strips (full: width 0.05 W; coarse: 0.2 W) with the paper's cylinder stiffness (leafshell.leaf.paper.paper_midvein).
 
     python demos/fig1d_four_leaves.py [--out results/fig1d]   # full: h/W = 5e-3 (iv: 2.5e-3), eps0 = 0.1
     python demos/fig1d_four_leaves.py --coarse                 # h/W = 1e-2, eps0 = 0.02
@@ -20,7 +20,10 @@ from pathlib import Path
 import leafshell  # noqa: F401  (orders the FEniCSx imports)
 from mpi4py import MPI
 
-from leafshell import demo_support as ds
+from leafshell.leaf.config import LeafConfig, validate
+from leafshell.leaf.paper import coarse_leaf, paper_midvein
+from _support import Checks, finish, main_exit, parser
+from leafshell.sweep import run_leaves
 
 #          name                          B_v/B_l  L/W  seed  h/W scale
 SPECIES = (("i_Gardenia_C", 0.3, 2.0, "C", 1.0),
@@ -36,19 +39,19 @@ def cases(coarse: bool) -> dict:
         hw = (1e-2 if coarse else 5e-3) * (1.0 if coarse else scale)
         seeded = dict(seed=seed, seed_as="geometry", seed_amplitude=hw * W) if seed != "none" else {}
         if coarse:
-            base = ds.coarse_leaf(shape="ellipse", L=aspect * W, h=hw * W, eps0_max=0.02, **seeded)
+            base = coarse_leaf(shape="ellipse", L=aspect * W, h=hw * W, eps0_max=0.02, **seeded)
         else:
-            base = ds.validate(ds.LeafConfig(shape="ellipse", W=W, L=aspect * W, h=hw * W, R=0.25, mesh_grading=0.5,
+            base = validate(LeafConfig(shape="ellipse", W=W, L=aspect * W, h=hw * W, R=0.25, mesh_grading=0.5,
                                              h_lamina=0.5 if scale < 1 else 1.0, eps0_max=0.1, **seeded))
-        out[name] = ds.paper_midvein(base, b)
+        out[name] = paper_midvein(base, b)
     return out
 
 
 def main(argv=None) -> int:
-    args = ds.parser(__doc__, "fig1d").parse_args(argv)
+    args = parser(__doc__, "fig1d").parse_args(argv)
     comm = MPI.COMM_WORLD
     out = Path(args.out)
-    runs = ds.run_cases(cases(args.coarse), out, comm=comm, progress=not args.quiet)
+    runs = run_leaves(cases(args.coarse), out, comm=comm, progress=not args.quiet)
     if comm.rank == 0:
         from matplotlib.figure import Figure
 
@@ -65,14 +68,14 @@ def main(argv=None) -> int:
             print(f"  {name:>20}: {s['mode']} (stable {s['stable']}), kappa_x {s['kappa_x']:.4g} /mm, "
                   f"fold {s['fold_angle']:.3g} rad, w_max/W {s['w_max_over_W']:.3g}")
         print(f"wrote {out / 'fig1d.png'}")
-    checks = ds.Checks()
+    checks = Checks()
     modes = {name: s["mode"] for name, s in runs.items()}
     checks.expect(all(s["stable"] for s in runs.values()), "every leaf ends stable")
     for name, want in (("i_Gardenia_C", ("C-curl",)), ("ii_Cyrtophyllum_S", ("S-curl",)),
                        ("iii_Plumeria_fold", ("folded", "folded-wavy")), ("iv_Excoecaria_wavy", ("folded", "folded-wavy"))):
         checks.expect(modes[name] in want, f"{name}: {modes[name]} in {want}")
-    return ds.finish(checks, args.coarse, comm)
+    return finish(checks, args.coarse, comm)
 
 
 if __name__ == "__main__":
-    ds.main_exit(main)
+    main_exit(main)

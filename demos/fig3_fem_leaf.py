@@ -25,7 +25,10 @@ import leafshell  # noqa: F401  (orders the FEniCSx imports)
 import numpy as np
 from mpi4py import MPI
 
-from leafshell import demo_support as ds
+from leafshell.leaf.config import LeafConfig, validate
+from leafshell.leaf.paper import coarse_leaf, with_ratio
+from _support import Checks, finish, main_exit, parser
+from leafshell.sweep import run_leaves
 
 FIG3_RATIO = 290.9  # B_v/B_l of the paper's Fig. 3 leaf
 STRAINS = (0.02, 0.04, 0.06, 0.08, 0.10)
@@ -34,11 +37,11 @@ COARSE_STRAINS = (0.02, 0.03, 0.04)
 
 def config(coarse: bool):
     if coarse:
-        return ds.with_ratio(ds.coarse_leaf(eps0_max=COARSE_STRAINS[-1], eps0_stations=list(COARSE_STRAINS)),
+        return with_ratio(coarse_leaf(eps0_max=COARSE_STRAINS[-1], eps0_stations=list(COARSE_STRAINS)),
                              FIG3_RATIO)
     # isotropic midvein cells: the default's stretched ones fold the late lamina differently
     # (docs/performance.md, "The leaf against its mesh")
-    return ds.validate(ds.LeafConfig(eps0_stations=list(STRAINS), vein_cell_aspect=1.0))
+    return validate(LeafConfig(eps0_stations=list(STRAINS), vein_cell_aspect=1.0))
 
 
 def fields_at(data, cfg, surface):
@@ -110,17 +113,17 @@ def figure(out: Path, cfg, summary, strains) -> dict:
 
 
 def main(argv=None) -> int:
-    args = ds.parser(__doc__, "fig3").parse_args(argv)
+    args = parser(__doc__, "fig3").parse_args(argv)
     comm = MPI.COMM_WORLD
     out = Path(args.out)
     strains = COARSE_STRAINS if args.coarse else STRAINS
     cfg = config(args.coarse)
-    s = ds.run_cases({"leaf": cfg}, out, comm=comm, progress=not args.quiet)["leaf"]
+    s = run_leaves({"leaf": cfg}, out, comm=comm, progress=not args.quiet)["leaf"]
     nums = figure(out, cfg, s, strains) if comm.rank == 0 else None
     nums = comm.bcast(nums, root=0)
     if comm.rank == 0:
         print(f"wrote {out / 'fig3.png'}")
-    checks = ds.Checks()
+    checks = Checks()
     checks.expect(s["stable"] and s["eps0_c"] is not None, f"buckles (eps0_c = {s['eps0_c']}) and ends stable")
     checks.expect(s["mode"] in ("folded", "folded-wavy"), f"ends folded: {s['mode']}")
     post = nums["stable"] & (nums["eps"] > (s["eps0_c"] or np.inf))
@@ -129,8 +132,8 @@ def main(argv=None) -> int:
     checks.expect(nums["eps_x_edge"] < nums["eps_x_vein"] <= 0 and nums["eps_x_vein"] > -nums["eps0"] / 2,
                   f"eps_x(edge) {nums['eps_x_edge']:.4g} < eps_x(midvein) {nums['eps_x_vein']:.4g} <= 0, "
                   f"midvein above -eps0/2 = {-nums['eps0'] / 2:.4g}")
-    return ds.finish(checks, args.coarse, comm)
+    return finish(checks, args.coarse, comm)
 
 
 if __name__ == "__main__":
-    ds.main_exit(main)
+    main_exit(main)

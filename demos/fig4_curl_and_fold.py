@@ -9,10 +9,12 @@ w at those strains, edge profiles at y = W/2, w_max/W against eps0.
     python demos/fig4_curl_and_fold.py --coarse                 # about a minute per leaf
     mpiexec -n 2 python demos/fig4_curl_and_fold.py --coarse
 
-Full mode meshes the paper's strips (R = 0.005 W and 0.025 W, four cells across): ~1e5 to
-~1e6 dofs, hours on a 2-core machine. Coarse mode keeps R/h and E_v/E_l but at h/W = 1e-2
+Full mode: the paper's cylinders as rods (midvein = rod: R = 5e-4 W and 2.5e-3 W on one
+mesh), first step 1e-5 (below eps0_c). Edge waves of the paper's
+lambda ~ h^(2/3) eps0^(-1/2) W^(1/3) (0.3-0.7 mm here) are shorter than these 1 mm cells:
+the full mode shows the curl and the fold, not the waves. Coarse mode keeps R/h and E_v/E_l but at h/W = 1e-2
 (so B_v/B_l = 0.196 and 123), the cylinders replaced by strips of width 0.2 W with the same
-bending AND stretching stiffness relative to the lamina (leafshell.demo_support.matched_strip),
+bending AND stretching stiffness relative to the lamina (leafshell.leaf.paper.matched_strip),
 runs to eps0 = 2 % and asserts: both buckle and end stable, the soft midvein curls (C- or
 S-curl), the stiff one folds, with the larger fold angle.
 Writes fig4.png and one run folder per leaf under --out.
@@ -25,7 +27,10 @@ from pathlib import Path
 import leafshell  # noqa: F401  (orders the FEniCSx imports)
 from mpi4py import MPI
 
-from leafshell import demo_support as ds
+from leafshell.leaf.config import LeafConfig, validate
+from leafshell.leaf.paper import E_L, coarse_leaf, cylinder_ratios, matched_strip
+from _support import Checks, finish, main_exit, parser
+from leafshell.sweep import run_leaves
 
 CURL_RH, FOLD_RH, H_OVER_W, COARSE_H_OVER_W = 0.5, 2.5, 1e-3, 1e-2
 STRAINS = (0.01, 0.02, 0.06, 0.10)
@@ -36,13 +41,13 @@ W, L = 10.0, 20.0
 def cases(coarse: bool) -> dict:
     """{'curl': LeafConfig, 'fold': LeafConfig} of the chosen mode."""
     if coarse:
-        base = ds.coarse_leaf(eps0_max=COARSE_STRAINS[-1], eps0_stations=list(COARSE_STRAINS))
-        return {name: ds.matched_strip(base, *ds.cylinder_ratios(rh, COARSE_H_OVER_W))
+        base = coarse_leaf(eps0_max=COARSE_STRAINS[-1], eps0_stations=list(COARSE_STRAINS))
+        return {name: matched_strip(base, *cylinder_ratios(rh, COARSE_H_OVER_W))
                 for name, rh in (("curl", CURL_RH), ("fold", FOLD_RH))}
     h = H_OVER_W * W
-    return {name: ds.validate(ds.LeafConfig(W=W, L=L, h=h, R=rh * h, E_l=ds.E_L, E_v=1000.0, h_lamina=1.0,
-                                            mesh_grading=1.0, eps0_max=STRAINS[-1], eps0_stations=list(STRAINS),
-                                            step=0.001, max_step=0.01))
+    return {name: validate(LeafConfig(W=W, L=L, h=h, R=rh * h, E_l=E_L, E_v=1000.0, midvein="rod", h_lamina=1.0,
+                                      mesh_grading=1.0, eps0_max=STRAINS[-1], eps0_stations=list(STRAINS),
+                                      step=1e-5, max_step=0.01))
             for name, rh in (("curl", CURL_RH), ("fold", FOLD_RH))}
 
 
@@ -66,15 +71,15 @@ def figure(out, summaries, strains) -> None:
 
 
 def main(argv=None) -> int:
-    args = ds.parser(__doc__, "fig4").parse_args(argv)
+    args = parser(__doc__, "fig4").parse_args(argv)
     comm = MPI.COMM_WORLD
     out = Path(args.out)
     strains = COARSE_STRAINS if args.coarse else STRAINS
-    summaries = ds.run_cases(cases(args.coarse), out, comm=comm, progress=not args.quiet)
+    summaries = run_leaves(cases(args.coarse), out, comm=comm, progress=not args.quiet)
     if comm.rank == 0:
         figure(out, summaries, strains)
         print(f"wrote {out / 'fig4.png'}")
-    checks = ds.Checks()
+    checks = Checks()
     curl, fold = summaries["curl"], summaries["fold"]
     for name, s in summaries.items():
         checks.expect(s["stable"] and s["eps0_c"] is not None,
@@ -83,8 +88,8 @@ def main(argv=None) -> int:
     checks.expect(fold["mode"] in ("folded", "folded-wavy"), f"stiff midvein folds: {fold['mode']}")
     checks.expect(fold["fold_angle"] > curl["fold_angle"],
                   f"fold angle stiff {fold['fold_angle']:.3g} > soft {curl['fold_angle']:.3g} rad")
-    return ds.finish(checks, args.coarse, comm)
+    return finish(checks, args.coarse, comm)
 
 
 if __name__ == "__main__":
-    ds.main_exit(main)
+    main_exit(main)

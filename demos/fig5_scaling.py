@@ -10,8 +10,8 @@ against h/W (paper: slope 2).
     mpiexec -n 2 python demos/fig5_scaling.py --coarse
 
 Full mode: B with R/W = 0.0125, 0.025, 0.05 (E_v = 1000 MPa, B_v/B_l = 18, 291, 4654) to
-eps0 = 0.1; C and D with R/h = 3.33 (Fig. 3's ratio; the paper's R/h = 0.5 needs ~1e6 dofs
-at the thinnest leaf) at h/W = 5e-3, 7.5e-3, 1e-2. Coarse mode (R/W = 0.05; B_v/B_l = 10 and
+eps0 = 0.1; C and D as the paper, R/h = 0.5 with the midvein as a rod (midvein = rod) at
+h/W = 1e-3, 2e-3, 5e-3, 1e-2, to eps0 = 0.05 (first step 0.03 h/W, below eps0_c). Coarse mode (R/W = 0.05; B_v/B_l = 10 and
 100 at h/W = 1e-2, and 100 at h/W = 1.5e-2: C and D at fixed B_v/B_l rather than fixed R/h)
 runs to eps0 = 0.03 and asserts: kappa_x falls as B_v/B_l grows;
 the post-buckling log slope lies in 1 +- 0.25; eps0_c grows with h/W with a log slope in 2 +- 0.5.
@@ -26,21 +26,27 @@ import leafshell  # noqa: F401  (orders the FEniCSx imports)
 import numpy as np
 from mpi4py import MPI
 
-from leafshell import demo_support as ds
+from leafshell.leaf.config import LeafConfig, validate
+from leafshell.leaf.paper import coarse_leaf, with_ratio
+from _support import Checks, finish, main_exit, parser
+from leafshell.sweep import run_leaves
+from leafshell.io.tables import write_csv
 
 W, L = 10.0, 20.0
+R_OVER_H = 0.5  # the paper's Fig. 5C-D midvein: a rod (midvein = rod), whatever the mesh
+THICK_HW = (1e-3, 2e-3, 5e-3, 1e-2)
 
 
 def cases(coarse: bool) -> tuple[dict, dict]:
     """(stiffness cases for panel B, thickness cases for panels C-D): {name: LeafConfig}."""
     if coarse:
         base = dict(R=0.5, eps0_max=0.03, eps0_stations=[0.015, 0.02, 0.025])
-        stiff = {f"B={r:g}": ds.with_ratio(ds.coarse_leaf(**base), r) for r in (10.0, 100.0)}
-        thick = {"B=100": stiff["B=100"], "hW=0.015": ds.with_ratio(ds.coarse_leaf(h=0.15, **base), 100.0)}
+        stiff = {f"B={r:g}": with_ratio(coarse_leaf(**base), r) for r in (10.0, 100.0)}
+        thick = {"B=100": stiff["B=100"], "hW=0.015": with_ratio(coarse_leaf(h=0.15, **base), 100.0)}
         return stiff, thick
-    stiff = {f"R/W={r:g}": ds.validate(ds.LeafConfig(R=r * W, eps0_max=0.1)) for r in (0.0125, 0.025, 0.05)}
-    thick = {f"hW={hw:g}": ds.validate(ds.LeafConfig(h=hw * W, R=3.333 * hw * W, eps0_max=0.1))
-             for hw in (5e-3, 7.5e-3, 1e-2)}
+    stiff = {f"R/W={r:g}": validate(LeafConfig(R=r * W, eps0_max=0.1)) for r in (0.0125, 0.025, 0.05)}
+    thick = {f"hW={hw:g}": validate(LeafConfig(h=hw * W, R=R_OVER_H * hw * W, midvein="rod", eps0_max=0.05,
+                                               step=0.03 * hw, max_step=0.005)) for hw in THICK_HW}
     return stiff, thick
 
 
@@ -55,11 +61,11 @@ def post_buckling_slope(eps, kappa, eps_c) -> float:
 
 
 def main(argv=None) -> int:
-    args = ds.parser(__doc__, "fig5").parse_args(argv)
+    args = parser(__doc__, "fig5").parse_args(argv)
     comm = MPI.COMM_WORLD
     out = Path(args.out)
     stiff, thick = cases(args.coarse)
-    runs = ds.run_cases({**stiff, **thick}, out, comm=comm, progress=not args.quiet)
+    runs = run_leaves({**thick, **stiff}, out, comm=comm, progress=not args.quiet)  # C-D first
     from leafshell.io.run_files import read_path
 
     paths = {name: read_path(out / name) for name in runs}
@@ -76,13 +82,13 @@ def main(argv=None) -> int:
     ec = np.array([r["eps0_c"] or np.nan for r in rows if r["case"] in thick])
     crit_slope = float(np.polyfit(np.log(hw), np.log(ec), 1)[0]) if np.isfinite(ec).all() else float("nan")
     if comm.rank == 0:
-        ds.write_csv(rows, out / "fig5.csv")
+        write_csv(rows, out / "fig5.csv")
         figure(out, runs, paths, stiff, thick, hw, ec, crit_slope)
         for r in rows:
             print(f"  {r['case']:>12}: B_v/B_l {r['B_v_over_B_l']:8.4g}  eps0_c {r['eps0_c']}  kappa_x "
                   f"{r['kappa_x_final']:.4g} /mm at {r['eps0_final']:g}  post-buckling slope {r['post_buckling_slope']:.3f}")
         print(f"  log slope of eps0_c against h/W: {crit_slope:.3f} (paper: 2); wrote {out / 'fig5.png'}")
-    checks = ds.Checks()
+    checks = Checks()
     by_ratio = sorted((r for r in rows if r["case"] in stiff), key=lambda r: r["B_v_over_B_l"])
     k = [abs(r["kappa_x_final"]) for r in by_ratio]
     checks.expect(all(r["stable"] for r in rows), "every final state is stable")
@@ -91,7 +97,7 @@ def main(argv=None) -> int:
         checks.expect(abs(r["post_buckling_slope"] - 1) <= 0.25,
                       f"{r['case']}: post-buckling log slope {r['post_buckling_slope']:.3f} in 1 +- 0.25")
     checks.expect(abs(crit_slope - 2) <= 0.5, f"eps0_c ~ (h/W)^{crit_slope:.3f}, exponent in 2 +- 0.5")
-    return ds.finish(checks, args.coarse, comm)
+    return finish(checks, args.coarse, comm)
 
 
 def figure(out, runs, paths, stiff, thick, hw, ec, crit_slope):
@@ -127,4 +133,4 @@ def figure(out, runs, paths, stiff, thick, hw, ec, crit_slope):
 
 
 if __name__ == "__main__":
-    ds.main_exit(main)
+    main_exit(main)

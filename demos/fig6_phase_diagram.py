@@ -2,9 +2,11 @@
 
 Each point is a leaf (L/W = 2) shrunk to eps0 = 0.1 and classified (flat, C-curl, S-curl,
 folded, folded-wavy; leafshell.analysis.classify). The paper varies B_v/B_l through the
-midvein radius at E_v/E_l = 1000/30; here every midvein is a strip of width 0.05 W carrying
-the bending and stretching stiffness of the paper's cylinder of that B_v/B_l
-(leafshell.demo_support.paper_midvein), so one mesh size serves every point.
+midvein radius at E_v/E_l = 1000/30; in full mode every midvein is that cylinder as a rod
+(midvein = rod, leafshell.leaf.paper.paper_rod: radius, axial, bending and torsional
+stiffness of the cylinder on the centre line), so one mesh serves every point; the first
+step is 0.01 h/W (below every eps0_c). Coarse mode puts the cylinder's stiffness on a strip
+(leafshell.leaf.paper.paper_midvein).
 
     mpiexec -n 2 python demos/fig6_phase_diagram.py [--ranks-per-run 1] [--out results/fig6]
     python demos/fig6_phase_diagram.py --coarse
@@ -22,13 +24,16 @@ from pathlib import Path
 import leafshell  # noqa: F401  (orders the FEniCSx imports)
 from mpi4py import MPI
 
-from leafshell import demo_support as ds
+from leafshell.leaf.config import LeafConfig, validate
+from leafshell.leaf.paper import coarse_leaf, paper_midvein, paper_rod
+from _support import Checks, finish, main_exit, parser
 from leafshell.sweep import Sweep, run_sweep
 
 RATIOS = (0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
 THICKNESS = (1e-3, 2.5e-3, 5e-3, 1e-2)
 COARSE_RATIOS, COARSE_THICKNESS = (0.3, 100.0), (1e-2,)
-KEYS = ("h", "strip_thickness", "strip_modulus")
+STRIP_KEYS = ("h", "strip_thickness", "strip_modulus")
+ROD_KEYS = ("h", "step", "R")
 
 
 def sweep(coarse: bool, out: Path, ranks_per_run: int) -> Sweep:
@@ -37,19 +42,28 @@ def sweep(coarse: bool, out: Path, ranks_per_run: int) -> Sweep:
     for hw in thickness:
         for b in ratios:
             if coarse:
-                base_cfg = ds.coarse_leaf(h=hw * 10.0, eps0_max=0.02)
+                base_cfg = coarse_leaf(h=hw * 10.0, eps0_max=0.02)
+                points.append({k: getattr(paper_midvein(base_cfg, b), k) for k in STRIP_KEYS})
             else:
-                base_cfg = ds.validate(ds.LeafConfig(h=hw * 10.0, R=0.25, mesh_grading=0.5, eps0_max=0.1))
-            c = ds.paper_midvein(base_cfg, b)
-            points.append({k: getattr(c, k) for k in KEYS})
-    base = (ds.coarse_leaf(eps0_max=0.02) if coarse else ds.LeafConfig(R=0.25, mesh_grading=0.5)).as_dict()
-    base = {k: v for k, v in base.items() if k not in KEYS}
-    base.update(midvein="strip")
+                c = paper_rod(validate(LeafConfig(**full_base(hw))), b)
+                points.append({k: getattr(c, k) for k in ROD_KEYS})
+    if coarse:
+        base = {k: v for k, v in coarse_leaf(eps0_max=0.02).as_dict().items() if k not in STRIP_KEYS}
+        base.update(midvein="strip")
+    else:
+        base = {k: v for k, v in LeafConfig(**full_base(THICKNESS[0])).as_dict().items() if k not in ROD_KEYS}
+        base.update(midvein="rod")
     return Sweep.from_points(base, points, out, ranks_per_run)
 
 
+def full_base(hw: float) -> dict:
+    """The full mode's leaf at h/W = hw before its midvein is set; the first step 0.01 h/W
+    lies below every eps0_c of the grid."""
+    return dict(h=hw * 10.0, R=0.25, mesh_grading=0.5, eps0_max=0.1, step=0.01 * hw)
+
+
 def main(argv=None) -> int:
-    p = ds.parser(__doc__, "fig6")
+    p = parser(__doc__, "fig6")
     p.add_argument("--ranks-per-run", type=int, default=1, help="ranks per leaf (the world is split into groups)")
     args = p.parse_args(argv)
     comm = MPI.COMM_WORLD
@@ -66,14 +80,14 @@ def main(argv=None) -> int:
             print(f"  B_v/B_l {r.get('B_v_over_B_l') or float('nan'):8.3g}  h/W {r['h_over_W']:.4g}: "
                   f"{r.get('mode')} (stable {r.get('stable')}, {r['status']})")
         print(f"wrote {out / 'fig6.png'}")
-    checks = ds.Checks()
+    checks = Checks()
     checks.expect(all(r["status"] != "failed" and r.get("stable") for r in rows), "every point ran and ends stable")
     soft = min(rows, key=lambda r: r["B_v_over_B_l"] or 0)
     stiff = max(rows, key=lambda r: r["B_v_over_B_l"] or 0)
     checks.expect(soft.get("mode") in ("C-curl", "S-curl"), f"softest midvein curls: {soft.get('mode')}")
     checks.expect(stiff.get("mode") in ("folded", "folded-wavy"), f"stiffest midvein folds: {stiff.get('mode')}")
-    return ds.finish(checks, args.coarse, comm)
+    return finish(checks, args.coarse, comm)
 
 
 if __name__ == "__main__":
-    ds.main_exit(main)
+    main_exit(main)

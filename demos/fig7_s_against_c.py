@@ -4,7 +4,7 @@ Each leaf (L/W = 2) gets a geometric imperfection (a stress-free reference surfa
 S shape, amplitude h, and is shrunk to eps0 = 0.05; the total elastic energy E (N mm)
 of both is compared as the midvein stiffens. The paper varies R (and, on one curve, E_v); here
 the midvein is the strip of width 0.05 W carrying the paper's cylinder stiffness of each
-B_v/B_l (leafshell.demo_support.paper_midvein), and the E_v curve scales a cylinder of
+B_v/B_l (leafshell.leaf.paper.paper_midvein), and the E_v curve scales a cylinder of
 R/W = 0.025 (E_v varied).
 
     python demos/fig7_s_against_c.py [--out results/fig7]   # full
@@ -32,7 +32,11 @@ import leafshell  # noqa: F401  (orders the FEniCSx imports)
 import numpy as np
 from mpi4py import MPI
 
-from leafshell import demo_support as ds
+from leafshell.leaf.config import LeafConfig, validate
+from leafshell.leaf.paper import coarse_leaf, paper_midvein, with_ratio
+from _support import Checks, finish, main_exit, parser
+from leafshell.sweep import run_leaves
+from leafshell.io.tables import write_csv
 
 RATIOS = (0.1, 0.3, 1.0, 3.0, 10.0, 30.0)
 # each leaf must stay on its seed's branch: no branch switch, and a failed step is halved
@@ -48,19 +52,19 @@ def cases(coarse: bool) -> dict:
     if coarse:
         for b in COARSE_RATIOS:
             for seed in seeds:
-                base = ds.coarse_leaf(eps0_max=0.03, seed=seed, seed_as="geometry", seed_amplitude=0.1,
+                base = coarse_leaf(eps0_max=0.03, seed=seed, seed_as="geometry", seed_amplitude=0.1,
                                      descent_step=BRANCH_DESCENT_STEP, branch_switch=False)
-                out[("hW=0.01", b, seed)] = ds.paper_midvein(base, b)
+                out[("hW=0.01", b, seed)] = paper_midvein(base, b)
         return out
     for hw in (0.01, 0.005):
         for b in RATIOS:
             for seed in seeds:
-                base = ds.validate(ds.LeafConfig(h=hw * 10.0, R=0.25, mesh_grading=0.5, eps0_max=0.05, seed=seed,
+                base = validate(LeafConfig(h=hw * 10.0, R=0.25, mesh_grading=0.5, eps0_max=0.05, seed=seed,
                                                  seed_as="geometry", seed_amplitude=hw * 10.0,
                                                  descent_step=BRANCH_DESCENT_STEP, branch_switch=False))
-                out[(f"hW={hw:g}", b, seed)] = ds.paper_midvein(base, b)
+                out[(f"hW={hw:g}", b, seed)] = paper_midvein(base, b)
                 if hw == 0.005:
-                    out[("E_v, hW=0.005", b, seed)] = ds.with_ratio(base, b)
+                    out[("E_v, hW=0.005", b, seed)] = with_ratio(base, b)
     return out
 
 
@@ -70,11 +74,11 @@ def name(key) -> str:
 
 
 def main(argv=None) -> int:
-    args = ds.parser(__doc__, "fig7").parse_args(argv)
+    args = parser(__doc__, "fig7").parse_args(argv)
     comm = MPI.COMM_WORLD
     out = Path(args.out)
     cs = cases(args.coarse)
-    runs = ds.run_cases({name(k): c for k, c in cs.items()}, out, comm=comm, progress=not args.quiet)
+    runs = run_leaves({name(k): c for k, c in cs.items()}, out, comm=comm, progress=not args.quiet)
     rows = []
     for series in dict.fromkeys(k[0] for k in cs):
         for b in dict.fromkeys(k[1] for k in cs if k[0] == series):
@@ -83,13 +87,13 @@ def main(argv=None) -> int:
                              gap=(ss["energy"] - sc["energy"]) / sc["energy"], mode_C=sc["mode"], mode_S=ss["mode"],
                              stable=bool(sc["stable"] and ss["stable"])))
     if comm.rank == 0:
-        ds.write_csv(rows, out / "fig7.csv")
+        write_csv(rows, out / "fig7.csv")
         figure(out, rows)
         for r in rows:
             print(f"  {r['series']:>14} B_v/B_l {r['B_v_over_B_l']:7.3g}: E_C {r['E_C']:.5g} ({r['mode_C']}), "
                   f"E_S {r['E_S']:.5g} ({r['mode_S']}), (E_S - E_C)/E_C = {r['gap']:+.3e}")
         print(f"wrote {out / 'fig7.png'}")
-    checks = ds.Checks()
+    checks = Checks()
     checks.expect(all(r["stable"] for r in rows), "every leaf ends stable")
     for r in rows:
         checks.expect(r["mode_C"] == "C-curl" and r["mode_S"] == "S-curl",
@@ -98,7 +102,7 @@ def main(argv=None) -> int:
     soft, stiff = rows_c[0], rows_c[-1]
     checks.expect(stiff["gap"] > 0, f"stiff midvein prefers C: (E_S - E_C)/E_C = {stiff['gap']:+.3e} > 0")
     checks.expect(stiff["gap"] > soft["gap"], f"the gap grows with B_v/B_l: {soft['gap']:+.3e} -> {stiff['gap']:+.3e}")
-    return ds.finish(checks, args.coarse, comm)
+    return finish(checks, args.coarse, comm)
 
 
 def figure(out, rows):
@@ -120,4 +124,4 @@ def figure(out, rows):
 
 
 if __name__ == "__main__":
-    ds.main_exit(main)
+    main_exit(main)

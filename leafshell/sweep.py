@@ -15,15 +15,14 @@ Run i of the grid goes to group i mod (number of groups). A run whose folder hol
 summary.json written for exactly its configuration (the summary stores it) is finished and
 skipped; one whose folder holds a checkpoint of its configuration is resumed from it; any
 other folder content (e.g. a run of a changed [base]) is replaced. So an interrupted sweep
-resumes where it stopped. Distinct points get distinct folders (a collision is refused
-when the sweep is loaded). A run that fails writes error.json (and is retried next time).
+resumes where it stopped; sweep.csv is rewritten as each point ends (status done, failed or
+pending), so a long sweep's table grows as it goes. Distinct points get distinct folders (a
+collision is refused when the sweep is loaded). A run that fails writes error.json (and is retried next time).
 The caller must check the returned rows' ``status``.
 """
 
 from __future__ import annotations
 
-import csv
-import io
 import itertools
 import json
 import tomllib
@@ -32,6 +31,7 @@ from pathlib import Path
 
 from leafshell.errors import UserError
 from leafshell.io import atomic
+from leafshell.io.tables import csv_text
 from leafshell.leaf import config as leaf_config
 
 COLUMNS = ("eps0_c", "eps0_final", "energy", "kappa_x", "w_max_over_W", "fold_angle", "mode", "stable", "B_v_over_B_l",
@@ -194,6 +194,7 @@ def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
                 atomic.write_text(run_dir / "error.json", json.dumps({"error": f"{type(exc).__name__}: {exc}"}) + "\n")
         if sub.rank == 0:
             print(f"sweep: [{i + 1}/{len(sweep.runs)}] {run_dir.name}: {status[i]}", flush=True)
+            write_table(_table_so_far(sweep), list(sweep.grid), sweep.out / "sweep.csv")
     sub.Free()
     merged = {}
     for part in world.allgather(status if world.rank % size == 0 else {}):
@@ -206,6 +207,17 @@ def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
         picture = plot_phase_diagram(rows, list(sweep.grid), sweep.out / "phase_diagram.png")
         say(f"sweep: wrote {sweep.out / 'sweep.csv'}" + (f", {picture}" if picture else ""))
     world.barrier()
+    return rows
+
+
+def _table_so_far(sweep: Sweep) -> list[dict]:
+    """Rows of every grid point from what its folder holds now: 'done' (a summary of its
+    configuration), 'failed' (error.json) or 'pending'. Lets sweep.csv grow as points
+    finish; the table written at the end replaces it."""
+    rows = []
+    for point, cfg, run_dir in sweep.runs:
+        status = "done" if finished(run_dir, cfg) else "failed" if (run_dir / "error.json").exists() else "pending"
+        rows.append(_row(point, run_dir, status) if status != "pending" else dict(point, run=run_dir.name, status=status))
     return rows
 
 
@@ -226,9 +238,26 @@ def write_table(rows, keys, path: Path):
     """sweep.csv: grid keys, run folder, status, then the summary columns (replaced atomically)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fields = [*keys, "run", "status", *COLUMNS, "error"]
-    buf = io.StringIO(newline="")
-    w = csv.DictWriter(buf, fieldnames=fields, extrasaction="ignore")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in fields})
-    atomic.write_text(path, buf.getvalue())
+    atomic.write_text(path, csv_text(rows, fields, blank_none=True))
+
+
+def run_leaves(cases: dict, out: Path, *, comm=None, progress=True) -> dict:
+    """Run each named LeafConfig into out/NAME one after the other on the whole communicator
+    (skipping finished ones, resuming interrupted ones: run_point).
+
+    Returns:
+        {name: summary}. Every reported state is converged (run_leaf raises otherwise); the
+        caller checks summary['stable'] before reading a mode off it.
+    """
+    from mpi4py import MPI
+
+    comm = comm or MPI.COMM_WORLD
+    say = print if comm.rank == 0 and progress else (lambda *a, **k: None)
+    summaries = {}
+    for i, (name, cfg) in enumerate(cases.items(), start=1):
+        run_dir = Path(out) / name
+        say(f"[{i}/{len(cases)}] {name}")
+        status, summaries[name] = run_point(cfg, run_dir, comm=comm, progress=progress)
+        if status == "skipped":
+            say(f"      finished before, read from {run_dir}")
+    return summaries

@@ -1,6 +1,7 @@
 """The figure demos' coarse modes: each runs and its qualitative checks hold (one under -n 2)."""
 
 import importlib.util
+import sys
 from pathlib import Path
 
 import pytest
@@ -13,6 +14,8 @@ FIGURE = {"fig1d_four_leaves": "fig1d.png", "fig3_fem_leaf": "fig3.png", "fig4_c
 
 
 def load(name):
+    if str(DEMOS) not in sys.path:  # the demos import their shared _support module as a script would
+        sys.path.insert(0, str(DEMOS))
     spec = importlib.util.spec_from_file_location(name, DEMOS / f"{name}.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
@@ -50,10 +53,9 @@ def test_full_mode_configurations_are_valid(tmp_path):
     assert len(sweep.runs) == 24
     configs += [cfg for _, cfg, _ in sweep.runs]
     from leafshell.geometry.leaf_mesh import leaf_spec
-    from leafshell.leaf.scenario import Leaf  # noqa: F401  (the scenario imports cleanly)
+    from leafshell.leaf.scenario import mesh_arguments
 
     for c in configs:  # the mesh parameters pass the checks gmsh would otherwise trip over
-        taper = (c.R, c.taper_tip) if c.taper_tip >= 0 else None
-        leaf_spec(W=c.W, L=c.L, R=None if taper else c.R, taper=taper, shape=c.shape, h_lamina=c.h_lamina,
-                  cells_across_vein=c.cells_across_vein, mesh_grading=c.mesh_grading)
-    assert len(configs) == 1 + 4 + 2 + 6 + 36 + 24
+        leaf_spec(**mesh_arguments(c))
+    assert len(configs) == 1 + 4 + 2 + 7 + 36 + 24
+    assert sum(c.midvein == "rod" for c in configs) == 2 + 4 + 24  # Fig. 4, Fig. 5 C-D and Fig. 6 as the paper

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from leafshell.demo_support import coarse_leaf
+from leafshell.leaf.paper import coarse_leaf
 from leafshell.leaf.config import from_dict
 from leafshell.leaf.critical import critical_strain
 from leafshell.leaf.mesh_estimate import estimate_dofs

@@ -4,7 +4,7 @@ switch just past it, then grow its steps from that scale."""
 
 import pytest
 
-from leafshell import demo_support as ds
+from leafshell.leaf.paper import coarse_leaf, paper_midvein
 from leafshell.leaf.options import continuation_options
 from leafshell.leaf.resolution import critical_strain_estimate
 from leafshell.leaf.scenario import build_leaf
@@ -16,7 +16,7 @@ EPS0_MAX = 0.004
 @pytest.fixture(scope="module")
 def thin():
     # B_v/B_l = 100 (the Fig. 6 stiff end) on a cheap mesh: long midvein cells, 3.5 mm lamina
-    cfg = ds.paper_midvein(ds.coarse_leaf(h=0.01, eps0_max=EPS0_MAX, h_lamina=3.5, vein_cell_aspect=4.0), 100.0)
+    cfg = paper_midvein(coarse_leaf(h=0.01, eps0_max=EPS0_MAX, h_lamina=3.5, vein_cell_aspect=4.0), 100.0)
     leaf = build_leaf(cfg)
     cont = Continuation(leaf.problem, leaf.eps0, options=continuation_options(cfg, progress=False), name="eps0")
     return cfg, cont, cont.run(EPS0_MAX)

@@ -6,7 +6,8 @@ from dataclasses import replace
 
 import pytest
 
-from leafshell import demo_support as ds
+from leafshell.leaf.config import validate
+from leafshell.leaf.paper import coarse_leaf, paper_midvein
 from leafshell.leaf.options import continuation_options
 from leafshell.leaf.scenario import build_leaf
 from leafshell.solve.continuation import Continuation
@@ -17,9 +18,9 @@ LENGTHS = ("W", "L", "h", "R", "h_lamina", "strip_thickness")
 def thin_leaf(E_l, length_unit):
     """The cheap thin leaf (h/W = 1e-3, B_v/B_l = 100) with moduli scaled to E_l and lengths
     multiplied by length_unit (1e-3: mm -> m)."""
-    c = ds.paper_midvein(ds.coarse_leaf(h=0.01, eps0_max=0.002, h_lamina=3.5, vein_cell_aspect=4.0), 100.0)
+    c = paper_midvein(coarse_leaf(h=0.01, eps0_max=0.002, h_lamina=3.5, vein_cell_aspect=4.0), 100.0)
     f = E_l / c.E_l
-    return ds.validate(replace(c, E_l=E_l, E_v=c.E_v * f, strip_modulus=c.strip_modulus * f,
+    return validate(replace(c, E_l=E_l, E_v=c.E_v * f, strip_modulus=c.strip_modulus * f,
                                **{k: getattr(c, k) * length_unit for k in LENGTHS}))
 
 

@@ -36,40 +36,44 @@ ENERGY_TOL_REL = 1e-14
 
 @dataclass
 class ContinuationOptions:
-    """step: first step; min_step/max_step: bounds; target_its: Newton iterations aimed at;
-    stability: check inertia; bisect_rtol: relative bracket width for critical parameters;
-    switch: switch branch at instabilities; n_modes: critical modes computed;
-    switch_amplitude: (min, max) amplitudes tried along a normalised mode (length units);
-    checkpoint_dir: where to write a checkpoint after every accepted step (and before every
-    move that is not a regular step from it, see Decision);
-    stop_at_instability: end the path once the first critical parameter is bisected (the last
-    reported state is then the last stable one), e.g. to measure eps0_c alone;
-    method: 'natural' (Newton at fixed parameter; branch switching) or 'arclength'
-    (pseudo-arclength, passes limit points; states past one are reported unstable, and
-    critical points are recorded but not switched at); max_steps: bound on accepted steps;
-    descent: when Newton fails on a step, try an energy descent from the last state before
-    cutting the step (finds the state a fold of the branch snaps to); descent_step: if set,
-    only for steps up to this size, longer failed steps being halved first (on the Fig. 3
-    leaf that stalled near a fold at eps0 = 0.042, where tiny steps leave the descent too
-    little to go on: off by default); newton_max_it: Newton iterations per step before it
-    counts as failed (-leafshell_snes_max_it overrides); newton_divergence: Newton counts as
-    failed as soon as its residual norm exceeds this multiple of its first one (None: off;
-    on the leaves the failed attempts before an energy descent grow their residual 1e2-1e5
-    fold, converging ones never grow it); newton_max_update: step-length limit
-    of each Newton update (largest entry, units of the unknowns; None: off; see
-    NewtonSolver); stations: parameter values the path lands on exactly (e.g. the strains of
-    a figure), besides its adaptive steps; min_step: a step cut below min_step times the
-    distance travelled from the start (times the first step at the start) ends the path;
-    switch_offset: a branch switch starts at parameter_c + switch_offset (parameter_c -
-    start), just past the located critical point, where few directions are negative and the
-    buckled branch is near, then 4 and 16 times as far if no stable branch is found there
-    (never past the step that crossed it); max_step_rel: if set,
-    no step exceeds this multiple of the distance from the start (steps then grow
-    geometrically from a critical point near the start, whatever its scale); newton_reuse:
-    Newton solves with the last Hessian factor as a preconditioner (False: a factorisation
-    per Newton iteration); mode_search_reuse: SLEPc's shift-invert at 0 uses the Hessian's
-    factor (False: its own); predictor: 'tangent' (dq/dparameter from the state's factor, when
-    the stability check made it) or 'secant' (through the last two states of the branch)."""
+    """Options of a Continuation. Parameter-valued options are in the parameter's units.
+
+    Attributes:
+        step, min_step, max_step: first step, and bounds; a step cut below min_step times the
+            distance travelled from the start (times the first step at the start) ends the path.
+        max_step_rel: if set, no step exceeds this multiple of the distance from the start.
+        target_its: Newton iterations per step aimed at (the step adapts to the count).
+        max_steps: bound on accepted steps.
+        stations: parameter values the path lands on exactly, besides its adaptive steps.
+        stability: check the inertia at every state (off: no state is reported stable).
+        bisect_rtol: relative bracket width to which a critical parameter is located.
+        stop_at_instability: end the path once the first critical parameter is located (the
+            last reported state is then the last stable one).
+        switch: switch branch at instabilities; n_modes: critical modes computed for it.
+        switch_amplitude: (min, max) amplitudes tried along a normalised mode (length units).
+        switch_offset: a switch starts at parameter_c + switch_offset (parameter_c - start), then
+            4 and 16 times as far if no stable branch is found (never past the step that crossed it).
+        method: 'natural' (Newton at a fixed parameter; branch switching) or 'arclength'
+            (pseudo-arclength through limit points; states past one are reported unstable;
+            critical points are recorded, not switched at).
+        descent: when Newton fails on a step, try an energy descent from the last state before
+            cutting the step (finds the state a fold of the branch snaps to); descent_max_it:
+            its iterations; descent_step: if set, only for steps up to this size.
+        newton_max_it: Newton iterations per solve before it counts as failed
+            (-leafshell_snes_max_it overrides).
+        newton_divergence: Newton fails as soon as its residual norm exceeds this multiple of
+            its first one (None: off).
+        newton_max_update: limit on the largest entry of each Newton update (units of the
+            unknowns; None: off; see NewtonSolver).
+        newton_reuse: Newton preconditions with the last Hessian factor (False: a
+            factorisation per Newton iteration).
+        mode_search_reuse: SLEPc's shift-invert at 0 uses the Hessian's factor (False: its own).
+        predictor: 'tangent' (dq/dparameter from the state's factor, when the stability check
+            made it) or 'secant' (through the last two states of the branch).
+        checkpoint_dir: where to write a checkpoint after every accepted state (and before
+            every move that is not a regular step from it, see Decision); None: none.
+        progress: print a line per state.
+    """
 
     step: float = 0.01
     min_step: float = 1e-6
