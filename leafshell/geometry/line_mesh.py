@@ -15,8 +15,9 @@ from dataclasses import dataclass
 
 from mpi4py import MPI
 
-from leafshell.geometry.leaf_mesh import (EDGE, LAMINA, MESH_GRADING, LeafMesh, _add_domain, _curves, _gmsh_to_dolfinx,
-                                          _set_size_field, _split_regions, _stretch_vein_cells, leaf_spec)
+from leafshell.geometry.gmsh_model import _add_domain, _curves, _set_size_field, _split_regions, _stretch_vein_cells
+from leafshell.geometry.leaf_mesh import LeafMesh, _gmsh_to_dolfinx
+from leafshell.geometry.spec import EDGE, LAMINA, MESH_GRADING, leaf_spec
 
 SHAPES = ("rectangle", "ellipse")
 

@@ -70,7 +70,7 @@ class Resolution:
 
 def mesh_resolution(leaf) -> Resolution:
     """Resolution of a built leaf (leafshell.leaf.scenario.Leaf) on its own mesh; collective."""
-    from leafshell.geometry.leaf_mesh import EDGE
+    from leafshell.geometry.spec import EDGE
 
     c, lm = leaf.config, leaf.mesh
     eps = max(c.eps0_max, critical_strain_estimate(c.h, lm.W))
