@@ -18,19 +18,19 @@ from petsc4py import PETSc
 from leafshell.compat import dolfinx
 from leafshell.compat import jit_options as compat_jit_options
 from leafshell.shell import fields
-from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
 from leafshell.shell.loads import EdgeForce, EdgeMoment, PointForce, Pressure, RodMoment
 from leafshell.shell.material import Material
 from leafshell.shell.models import get_model
 from leafshell.shell.models.base import ShellContext
 from leafshell.shell.reference import ReferenceSurface
+from leafshell.shell.supports import SupportsMixin
 from leafshell.shell.tensors import curvature, metric, unit_normal
 
 KINDS = ("stretching", "bending", "shear", "external")
 
 
 
-class ShellProblem:
+class ShellProblem(SupportsMixin):
     """The discrete shell: state ``q``, load factor ``load_factor`` and compiled forms.
 
     mesh: dolfinx mesh of the parameter domain (for koiter/fvk interior facets in parallel
@@ -209,95 +209,6 @@ class ShellProblem:
     def edge_mean(self, expr, tag, degree=4):
         """Mean of a UFL scalar over the edges tagged ``tag`` (collective; compiles a form)."""
         return self._mean(self._edge_mean_forms(expr, tag, degree))
-
-    def _dirichlet(self):
-        fdim = self.mesh.topology.dim - 1
-        bcs = []
-        zero = dolfinx.default_scalar_type(0.0)
-        self.support_dofs = []
-        for c in self.conditions:
-            if isinstance(c, FreeFloating):
-                bcs += self._rigid_mode_pins(c)
-                continue
-            facets = self.facet_tags.find(c.tag)
-            if isinstance(c, (Clamped, SimplySupported)):
-                comps = (0, 1, 2)
-            elif isinstance(c, Symmetry):
-                m = np.asarray(c.normal, dtype=float)
-                axis = int(np.argmax(np.abs(m)))
-                if not np.isclose(abs(m[axis]), np.linalg.norm(m)) or np.linalg.norm(m) == 0:
-                    raise ValueError(f"symmetry plane normal {c.normal} must be a coordinate axis")
-                comps = (axis,)
-            elif isinstance(c, FixedComponents):
-                comps = tuple(c.components)
-            else:
-                raise TypeError(f"unsupported condition {c!r}")
-            subs = [self.model.displacement_subspace(self.V, i) for i in comps]
-            subs += self.model.rotation_dirichlet(self.V, c, self.ctx, self.edge_mean)
-            for S in subs:
-                dofs = dolfinx.fem.locate_dofs_topological(S, fdim, facets)
-                bcs.append(dolfinx.fem.dirichletbc(zero, dofs, S))
-        return bcs
-
-    def nearest_vertex(self, point):
-        """Coordinates (2,) of the mesh vertex nearest to ``point`` (the same on every rank);
-        of vertices equally near (to 1e-9 relative: a symmetric mesh has such ties) the one
-        with the smallest (x, y), so that neither round-off, the units nor the number of ranks
-        decide."""
-        x = self.mesh.geometry.x[:, :2]
-        d = np.hypot(x[:, 0] - point[0], x[:, 1] - point[1]) if len(x) else np.array([np.inf])
-        nearest = self.comm.allreduce(float(d.min()), op=MPI.MIN)
-        tie = 1e-9 * max(nearest, 1e-6 * self._size())
-        candidates = [tuple(v) for v in x[d <= nearest + tie]]
-        return np.array(min(c for part in self.comm.allgather(candidates) for c in part))
-
-    def _size(self) -> float:
-        """The mesh's bounding-box diagonal (collective; computed once)."""
-        if not hasattr(self, "_mesh_size"):
-            from leafshell.solve.newton import mesh_size
-
-            self._mesh_size = mesh_size(self.mesh)
-        return self._mesh_size
-
-    def vertex_entities(self, point):
-        """Local vertex indices (owned or ghost) at exactly ``point``."""
-        self.mesh.topology.create_connectivity(0, self.mesh.topology.dim)
-        tol = 1e-10 * self._size()
-        return dolfinx.mesh.locate_entities(self.mesh, 0, lambda x: np.hypot(x[0] - point[0], x[1] - point[1]) < tol)
-
-    def _rigid_mode_pins(self, c):
-        pins = [(c.origin, (0, 1, 2)), (c.axis_point, (1, 2)), (c.side_point, (2,))]
-        pts = [self.nearest_vertex(p) for p, _ in pins]
-        a, b, s = (np.asarray(p) for p in pts)
-        cross = abs((b - a)[0] * (s - a)[1] - (b - a)[1] * (s - a)[0])
-        if cross < 1e-12 * max(1.0, np.linalg.norm(b - a) * np.linalg.norm(s - a)) or np.allclose(a, b) or np.allclose(a, s):
-            raise ValueError(f"free-floating support points {pts} must be three distinct, non-collinear vertices")
-        bcs = []
-        zero = dolfinx.default_scalar_type(0.0)
-        for p, (_, comps) in zip(pts, pins):
-            verts = self.vertex_entities(p)
-            for i in comps:
-                S = self.model.displacement_subspace(self.V, i)
-                dofs = dolfinx.fem.locate_dofs_topological(S, 0, verts)
-                bcs.append(dolfinx.fem.dirichletbc(zero, dofs, S))
-                self.support_dofs.append(dofs)
-        self.support_points = pts
-        return bcs
-
-    def _locate_point_forces(self):
-        """(local dof, force component) pairs for point forces, on the rank owning each dof."""
-        out = []
-        size_local = self.V.dofmap.index_map.size_local * self.V.dofmap.index_map_bs
-        for ld in (ld for ld in self.loads if isinstance(ld, PointForce)):
-            p = np.asarray(ld.point, dtype=float)
-            verts = self.vertex_entities(p)
-            for i, f in enumerate(ld.force):
-                dofs = dolfinx.fem.locate_dofs_topological(self.model.displacement_subspace(self.V, i), 0, verts)
-                owned = dofs[dofs < size_local]
-                if self.comm.allreduce(len(owned)) != 1:
-                    raise ValueError(f"point force at {ld.point}: the point must be a mesh vertex")
-                out += [(int(d), float(f)) for d in owned if f != 0.0]
-        return out
 
     # ---------------------------------------------------------------- evaluation
     def state_key(self) -> bytes:
