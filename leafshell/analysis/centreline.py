@@ -47,6 +47,12 @@ def plane_coordinates(points):
     Axes: u along +X and v along +Z of the frame the points are in, as far as the plane
     allows (v is the projection of e_z, u the in-plane direction normal to it). For a
     nearly straight point set the plane is arbitrary; the caller gets curvatures ~ 0.
+
+    Args:
+        points: (m, 3) positions (length, any consistent unit).
+
+    Returns:
+        (m, 2) coordinates (u, v) in the plane, about the points' centroid (length).
     """
     c = points.mean(axis=0)
     _, _, Vt = np.linalg.svd(points - c)
@@ -89,6 +95,15 @@ def fit_circle(Q):
     """Least-squares circle through 2D points Q (m, 2): (kappa, rms residual), length units.
 
     Pratt algebraic fit, then Gauss-Newton on the geometric distances. Needs m >= 3.
+
+    Args:
+        Q: (m, 2) points (length).
+
+    Returns:
+        (kappa, rms): the circle's curvature (1/length) and the RMS distance of the points
+        from it (length). Beyond a radius of STRAIGHT_RADIUS data extents the points count as a
+        line: kappa is the algebraic fit's, rms the distance from the best line. (0, 0) if all
+        points coincide.
     """
     c = Q.mean(axis=0)
     s = np.sqrt(np.mean(np.sum((Q - c) ** 2, axis=1)))
@@ -108,6 +123,13 @@ def signed_profile(x, Q):
     """Signed curvature (m,) (1/length) and |dQ/dx| (m,) of the plane curve Q (m, 2) at x.
 
     Finite differences (second order) of the tangent angle: kappa = (d theta/dx)/(ds/dx).
+
+    Args:
+        x: (m,) increasing curve parameter (length), m >= 3.
+        Q: (m, 2) points of the curve at x (length).
+
+    Returns:
+        (kappa, speed): signed curvature (1/length) and |dQ/dx| (dimensionless), each (m,).
     """
     dQ = np.gradient(Q, x, axis=0, edge_order=2)
     theta = np.unwrap(np.arctan2(dQ[:, 1], dQ[:, 0]))
@@ -120,6 +142,15 @@ def centreline_curvature(sample) -> CentrelineFit:
 
     The caller must check ``rms_residual`` before reading kappa as the curvature of an arc
     (an S has a poor circle fit), and that the sample resolves the midvein (>= 5 points).
+
+    Args:
+        sample: SurfaceSample (any frame: it is aligned first).
+
+    Returns:
+        The CentrelineFit (units there).
+
+    Raises:
+        ValueError: phi(0, 0) or its tangents are undefined (see ``canonical_frame``).
     """
     x, C, _ = centreline(rigid_align(sample))
     ok = valid(C)
@@ -141,6 +172,14 @@ def curvature_sign_changes(fit: CentrelineFit, fraction=S_FRACTION, central=S_CE
     0 for a C (one sign), 1 for an S; 0 for a midvein straight to rounding error
     (max |kappa| * length < STRAIGHT_TURNING). Noise of the positions enters as noise/h^2,
     so the caller must rule out flat, noise-dominated samples first.
+
+    Args:
+        fit: CentrelineFit of the sample.
+        fraction: significance threshold, a fraction of max |kappa|.
+        central: fraction of the midvein length read, about its middle.
+
+    Returns:
+        The number of sign changes (an int).
     """
     x, k = fit.x, fit.signed_profile
     mid, half = (x[0] + x[-1]) / 2, central * (x[-1] - x[0]) / 2

@@ -13,27 +13,28 @@ MODES = ("flat", "C-curl", "S-curl", "folded", "folded-wavy")
 class Thresholds:
     """Thresholds of ``classify`` (all dimensionless or radians).
 
-    flat_w: flat if w_max_overall / W < flat_w. 1e-3 sits well above solver and sampling
-        noise (typically <= 1e-6 W) and well below the smallest buckled shapes of interest.
-    fold_min: rad; a cross-section fold angle below this is not a fold. 0.02 rad (~1 deg)
-        raises the edge by ~W*fold/4 = 5e-3 W, i.e. clearly above flat_w: a fold that the
-        flatness test can see at all.
-    fold_dominance: folded only if fold_angle >= fold_dominance * curl_angle. Both are
-        rotation angles: the fold is the relative rotation of the lamina halves about the
-        midvein, curl_angle = integral |kappa| ds the turning of the midvein itself. A C-curl
-        carries its lamina along the arc with a nearly straight cross-section (fold ~ 0,
-        turning large); a fold keeps the midvein nearly straight (turning ~ 0). 1.0 lets
-        the larger rotation decide; it also keeps the kink a transition layer can put into
-        a strongly curled cross-section from being read as a fold.
-    s_fraction, s_central: an S needs signed-curvature excursions of both signs, each
-        beyond s_fraction (30 %) of the max |kappa| over the central s_central (80 %) of the
-        midvein -- small enough to catch an S whose two lobes differ, large enough to
-        ignore ripples of a C; the ends are excluded because free ends carry boundary
-        layers where the curvature relaxes and can overshoot.
-    wave_amp_min: folded-wavy if the edge-wave amplitude / W exceeds this (1 %): below it
-        the waves are invisible next to the fold (an edge raised by ~W*fold/4).
-    wave_n_min: and if the edge carries at least this many waves (2): a single "wave" is
-        indistinguishable from a smooth bend that the degree-4 trend did not remove.
+    Args:
+        flat_w: flat if w_max_overall / W < flat_w. 1e-3 sits well above solver and sampling
+            noise (typically <= 1e-6 W) and well below the smallest buckled shapes of interest.
+        fold_min: rad; a cross-section fold angle below this is not a fold. 0.02 rad (~1 deg)
+            raises the edge by ~W*fold/4 = 5e-3 W, i.e. clearly above flat_w: a fold that the
+            flatness test can see at all.
+        fold_dominance: folded only if fold_angle >= fold_dominance * curl_angle. Both are
+            rotation angles: the fold is the relative rotation of the lamina halves about the
+            midvein, curl_angle = integral |kappa| ds the turning of the midvein itself. A C-curl
+            carries its lamina along the arc with a nearly straight cross-section (fold ~ 0,
+            turning large); a fold keeps the midvein nearly straight (turning ~ 0). 1.0 lets
+            the larger rotation decide; it also keeps the kink a transition layer can put into
+            a strongly curled cross-section from being read as a fold.
+        s_fraction, s_central: an S needs signed-curvature excursions of both signs, each
+            beyond s_fraction (30 %) of the max |kappa| over the central s_central (80 %) of the
+            midvein -- small enough to catch an S whose two lobes differ, large enough to
+            ignore ripples of a C; the ends are excluded because free ends carry boundary
+            layers where the curvature relaxes and can overshoot.
+        wave_amp_min: folded-wavy if the edge-wave amplitude / W exceeds this (1 %): below it
+            the waves are invisible next to the fold (an edge raised by ~W*fold/4).
+        wave_n_min: and if the edge carries at least this many waves (2): a single "wave" is
+            indistinguishable from a smooth bend that the degree-4 trend did not remove.
     """
 
     flat_w: float = 1e-3
@@ -58,6 +59,17 @@ def classify(measures: dict, sample=None, thresholds: Thresholds = Thresholds())
     s_fraction/s_central and W, L are taken from it; otherwise ``measures`` must hold all
     keys of measure_all. The caller must check the measures are finite (NaN fold angles
     come from grids with < 2 columns per lamina half).
+
+    Args:
+        measures: dict from ``measure_all``.
+        sample: the SurfaceSample they were measured on, or None.
+        thresholds: the Thresholds.
+
+    Returns:
+        The mode name.
+
+    Raises:
+        KeyError: ``measures`` lacks keys the rules need (those a ``sample`` gives excepted).
     """
     t, m = thresholds, dict(measures)
     if sample is not None:
@@ -77,7 +89,14 @@ def classify(measures: dict, sample=None, thresholds: Thresholds = Thresholds())
 
 
 def mode_table(thresholds: Thresholds = Thresholds()) -> str:
-    """Text table of the classification rules, applied top to bottom, first match wins."""
+    """Text table of the classification rules, applied top to bottom, first match wins.
+
+    Args:
+        thresholds: the Thresholds whose values the table shows.
+
+    Returns:
+        The table, lines joined by newlines.
+    """
     t = thresholds
     rows = [
         ("flat", f"w_max_overall / W < {t.flat_w:g}"),

@@ -23,8 +23,16 @@ def canonical_frame(sample):
     at (0, 0) (exactly the chord for shapes mirror-symmetric about x = 0); if the chord
     is shorter than CHORD_DEGENERATE times the arc length, the midvein tangent at (0, 0).
     e_y = e_z x e_x. Tangents come from local interpolation, so position noise eps tilts the
-    frame by ~eps/h (h the grid step). Raises ValueError if phi(0, 0) or its tangents
-    are undefined.
+    frame by ~eps/h (h the grid step).
+
+    Args:
+        sample: SurfaceSample.
+
+    Returns:
+        (origin, Q): origin (3,) (length) and rotation Q (3, 3).
+
+    Raises:
+        ValueError: phi(0, 0) or its tangents are undefined (NaN).
     """
     x, C, Cy = centreline(sample)
     origin, tx = interp_at(x, C, 0.0, deriv=True)
@@ -46,8 +54,17 @@ def canonical_frame(sample):
 def rigid_align(sample):
     """The sample moved rigidly into its canonical frame (see ``canonical_frame``).
 
-    Returns a new SurfaceSample (positions in length units, NaN kept). Rotation is proper,
-    so parameter orientation is preserved: +Z is the side the normal phi_x x phi_y points to.
+    Rotation is proper, so parameter orientation is preserved: +Z is the side the normal
+    phi_x x phi_y points to.
+
+    Args:
+        sample: SurfaceSample.
+
+    Returns:
+        A new SurfaceSample with positions (X - origin) Q^T (length units, NaN kept).
+
+    Raises:
+        ValueError: phi(0, 0) or its tangents are undefined (see ``canonical_frame``).
     """
     origin, Q = canonical_frame(sample)
     return sample.with_positions((sample.X - origin) @ Q.T)
@@ -56,10 +73,15 @@ def rigid_align(sample):
 def centreline_frames(sample):
     """Local orthonormal frames along the midvein.
 
-    Returns x (m,), positions C (m, 3), unit tangent T, unit lateral B (towards +y, in the
-    tangent plane) and unit normal N = T x B, each (m, 3), for the rows where the midvein
-    point is defined (m >= 3 needed; the caller must check m). Tangents by second-order
-    finite differences of the positions along x.
+    Tangents by second-order finite differences of the positions along x.
+
+    Args:
+        sample: SurfaceSample.
+
+    Returns:
+        (x, C, T, B, N): x (m,), positions C (m, 3), unit tangent T, unit lateral B (towards
+        +y, in the tangent plane) and unit normal N = T x B, each (m, 3), for the rows where
+        the midvein point is defined. With m < 3, T, B and N are NaN: the caller checks m.
     """
     x, C, Cy = centreline(sample)
     ok = valid(C) & valid(Cy)

@@ -27,6 +27,15 @@ def w_max_cross_section(sample) -> float:
     The midvein point phi(0, 0) (Z = 0 in the canonical frame) is included, also when
     y = 0 is not a grid line. Zero for a curl whose cross-section stays straight; the
     caller divides by W and must check that the grid resolves the cross-section.
+
+    Args:
+        sample: SurfaceSample.
+
+    Returns:
+        w_max (length).
+
+    Raises:
+        ValueError: phi(0, 0) or its tangents are undefined (see ``canonical_frame``).
     """
     _, S = mid_section(rigid_align(sample))
     Z = np.append(S[valid(S), 2], 0.0)
@@ -34,7 +43,17 @@ def w_max_cross_section(sample) -> float:
 
 
 def w_max_overall(sample) -> float:
-    """Range of Z over the whole sampled surface and phi(0, 0) (length); the flatness measure."""
+    """Range of Z over the whole sampled surface and phi(0, 0); the flatness measure.
+
+    Args:
+        sample: SurfaceSample.
+
+    Returns:
+        max Z - min Z in the canonical frame (length).
+
+    Raises:
+        ValueError: phi(0, 0) or its tangents are undefined (see ``canonical_frame``).
+    """
     Z = np.append(rigid_align(sample).X[..., 2].ravel(), 0.0)
     return float(np.nanmax(Z) - np.nanmin(Z))
 
@@ -44,6 +63,16 @@ def edge_profile(sample, side=+1):
 
     For plotting (paper Fig. 4B). On non-rectangular domains the edge is the outermost
     sample of each grid row, so the caller must check that the grid resolves the boundary.
+
+    Args:
+        sample: SurfaceSample.
+        side: +1 or -1.
+
+    Returns:
+        (x, Z), arrays (m,) over the grid rows that reach the edge.
+
+    Raises:
+        ValueError: ``side`` not +1 or -1, or an undefined frame (see ``canonical_frame``).
     """
     x, _, E, _ = edge_nodes(rigid_align(sample), side)
     return x, E[:, 2]
@@ -64,6 +93,15 @@ def fold_angle(sample) -> float:
     the angle between the two outward half-lines: 0 flat, 2*beta for a V whose halves rise
     at beta, pi closed shut. The caller must check that >= 2 grid columns lie in each
     lamina half (NaN otherwise) and that the halves are roughly straight.
+
+    Args:
+        sample: SurfaceSample.
+
+    Returns:
+        The angle (rad), or NaN.
+
+    Raises:
+        ValueError: phi(0, 0) or its tangents are undefined (see ``canonical_frame``).
     """
     y, S = mid_section(rigid_align(sample))
     YZ = S[:, 1:]
@@ -85,6 +123,16 @@ def measure_all(sample, s_fraction=S_FRACTION, s_central=S_CENTRAL) -> dict:
     (length), wave_amplitude (length; the edge with the larger wave amplitude),
     curvature_sign_changes (with ``s_fraction``/``s_central``, see
     ``curvature_sign_changes``), curl_angle (total midvein turning, rad), and W, L.
+
+    Args:
+        sample: SurfaceSample.
+        s_fraction, s_central: thresholds of ``curvature_sign_changes``.
+
+    Returns:
+        The dict of the keys above.
+
+    Raises:
+        ValueError: phi(0, 0) or its tangents are undefined (see ``canonical_frame``).
     """
     aligned = rigid_align(sample)
     fit = centreline_curvature(aligned)

@@ -12,12 +12,18 @@ from numpy.polynomial import polynomial as P
 class SurfaceSample:
     """Deformed mid-surface phi(x, y) = (X, Y, Z) sampled on a structured parameter grid.
 
-    x: (nx,) increasing parameter coordinates along the midvein (length).
-    y: (ny,) increasing parameter coordinates across, symmetric about 0 (length).
-    X: (nx, ny, 3) deformed positions phi(x_i, y_j) (length); NaN outside the domain.
-    W, L: lamina width and length; R: midvein half-width (length).
     The midvein line y = 0 and the mid-length x = 0 need not be grid lines: values there
-    are interpolated. Raises ValueError on inconsistent shapes or a non-symmetric y.
+    are interpolated. Lengths in any consistent unit (e.g. mm).
+
+    Args:
+        x: (nx,) increasing parameter coordinates along the midvein (length), nx >= 5.
+        y: (ny,) increasing parameter coordinates across, symmetric about 0 (length), ny >= 5.
+        X: (nx, ny, 3) deformed positions phi(x_i, y_j) (length); NaN outside the domain.
+        W, L: lamina width and length; R: midvein half-width (length).
+
+    Raises:
+        ValueError: inconsistent shapes, fewer than 5 points in x or y, x or y not strictly
+            increasing, a non-symmetric y, or not W > 0, L > 0 and 0 <= R < W/2.
     """
 
     x: np.ndarray
@@ -44,12 +50,26 @@ class SurfaceSample:
             raise ValueError("need W > 0, L > 0 and 0 <= R < W/2")
 
     def with_positions(self, X) -> "SurfaceSample":
-        """The same grid and geometry with new positions X (nx, ny, 3)."""
+        """The same grid and geometry with new positions.
+
+        Args:
+            X: (nx, ny, 3) positions (length).
+
+        Returns:
+            A new SurfaceSample (checked as on construction).
+        """
         return SurfaceSample(self.x, self.y, X, self.W, self.L, self.R)
 
 
 def valid(points) -> np.ndarray:
-    """Mask of the finite points of an (..., 3) array."""
+    """Mask of the finite points of an (..., 3) array.
+
+    Args:
+        points: array (..., 3).
+
+    Returns:
+        Boolean array (...), True where all three coordinates are finite.
+    """
     return np.isfinite(points).all(axis=-1)
 
 
@@ -58,7 +78,16 @@ def interp_at(t, points, t0, deriv=False):
 
     ``points`` (n, 3) are given at the increasing ``t`` (n,); NaN rows are skipped.
     Local Lagrange interpolation through the 5 (t0 on a node) or 4 nearest valid
-    nodes, one-sided near the ends. Returns NaN if fewer than 2 valid nodes.
+    nodes, one-sided near the ends.
+
+    Args:
+        t: (n,) increasing curve parameter.
+        points: (n, 3) points at t.
+        t0: where to interpolate.
+        deriv: also return the derivative.
+
+    Returns:
+        The point (3,), or (point, derivative) with ``deriv``; NaN if fewer than 2 valid nodes.
     """
     t = np.asarray(t, dtype=float)
     idx = np.flatnonzero(valid(points))
@@ -76,7 +105,14 @@ def interp_at(t, points, t0, deriv=False):
 
 
 def centreline(sample):
-    """Midvein line y = 0: (x (nx,), positions (nx, 3), d phi/dy (nx, 3)); NaN where undefined."""
+    """Midvein line y = 0.
+
+    Args:
+        sample: SurfaceSample.
+
+    Returns:
+        (x (nx,), positions (nx, 3), d phi/dy (nx, 3)); NaN where undefined.
+    """
     C = np.full((sample.x.size, 3), np.nan)
     Cy = np.full_like(C, np.nan)
     for i in range(sample.x.size):
@@ -85,7 +121,14 @@ def centreline(sample):
 
 
 def mid_section(sample):
-    """Cross-section at mid-length x = 0: (y (ny,), positions (ny, 3)); NaN where undefined."""
+    """Cross-section at mid-length x = 0.
+
+    Args:
+        sample: SurfaceSample.
+
+    Returns:
+        (y (ny,), positions (ny, 3)); NaN where undefined.
+    """
     S = np.array([interp_at(sample.x, sample.X[:, j], 0.0) for j in range(sample.y.size)])
     return sample.y, S
 
@@ -93,9 +136,19 @@ def mid_section(sample):
 def edge_nodes(sample, side=+1):
     """Outermost valid node of each grid row on the side y*side > 0.
 
-    Returns x (m,), y_edge (m,), positions (m, 3) and d phi/dy there (m, 3), for the rows
-    that have one. On a rectangle this is the free edge y = side*W/2; on other domains the
-    caller must check that the grid resolves the boundary (the edge is then a staircase).
+    On a rectangle this is the free edge y = side*W/2; on other domains the caller must check
+    that the grid resolves the boundary (the edge is then a staircase).
+
+    Args:
+        sample: SurfaceSample.
+        side: +1 or -1.
+
+    Returns:
+        (x (m,), y_edge (m,), positions (m, 3), d phi/dy there (m, 3)) for the m rows with at
+        least 2 valid nodes on that side.
+
+    Raises:
+        ValueError: ``side`` not +1 or -1.
     """
     if side not in (+1, -1):
         raise ValueError("side must be +1 or -1")

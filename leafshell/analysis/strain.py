@@ -35,7 +35,15 @@ class MembraneFields:
 
 
 def metric(x, y, X) -> np.ndarray:
-    """a_ij (nx, ny, 2, 2) of the deformed grid X (nx, ny, 3) over the parameters (x, y)."""
+    """The metric a_ij of the deformed grid over the parameters (x, y), by central differences.
+
+    Args:
+        x: (nx,) and y: (ny,) parameter coordinates (length).
+        X: (nx, ny, 3) deformed positions (length).
+
+    Returns:
+        a, an array (nx, ny, 2, 2) (dimensionless).
+    """
     dX = np.gradient(np.asarray(X, float), np.asarray(x, float), np.asarray(y, float), axis=(0, 1))
     g = np.stack(dX, axis=-1)  # (nx, ny, 3, 2): columns dX/dx, dX/dy
     return np.einsum("...ki,...kj->...ij", g, g)
@@ -43,7 +51,19 @@ def metric(x, y, X) -> np.ndarray:
 
 def membrane_fields(x, y, X, *, eps0, R, E_lamina, E_vein, nu) -> MembraneFields:
     """Strain along x and membrane stresses of a leaf with a step shrinkage profile
-    (eta = 1 - eps0 for |y| >= R, 1 inside). E_lamina, E_vein: moduli (stress units)."""
+    (eta = 1 - eps0 for |y| >= R, 1 inside).
+
+    Args:
+        x, y, X: the sample grid and its deformed positions (as in :func:`metric`).
+        eps0: lamina shrinkage (dimensionless).
+        R: midvein half-width (length).
+        E_lamina, E_vein: Young's moduli (stress units, e.g. MPa).
+        nu: Poisson ratio.
+
+    Returns:
+        MembraneFields: eps_x (dimensionless), sigma_xx and sigma_yy (units of E), NaN where
+        described in the module docstring.
+    """
     x, y = np.asarray(x, float), np.asarray(y, float)
     a = metric(x, y, X)
     vein = np.abs(y)[None, :] < R

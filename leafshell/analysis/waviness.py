@@ -50,7 +50,16 @@ def edge_signal(sample, side=+1):
     lamina at the edge (the in-section direction normal to d phi/dy there, d phi/dy smoothed
     by a degree-4 fit so that the waves do not tilt it). In-plane shifts of the edge, such
     as the staircase of a non-rectangular domain on a grid, drop out to first order.
-    Returns x (m,), offset (m,) in length units, in the canonical frame.
+    Args:
+        sample: SurfaceSample.
+        side: +1 or -1.
+
+    Returns:
+        (x (m,), offset (m,)) in length units, in the canonical frame; the offsets are NaN if
+        m <= SMOOTH_DEGREE + 3.
+
+    Raises:
+        ValueError: ``side`` not +1 or -1, or an undefined frame (see ``canonical_frame``).
     """
     s = rigid_align(sample)
     xe, _, E, Ey = edge_nodes(s, side)
@@ -69,6 +78,14 @@ def amplitude_spectrum(x, signal, pad=PAD):
 
     The signal is resampled to uniform x (linear interpolation), Hann-windowed and
     zero-padded; amplitudes are corrected for the window's coherent gain.
+
+    Args:
+        x: (m,) increasing positions (length).
+        signal: (m,) values at x (length).
+        pad: least zero-padding factor of the FFT.
+
+    Returns:
+        (freq, amplitude), one-sided, each an array.
     """
     xu = np.linspace(x[0], x[-1], x.size)
     su = np.interp(xu, x, signal)
@@ -99,6 +116,17 @@ def edge_waviness(sample, side=+1) -> Waviness:
     leftovers. The caller must check that the grid has several points per wavelength
     (>= 4) and that n_waves >= 2 before trusting the wavelength (a degree-4 trend absorbs
     part of a wave longer than about half the edge).
+
+    Args:
+        sample: SurfaceSample.
+        side: +1 or -1.
+
+    Returns:
+        The Waviness; no waves (n_waves 0, wavelength inf) when the signal has too few points
+        or non-finite values (amplitude NaN), or its peak is below ZERO_AMPLITUDE * W.
+
+    Raises:
+        ValueError: ``side`` not +1 or -1, or an undefined frame (see ``canonical_frame``).
     """
     x, sig = edge_signal(sample, side)
     empty = np.array([])

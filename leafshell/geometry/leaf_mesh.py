@@ -76,7 +76,14 @@ class LeafMesh:
     region_names: dict = field(default_factory=lambda: dict(REGION_NAMES))
 
     def radius(self, x):
-        """Strip half-width R(x) (array-like x)."""
+        """Strip half-width R(x), constant beyond the midvein's ends.
+
+        Args:
+            x: array-like of x-coordinates (the mesh's length unit).
+
+        Returns:
+            R(x), a float array of the shape of ``x``.
+        """
         return self.spec.radius(x)
 
     def _owned_cells(self, tag=None):
@@ -90,7 +97,11 @@ class LeafMesh:
         return self.mesh.geometry.x[dofs]
 
     def cell_size_range(self) -> tuple[float, float]:
-        """(min, max) over all cells of the cell diameter (longest vertex-to-vertex distance); collective."""
+        """Smallest and largest cell diameter (longest vertex-to-vertex distance); collective.
+
+        Returns:
+            (min, max) over all cells of all ranks, in the mesh's length unit.
+        """
         x = self._cell_nodes(self._owned_cells())[:, :3, :2]  # the three vertices come first
         h = np.max([np.linalg.norm(x[:, i] - x[:, j], axis=1) for i, j in ((0, 1), (1, 2), (2, 0))], axis=0) \
             if len(x) else np.zeros(0)
@@ -106,6 +117,9 @@ class LeafMesh:
         the cell's eta range (eta is extreme at vertices, so a line through a cell covers at most
         that range). In a tapered strip, cells where R(x) < TIP_FLOOR * R_max at a vertex are
         left out: there the strip narrows below the cell size. Collective.
+
+        Returns:
+            The bound (a float; inf if no midvein cell is counted).
         """
         cells = self._owned_cells(MIDVEIN)
         x = self._cell_nodes(cells)[:, :3, :2]
@@ -117,9 +131,11 @@ class LeafMesh:
         return 2.0 / widest if widest > 0 else math.inf
 
     def num_cells(self) -> int:
+        """Global number of cells."""
         return self.mesh.topology.index_map(self.mesh.topology.dim).size_global
 
     def num_vertices(self) -> int:
+        """Global number of vertices."""
         return self.mesh.topology.index_map(0).size_global
 
     def describe(self) -> str:
@@ -139,28 +155,44 @@ def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
               vein_cell_aspect=1.0, h_edge=None) -> LeafMesh:
     """Triangle mesh of a leaf: lamina (cell tag LAMINA=1) with the midvein strip |y| < R(x) (MIDVEIN=2).
 
-    W, L: width (y) and length (x) of the rectangle, or the axes of the ellipse (shape="ellipse");
-    with ``outline`` (an (n, 2) closed polyline containing the origin) they default to its
-    bounding box and only describe it. R: constant strip half-width, or ``taper=(R_base, R_tip)``
-    for a linear half-width from the base (x = -L/2, or the outline's left crossing of the x-axis)
-    to the tip (R_tip may be 0: the strip then ends in a point).
-
-    h_lamina: mesh size far from the midvein. h_vein: size in and within R of the strip (default
-    2 R / cells_across_vein; in a tapered strip 2 R_max / cells_across_vein, scaled with R(x));
-    sizes grow by ``mesh_grading`` (default MESH_GRADING) per unit distance in between. The strip is split into
-    ceil(2 R_max / h_vein) >= cells_across_vein layers by guide lines y = c R(x) that are mesh
-    edges (untagged), so every line across the strip crosses at least that many cells.
-    vein_cell_aspect > 1: the layers of a constant-width strip through a rectangle or an ellipse
-    become structured bands of cells vein_cell_aspect times longer along the strip than across it,
-    and the lamina next to the strip starts from that longer size (far fewer cells; a tapered
-    strip or an outline whose layers are not four-sided bands stays isotropic).
-    order: geometric order (1 or 2). h_edge: if given, the cell size at the outer edge (where
-    edge waves live), growing by ``mesh_grading`` per unit distance from it up to h_lamina.
-
     Facets: EDGE=1 on the outer boundary, INTERFACE=2 on y = +-R(x) (interior facets). Ghost mode
-    is shared_facet. Raises ValueError before any gmsh call for parameters that cannot work, and
-    RuntimeError (on every rank) if gmsh fails. The caller checks that the mesh is fine enough
-    for its physics (e.g. the boundary layer next to the midvein).
+    is shared_facet. The strip is split into ceil(2 R_max / h_vein) >= cells_across_vein layers
+    by guide lines y = c R(x) that are mesh edges (untagged), so every line across the strip
+    crosses at least that many cells. gmsh meshes on rank 0 of ``comm``: collective. The caller
+    checks that the mesh is fine enough for its physics (e.g. the boundary layer next to the
+    midvein).
+
+    Args:
+        W, L: width (y) and length (x) of the rectangle, or the axes of the ellipse
+            (shape="ellipse"); with ``outline`` they default to its bounding box and only
+            describe it. Lengths here and below in any consistent unit (e.g. mm).
+        R: constant strip half-width (give R or ``taper``).
+        shape: "rectangle" or "ellipse".
+        h_lamina: mesh size far from the midvein.
+        h_vein: size in and within R of the strip (default 2 R / cells_across_vein; in a tapered
+            strip 2 R_max / cells_across_vein, scaled with R(x)); sizes grow by ``mesh_grading``
+            per unit distance in between.
+        taper: (R_base, R_tip) for a linear half-width from the base (x = -L/2, or the outline's
+            left crossing of the x-axis) to the tip (R_tip may be 0: the strip then ends in a point).
+        outline: an (n, 2) closed polyline containing the origin, instead of ``shape``.
+        cells_across_vein: least number of cells across the strip, an integer >= 4.
+        comm: MPI communicator of the mesh.
+        order: geometric order (1 or 2).
+        mesh_grading: increase of the mesh size per unit distance (default MESH_GRADING).
+        vein_cell_aspect: >= 1; above 1 the layers of a constant-width strip through a rectangle
+            or an ellipse become structured bands of cells vein_cell_aspect times longer along the
+            strip than across it, and the lamina next to the strip starts from that longer size
+            (far fewer cells; a tapered strip or an outline whose layers are not four-sided bands
+            stays isotropic).
+        h_edge: if given, the cell size at the outer edge (where edge waves live), growing by
+            ``mesh_grading`` per unit distance from it up to h_lamina.
+
+    Returns:
+        The LeafMesh: the dolfinx mesh, its cell and facet tags, the sizes and the LeafSpec.
+
+    Raises:
+        ValueError: before any gmsh call, for parameters that cannot work (see :func:`leaf_spec`).
+        RuntimeError: on every rank, if gmsh fails.
     """
     spec = leaf_spec(W=W, L=L, R=R, shape=shape, h_lamina=h_lamina, h_vein=h_vein, taper=taper,
                      outline=outline, cells_across_vein=cells_across_vein, order=order, mesh_grading=mesh_grading,

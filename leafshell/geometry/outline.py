@@ -16,6 +16,15 @@ def as_polygon(points) -> np.ndarray:
     A repeated closing vertex is dropped. Raises ValueError for a wrong shape, fewer than
     3 distinct vertices, non-finite values, repeated consecutive vertices, zero area or
     self-intersection. The caller checks anything about position (e.g. containing the origin).
+
+    Args:
+        points: (n, 2) array-like of vertices (x, y) in order (any consistent length unit).
+
+    Returns:
+        The polygon, an (n, 2) float array.
+
+    Raises:
+        ValueError: for the reasons above.
     """
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 2:
@@ -47,14 +56,28 @@ def _edge_str(pts, i):
 
 
 def signed_area(poly) -> float:
-    """Shoelace area of a polygon: positive when counter-clockwise (unit: length squared)."""
+    """Shoelace area of a polygon: positive when counter-clockwise.
+
+    Args:
+        poly: (n, 2) array-like of vertices.
+
+    Returns:
+        The signed area (length squared).
+    """
     p = np.asarray(poly, dtype=float)
     x, y = p[:, 0], p[:, 1]
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
 def perimeter(poly) -> float:
-    """Total edge length of a closed polygon."""
+    """Total edge length of a closed polygon.
+
+    Args:
+        poly: (n, 2) array-like of vertices.
+
+    Returns:
+        The perimeter (length).
+    """
     p = np.asarray(poly, dtype=float)
     return float(np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1).sum())
 
@@ -73,8 +96,12 @@ def _on_segment(a, b, c, tol):
 def segments_intersect(p1, p2, q1, q2, tol: float = 0.0):
     """True where closed segments p1-p2 and q1-q2 share a point (touching counts).
 
-    Arguments broadcast: arrays of shape (..., 2). ``tol`` is a length: a point closer than
-    tol to the other segment's line counts as on it.
+    Args:
+        p1, p2, q1, q2: end points, arrays of shape (..., 2) that broadcast together.
+        tol: a length: a point closer than tol to the other segment's line counts as on it.
+
+    Returns:
+        Boolean array of the broadcast shape (without the last axis).
     """
     p1, p2, q1, q2 = (np.asarray(a, dtype=float) for a in (p1, p2, q1, q2))
     lp = np.linalg.norm(p2 - p1, axis=-1)
@@ -94,6 +121,12 @@ def self_intersections(poly) -> list[tuple[int, int]]:
     Edge i joins vertex i to vertex i+1 (cyclically). Adjacent edges may only share their
     common vertex; they are reported if they fold back onto each other. O(n^2) in time and
     memory, fine for outlines of a few thousand points.
+
+    Args:
+        poly: (n, 2) array-like of vertices.
+
+    Returns:
+        The list of pairs (empty for a simple polygon).
     """
     p = np.asarray(poly, dtype=float)
     n = len(p)
@@ -114,7 +147,15 @@ def self_intersections(poly) -> list[tuple[int, int]]:
 
 
 def contains_point(poly, point) -> bool:
-    """True if ``point`` is strictly inside the polygon (points on the boundary are not)."""
+    """True if ``point`` is strictly inside the polygon (points on the boundary are not).
+
+    Args:
+        poly: (n, 2) array-like of vertices.
+        point: (x, y).
+
+    Returns:
+        A bool; a point within 1e-12 times the polygon's extent of an edge is on it (False).
+    """
     p = np.asarray(poly, dtype=float)
     x, y = float(point[0]), float(point[1])
     a, b = p, np.roll(p, -1, axis=0)
@@ -148,8 +189,17 @@ def _line_hits(p, axis: int, value: float) -> np.ndarray:
 def chord_through(poly, axis: int, point) -> tuple[float, float]:
     """The interval of the line through ``point`` along ``axis`` (0: x, 1: y) inside the polygon.
 
-    Returns (lo, hi), the nearest boundary crossings on either side of ``point``, which the
-    caller must have checked to be strictly inside (otherwise ValueError).
+    Args:
+        poly: (n, 2) array-like of vertices.
+        axis: direction of the line, 0 (x) or 1 (y).
+        point: (x, y), strictly inside the polygon.
+
+    Returns:
+        (lo, hi): the coordinates along ``axis`` of the nearest boundary crossings on either
+        side of ``point``.
+
+    Raises:
+        ValueError: ``point`` is not strictly inside.
     """
     p = np.asarray(poly, dtype=float)
     if not contains_point(p, point):
@@ -164,8 +214,13 @@ def ovate_outline(W: float, L: float, n: int = 64) -> np.ndarray:
     """An ovate leaf outline: rounded base at x = -L/2, pointed tip at x = +L/2, width W.
 
     Half-width w(s) = (W/2) * sqrt(s) (1 - s) / max, s = (x + L/2) / L, widest at s = 1/3.
-    Returns a counter-clockwise (2n, 2) polygon with the base (-L/2, 0) and tip (L/2, 0)
-    as vertices; W, L in the user's length unit.
+
+    Args:
+        W, L: width and length (any consistent unit, e.g. mm).
+        n: number of edges along each side (vertices clustered at base and tip).
+
+    Returns:
+        A counter-clockwise (2n, 2) polygon with the base (-L/2, 0) and tip (L/2, 0) as vertices.
     """
     s = 0.5 - 0.5 * np.cos(np.linspace(0.0, np.pi, n + 1))  # clustered at base and tip
     peak = np.sqrt(1 / 3) * (2 / 3)

@@ -64,7 +64,14 @@ class LeafSpec:
         return (self.R_base, self.R_tip) if self.tapered else None
 
     def radius(self, x):
-        """Half-width R(x) of the midvein strip at x (array-like), constant beyond its ends."""
+        """Half-width R(x) of the midvein strip at x, constant beyond its ends.
+
+        Args:
+            x: array-like of x-coordinates (the spec's length unit).
+
+        Returns:
+            R(x), a float array of the shape of ``x``.
+        """
         t = np.clip((np.asarray(x, dtype=float) - self.x_base) / (self.x_tip - self.x_base), 0.0, 1.0)
         return self.R_base + (self.R_tip - self.R_base) * t
 
@@ -147,9 +154,25 @@ def _vein_size(h_vein, h_lamina, r_max, n) -> float:
 def leaf_spec(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=None, taper=None, outline=None,
               cells_across_vein=_MIN_ACROSS, order=1, mesh_grading=MESH_GRADING, vein_cell_aspect=1.0,
               h_edge=None) -> LeafSpec:
-    """Check the leaf parameters of :func:`leaf_mesh` and return them as a :class:`LeafSpec`.
+    """Check the leaf parameters of :func:`leaf_mesh` and return them as a :class:`LeafSpec`. No gmsh call.
 
-    Raises ValueError with the reason for anything gmsh could not mesh as asked. No gmsh call.
+    Args:
+        W, L, R, shape, h_lamina, h_vein, taper, outline, cells_across_vein, order, mesh_grading,
+            vein_cell_aspect, h_edge: as in :func:`leaf_mesh` (lengths in any consistent unit,
+            e.g. mm).
+
+    Returns:
+        The LeafSpec: the checked values (lengths as floats), h_vein resolved (its default, at most
+        h_lamina), vein_layers = max(cells_across_vein, ceil(2 R_max / h_vein)), the midvein's
+        ends x_base and x_tip, and h_edge at most h_lamina.
+
+    Raises:
+        ValueError: with the reason, for anything gmsh could not mesh as asked: a length that is
+            not positive, R and taper both or neither, a strip that leaves no lamina on a side,
+            h_vein too coarse for cells_across_vein cells across the strip, cells_across_vein
+            not an integer >= 4, order not 1 or 2, vein_cell_aspect below 1, an unknown shape,
+            an outline that is not a simple polygon with the origin strictly inside (or comes with
+            shape='ellipse').
     """
     if isinstance(cells_across_vein, bool) or not isinstance(cells_across_vein, (int, np.integer)) \
             or cells_across_vein < _MIN_ACROSS:

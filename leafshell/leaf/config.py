@@ -98,7 +98,17 @@ def _check_single(c) -> None:
 
 
 def validate(c):
-    """Raise ValueError for any bad value (naming the key); returns c."""
+    """Check every option of ``c`` alone and the rules that tie options together.
+
+    Args:
+        c: a LeafConfig (lengths in mm and moduli in MPa by convention; any consistent units).
+
+    Returns:
+        ``c`` itself, unchanged.
+
+    Raises:
+        ValueError: for the first bad value, naming the key ('config: KEY: reason').
+    """
     _check_single(c)
     if c.R >= c.W / 2:
         _fail("R", f"midvein half-width R = {c.R} must be below W/2 = {c.W / 2}")
@@ -140,7 +150,17 @@ def _check_rod(c) -> None:
 
 
 def from_dict(d: dict):
-    """A checked LeafConfig from a flat dict; unknown keys are an error."""
+    """A checked LeafConfig from a flat dict of options (the others keep their defaults).
+
+    Args:
+        d: {option name: value}.
+
+    Returns:
+        The LeafConfig, checked by :func:`validate`.
+
+    Raises:
+        ValueError: an unknown key, or a bad value (naming the key).
+    """
     names = [f.name for f in fields(LeafConfig)]
     unknown = sorted(set(d) - set(names))
     if unknown:
@@ -181,7 +201,20 @@ def read_toml(path) -> dict:
 
 
 def load(path=None, overrides=()):
-    """Config from a TOML file (optional) and 'key=value' overrides (applied last)."""
+    """Config from a TOML file (optional) and 'key=value' overrides (applied last).
+
+    Args:
+        path: TOML file whose [leaf] table (or top level) holds the options; None: defaults.
+        overrides: 'key=value' strings, each value read as TOML (a number, true/false,
+            "text", [list]) or else as bare text.
+
+    Returns:
+        The LeafConfig, checked by :func:`validate`.
+
+    Raises:
+        ValueError: an unreadable or invalid file, keys beside [leaf] or other tables, an
+            override without '=', an unknown key or a bad value (naming the key).
+    """
     d = read_toml(path) if path is not None else {}
     for item in overrides:
         if "=" not in item:

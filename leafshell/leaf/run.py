@@ -70,12 +70,31 @@ class SurfaceSampler:
 def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, comm=None, progress=True) -> dict:
     """Run the leaf scenario; returns the summary (also written to OUT/summary.json).
 
-    Everything is checked before anything is written (leafshell.leaf.run_folder.plan: a
-    UserError on every rank). restart: resume from OUT's checkpoint (a finished run returns
-    its summary and writes nothing); overwrite: replace a run in OUT. Raises
-    ContinuationError when the path cannot go on and ComputationFailed when the final state
-    fails its re-check (no summary then; path.h5 and the checkpoint stay). The caller should
-    check summary['stable']; summary['converged'] is the final state's re-check."""
+    Everything is checked before anything is written (leafshell.leaf.run_folder.plan).
+    Collective over ``comm``. Units are the config's: lengths in mm and moduli in MPa by
+    convention (any consistent units work; only the printed labels say mm).
+
+    Args:
+        config: a checked LeafConfig (leafshell.leaf.config.load, from_dict or validate).
+        out_dir: the output folder OUT.
+        restart: resume from OUT's checkpoint (a finished run returns its summary and writes
+            nothing).
+        overwrite: replace a run in OUT.
+        comm: MPI communicator (default COMM_WORLD).
+        progress: print progress on rank 0 (notes go to stderr either way).
+
+    Returns:
+        The summary dict (eps0_c, critical, eps0_final, energy, kappa_x, w_max_over_W,
+        fold_angle, mode, stable, converged, sizes, times, counts, config). The caller should
+        check summary['stable']; summary['converged'] is the final state's re-check.
+
+    Raises:
+        UserError: on every rank, for a run that cannot start (mesh size, geometry, folder, or
+            restart with overwrite).
+        ContinuationError: when the path cannot go on.
+        ComputationFailed: when the final state fails its re-check (no summary then; path.h5
+            and the checkpoint stay).
+    """
     from mpi4py import MPI
 
     comm = comm or MPI.COMM_WORLD

@@ -13,8 +13,21 @@ LEFT, RIGHT, BOTTOM, TOP = 1, 2, 3, 4
 def rectangle(x0, x1, nx: int, ny: int, *, comm=MPI.COMM_WORLD, diagonal="crossed"):
     """Mesh of [x0[0], x1[0]] x [x0[1], x1[1]] with nx x ny cells of 2 (or 4, crossed) triangles.
 
-    Returns (mesh, facet_tags) with edges tagged LEFT=1 (x = x0), RIGHT=2, BOTTOM=3 (y = y0),
-    TOP=4. Ghost mode is shared_facet (needed by interior-facet integrals in parallel).
+    Ghost mode is shared_facet (needed by interior-facet integrals in parallel). Collective.
+
+    Args:
+        x0, x1: (x, y) of the lower-left and upper-right corners, lengths in any consistent
+            unit (e.g. mm); the caller checks x1 > x0 in both coordinates.
+        nx, ny: numbers of cells along x and y.
+        comm: MPI communicator of the mesh.
+        diagonal: name of a dolfinx.mesh.DiagonalType ('crossed', 'right', 'left', ...).
+
+    Returns:
+        (mesh, facet_tags), the edges tagged LEFT=1 (x = x0), RIGHT=2, BOTTOM=3 (y = y0), TOP=4.
+
+    Raises:
+        ValueError: nx or ny below 1.
+        AttributeError: an unknown diagonal name.
     """
     if nx < 1 or ny < 1:
         raise ValueError(f"need at least one cell per direction, got {nx} x {ny}")

@@ -11,7 +11,13 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class PointForce:
-    """Force vector (3,) at a point of the parameter domain, which must be a mesh vertex."""
+    """Force vector (3,) at a point of the parameter domain, which must be a mesh vertex.
+
+    Args:
+        point: (x, y) in the parameter plane (mesh length units); ShellProblem raises
+            ValueError if it is not a mesh vertex.
+        force: (3,) force (force units, e.g. N).
+    """
 
     point: tuple
     force: tuple
@@ -19,7 +25,12 @@ class PointForce:
 
 @dataclass(frozen=True)
 class EdgeForce:
-    """Force per unit length (3,) on edges tagged ``tag``."""
+    """Force per unit length (3,) on edges tagged ``tag``.
+
+    Args:
+        tag: facet tag of the edges.
+        force: (3,) force per unit length of the parameter edge (e.g. N/mm).
+    """
 
     tag: int
     force: tuple
@@ -31,6 +42,11 @@ class EdgeMoment:
 
     Its work is moment times the rotation angle of the edge about ``axis``, measured from
     the reference configuration without a branch cut (angles beyond pi are fine).
+
+    Args:
+        tag: facet tag of the edges.
+        axis: (3,) axis of the rotation.
+        moment: moment per unit length of the parameter edge (e.g. N mm/mm).
     """
 
     tag: int
@@ -41,8 +57,15 @@ class EdgeMoment:
 @dataclass(frozen=True)
 class RodMoment:
     """Concentrated moment (force x length) about the 3D ``axis`` on a rod (ShellProblem's
-    ``rod``) at its line vertex nearest ``point``, usually an end. Its work is moment times the
-    rotation angle of the rod's tangent about ``axis`` from the reference (within pi of it)."""
+    ``rod``) at an end ``point`` of its line. Its work is moment times the rotation angle of the
+    rod's tangent about ``axis`` from the reference (within pi of it).
+
+    Args:
+        point: (x, y), an end of the rod's line (mesh length units): ShellProblem
+            raises ValueError for any other point.
+        axis: (3,) axis of the rotation.
+        moment: the moment (force x length, e.g. N mm).
+    """
 
     point: tuple
     axis: tuple
@@ -51,6 +74,10 @@ class RodMoment:
 
 @dataclass(frozen=True)
 class Pressure:
-    """Dead pressure along the reference normal n0, per unit reference area."""
+    """Dead pressure along the reference normal n0, per unit reference area.
+
+    Args:
+        value: pressure (force / length^2, e.g. MPa), positive along n0.
+    """
 
     value: float

@@ -10,8 +10,18 @@ from typing import Any
 class Material:
     """Material and thickness of the shell, each a number, a UFL expression or a {cell_tag: value} dict.
 
-    thickness: h (length units); young: E (force / length^2); poisson: nu in (-1, 0.5].
-    Numbers are checked here; expressions and fields are the caller's responsibility.
+    Numbers (also a dict's values) are checked here; expressions and fields are the caller's
+    responsibility. A dict needs the cell tags of the ShellProblem it is used in.
+
+    Args:
+        thickness: h, a length (any consistent unit, e.g. mm).
+        young: Young's modulus E, force / length^2 (e.g. MPa = N/mm^2).
+        poisson: Poisson ratio nu in (-1, 0.5].
+        shear_factor: transverse shear correction factor (used by naghdi only).
+
+    Raises:
+        ValueError: a thickness or Young's modulus that is not positive, or a Poisson ratio
+            outside (-1, 0.5].
     """
 
     thickness: Any

@@ -33,15 +33,36 @@ KINDS = ("stretching", "bending", "shear", "external")
 class ShellProblem(SupportsMixin):
     """The discrete shell: state ``q``, load factor ``load_factor`` and compiled forms.
 
-    mesh: dolfinx mesh of the parameter domain (for koiter/fvk interior facets in parallel
-      it must use ghost mode shared_facet, the default of dolfinx's mesh constructors);
-    model: 'naghdi', 'koiter', 'fvk' or a model instance; model_options: its keywords;
-    reference: ReferenceSurface (default plane); abar, bbar: target metric and curvature as
-      UFL 2x2 (default those of the reference); material: Material;
-    cell_tags / facet_tags: MeshTags for regions and edges; region_names: {tag: name};
-    conditions: boundary conditions (leafshell.shell.conditions); loads: leafshell.shell.loads;
-    rod: a leafshell.shell.rod.Rod tied to the shell along its line (koiter, fvk), its energy
-      reported as the region 'midvein'; its facets are added to ``facet_tags``.
+    Construction is collective (every rank of ``mesh.comm``) and compiles the forms. Units are
+    the caller's, consistent: lengths in any unit (e.g. mm), moduli in force / length^2 (e.g.
+    MPa); energies are then in force x length. Attributes for the caller: ``q`` (the state, a
+    Function of ``V``), ``u`` (its displacement part, UFL), ``load_factor`` (a Constant, 0 at
+    first, that scales every load), ``bcs`` (the Dirichlet conditions) and ``comm``.
+
+    Args:
+        mesh: dolfinx mesh of the 2D parameter domain (for koiter/fvk interior facets in
+            parallel it must use ghost mode shared_facet, the default of dolfinx's mesh constructors).
+        material: Material (thickness, Young's modulus, Poisson ratio).
+        model: 'naghdi', 'koiter', 'fvk' or a model instance.
+        model_options: keywords of the model named by ``model`` (unused with an instance).
+        reference: ReferenceSurface (default: the plane).
+        abar, bbar: target metric and curvature as UFL 2x2 (default: those of the reference).
+        cell_tags, facet_tags: MeshTags of the regions and of the edges (conditions and loads
+            on tagged edges need ``facet_tags``).
+        region_names: {cell tag: name} for :meth:`energies` (default 'region<tag>').
+        conditions: boundary conditions (leafshell.shell.conditions).
+        loads: loads (leafshell.shell.loads), each scaled by ``load_factor``.
+        jit_options: overrides of the form-compiler options (leafshell.compat.jit_options).
+        rod: a leafshell.shell.rod.Rod tied to the shell along its line (koiter, fvk), its energy
+            reported as the region 'midvein'; its facets are added to ``facet_tags``.
+
+    Raises:
+        ValueError: an unknown model (or fvk on a curved reference); edge tags of conditions
+            or loads missing from ``facet_tags``; a Symmetry normal that is not a coordinate
+            axis; free-floating support points that are not three distinct, non-collinear
+            vertices; a point force off the mesh vertices; a RodMoment without a rod; a rod
+            line without mesh edges.
+        TypeError: an unsupported condition or load.
     """
 
     def __init__(self, mesh, *, material: Material, model="koiter", model_options=None, reference=None,
@@ -129,8 +150,18 @@ class ShellProblem(SupportsMixin):
         return {names.get(t, f"region{t}"): t for t in tags}
 
     def measure(self, kind, degree, tag=None, scheme=None):
-        """UFL measure 'dx', 'ds' or 'dS' with an explicit quadrature degree (and tag, and a
-        quadrature rule such as 'vertex')."""
+        """UFL measure 'dx', 'ds' or 'dS' with an explicit quadrature degree.
+
+        Args:
+            kind: 'dx' (cells, over ``cell_tags``), 'ds' (boundary facets, over ``facet_tags``)
+                or 'dS' (interior facets; tagged only along a rod's line).
+            degree: quadrature degree.
+            tag: restrict to the cells or facets with this tag (None: all).
+            scheme: a quadrature rule such as 'vertex' (None: the default rule).
+
+        Returns:
+            The ufl.Measure.
+        """
         # interior facets carry tags only along a rod's line: other problems keep untagged dS
         data = {"dx": self.cell_tags, "ds": self.facet_tags, "dS": self.facet_tags if self.rod_line is not None else None}[kind]
         metadata = {"quadrature_degree": degree} if scheme is None else \
@@ -207,22 +238,41 @@ class ShellProblem(SupportsMixin):
         return val / length
 
     def edge_mean(self, expr, tag, degree=4):
-        """Mean of a UFL scalar over the edges tagged ``tag`` (collective; compiles a form)."""
+        """Mean of a UFL scalar over the edges tagged ``tag`` (collective; compiles a form).
+
+        Args:
+            expr: UFL scalar expression on the mesh.
+            tag: facet tag of the edges.
+            degree: quadrature degree.
+
+        Returns:
+            The integral of ``expr`` over the edges divided by their length (a float).
+        """
         return self._mean(self._edge_mean_forms(expr, tag, degree))
 
     # ---------------------------------------------------------------- evaluation
     def state_key(self) -> bytes:
-        """Digest of what the Jacobian depends on and a solve changes: the state q (this
-        rank's entries) and the values of the forms' Constants (load factor, shrinkage, ...).
-        Local: compare it on every rank (leafshell.solve.stability does)."""
+        """Digest of what the Jacobian depends on and a solve changes.
+
+        Returns:
+            16 bytes hashing the state q (this rank's entries) and the values of the forms'
+            Constants (load factor, shrinkage, ...). Local: compare it on every rank
+            (leafshell.solve.stability does).
+        """
         h = hashlib.blake2b(self.q.x.array.tobytes(), digest_size=16)
         for c in self._constants:
             h.update(np.asarray(c.value).tobytes())
         return h.digest()
 
     def action_form(self, w):
-        """The compiled form of the Jacobian's action on the Function ``w`` (of V): assembling
-        it gives H(q) w without a matrix (compiled once per w)."""
+        """The compiled form of the Jacobian's action on ``w``, compiled once per ``w``.
+
+        Args:
+            w: a Function of ``V``.
+
+        Returns:
+            The dolfinx form whose assembly gives H(q) w without a matrix.
+        """
         key = id(w)
         if key not in self._action_forms:
             self._action_forms[key] = (w, dolfinx.fem.form(ufl.action(self._jacobian_ufl, w),
@@ -230,15 +280,23 @@ class ShellProblem(SupportsMixin):
         return self._action_forms[key][1]
 
     def force_scale(self) -> float:
-        """The problem's own force scale (force units): the membrane stiffness integrated over
-        the reference surface, int E h dS, divided by the mesh's size. Absolute tolerances on
-        the residual are relative to it, so they hold in any units. Collective."""
+        """The problem's own force scale. Collective.
+
+        Returns:
+            The membrane stiffness integrated over the reference surface, int E h dS, divided by
+            the mesh's bounding-box diagonal (force units). Absolute tolerances on the residual
+            are relative to it, so they hold in any units.
+        """
         stiffness = self.comm.allreduce(dolfinx.fem.assemble_scalar(self._scale_form))
         return abs(stiffness) / self._size()
 
     def elastic_energy(self) -> float:
-        """The stored elastic energy (stretching + bending + shear, no load work); never
-        negative for a coercive discretisation. Collective."""
+        """The stored elastic energy at the current state. Collective.
+
+        Returns:
+            Stretching + bending + shear (no load work), force x length; never negative for a
+            coercive discretisation.
+        """
         self._weights.value[:] = 1.0
         self._weights.value[KINDS.index("external")] = 0.0
         try:
@@ -247,12 +305,20 @@ class ShellProblem(SupportsMixin):
             self._weights.value[:] = 1.0
 
     def point_work(self) -> float:
-        """Work of the point forces at unit load factor (collective)."""
+        """Work of the point forces at unit load factor (collective).
+
+        Returns:
+            sum of force . displacement over the point forces (force x length).
+        """
         x = self.q.x.array
         return self.comm.allreduce(sum(f * x[d] for d, f in self._point_dofs))
 
     def add_point_forces(self, b):
-        """Subtract load_factor * point forces from an assembled residual (owned entries)."""
+        """Subtract load_factor * point forces from an assembled residual (owned entries).
+
+        Args:
+            b: PETSc vector of the residual, changed in place.
+        """
         if self._point_dofs:
             lam = float(self.load_factor.value)
             arr = b.getArray()
@@ -260,8 +326,14 @@ class ShellProblem(SupportsMixin):
                 arr[d] -= lam * f
 
     def assemble_residual(self, b=None):
-        """Residual vector dE/dq at the current state, point forces included, no Dirichlet rows
-        touched (a new vector unless ``b`` is given). The caller destroys it."""
+        """Residual vector dE/dq at the current state, point forces included. Collective.
+
+        Args:
+            b: PETSc vector to assemble into (None: a new one).
+
+        Returns:
+            The vector (force units), Dirichlet rows not touched. The caller destroys it.
+        """
         from leafshell.compat import petsc_vector
 
         b = petsc_vector(self.residual_form) if b is None else b
@@ -273,9 +345,13 @@ class ShellProblem(SupportsMixin):
         return b
 
     def support_reactions(self) -> tuple[float, float]:
-        """(max |reaction| at the free-floating support dofs, max |residual| over all dofs) at the
-        current state, both in force units. At a true equilibrium of a free body the first is at
-        round-off level of the second's scale; compare them. Collective."""
+        """Reactions of the free-floating support at the current state. Collective.
+
+        Returns:
+            (max |reaction| at the support dofs, max |residual| over all dofs), both in force
+            units. At a true equilibrium of a free body the first is at round-off level of the
+            second's scale: the caller compares them.
+        """
         b = self.assemble_residual()
         arr = b.getArray(readonly=True)
         n = len(arr)
@@ -285,13 +361,23 @@ class ShellProblem(SupportsMixin):
         return self.comm.allreduce(local, op=MPI.MAX), scale
 
     def energy(self) -> float:
-        """Total potential energy at the current state (collective; ghosts must be up to date)."""
+        """Total potential energy at the current state (collective; ghosts must be up to date).
+
+        Returns:
+            Elastic energy minus load_factor times the work of the loads (force x length).
+        """
         e = self.comm.allreduce(dolfinx.fem.assemble_scalar(self.energy_form))
         return e - float(self.load_factor.value) * self.point_work()
 
     def energies(self) -> dict:
-        """Energy split {kind: {region: value, 'total': value}}, kinds stretching, bending,
-        shear (naghdi only) and external (minus the work of the loads). Collective."""
+        """The energy split by kind and region at the current state. Collective.
+
+        Returns:
+            {kind: {region: value, 'total': value}} (force x length), kinds stretching, bending,
+            shear (naghdi only) and external (minus the work of the loads, point forces as
+            region 'points'); regions named by ``region_names`` ('all' without cell tags), and
+            'midvein' for a rod.
+        """
         out = {}
         kinds = [k for k in KINDS if k != "shear" or self.model.has_shear]
         saved_chi = self._chi.x.array.copy()
@@ -322,10 +408,11 @@ class ShellProblem(SupportsMixin):
         return out
 
     def after_step(self):
-        """Call after each accepted step: re-centres the branch of the edge-moment angles."""
+        """Call after each accepted step: re-centres the branch of the edge-moment angles (collective)."""
         for ref, forms in self._moment_refs:
             ref.value = self._mean(forms)
 
     @property
     def num_dofs(self) -> int:
+        """Global number of unknowns (the size of ``q`` over all ranks)."""
         return self.V.dofmap.index_map.size_global * self.V.dofmap.index_map_bs

@@ -17,8 +17,11 @@ import ufl
 class ReferenceSurface:
     """phi0 as a function of the UFL SpatialCoordinate x of the parameter mesh.
 
-    name: used in messages; flat: True when phi0 = (x, y, 0) (required by the fvk model);
-    smooth: False when phi0 has slope jumps across cell facets (a Lagrange field).
+    Args:
+        name: used in messages.
+        phi0: callable x -> UFL 3-vector phi0(x) (lengths in the mesh's unit).
+        flat: True when phi0 = (x, y, 0) (required by the fvk model).
+        smooth: False when phi0 has slope jumps across cell facets (a Lagrange field).
     """
 
     name: str
@@ -31,12 +34,26 @@ class ReferenceSurface:
 
     @staticmethod
     def plane() -> "ReferenceSurface":
-        """phi0(x, y) = (x, y, 0)."""
+        """phi0(x, y) = (x, y, 0).
+
+        Returns:
+            The flat ReferenceSurface 'plane'.
+        """
         return ReferenceSurface("plane", lambda x: ufl.as_vector([x[0], x[1], 0.0]), flat=True)
 
     @staticmethod
     def cylinder(radius: float) -> "ReferenceSurface":
-        """phi0(theta, y) = (r sin theta, y, r cos theta): parameter xi_1 is the angle (rad)."""
+        """phi0(theta, y) = (r sin theta, y, r cos theta): parameter xi_1 is the angle (rad).
+
+        Args:
+            radius: r, a length (any consistent unit, e.g. mm).
+
+        Returns:
+            The ReferenceSurface 'cylinder(r=...)'.
+
+        Raises:
+            ValueError: radius not positive.
+        """
         r = float(radius)
         if r <= 0:
             raise ValueError(f"cylinder radius must be positive, got {radius}")
@@ -47,12 +64,31 @@ class ReferenceSurface:
     @staticmethod
     def graph(w, name="graph") -> "ReferenceSurface":
         """phi0(x, y) = (x, y, w(x, y)) for a Lagrange Function w (an imperfection; C0, so the
-        slope jumps across facets are part of the stress-free shape)."""
+        slope jumps across facets are part of the stress-free shape).
+
+        Args:
+            w: scalar Lagrange Function on the mesh, the height (mesh length units).
+            name: used in messages.
+
+        Returns:
+            A non-smooth ReferenceSurface.
+        """
         return ReferenceSurface(name, lambda x: ufl.as_vector([x[0], x[1], w]), smooth=False)
 
     @staticmethod
     def sphere(radius: float) -> "ReferenceSurface":
-        """Spherical cap as a graph over the plane: phi0 = (x, y, sqrt(r^2 - x^2 - y^2) - r)."""
+        """Spherical cap as a graph over the plane: phi0 = (x, y, sqrt(r^2 - x^2 - y^2) - r).
+
+        Args:
+            radius: r, a length (any consistent unit, e.g. mm); the caller checks that the
+                parameter domain lies inside x^2 + y^2 < r^2.
+
+        Returns:
+            The ReferenceSurface 'sphere(r=...)'.
+
+        Raises:
+            ValueError: radius not positive.
+        """
         r = float(radius)
         if r <= 0:
             raise ValueError(f"sphere radius must be positive, got {radius}")

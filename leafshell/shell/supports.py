@@ -49,10 +49,17 @@ class SupportsMixin:
         return bcs
 
     def nearest_vertex(self, point):
-        """Coordinates (2,) of the mesh vertex nearest to ``point`` (the same on every rank);
-        of vertices equally near (to 1e-9 relative: a symmetric mesh has such ties) the one
-        with the smallest (x, y), so that neither round-off, the units nor the number of ranks
-        decide."""
+        """The mesh vertex nearest to ``point``, the same on every rank (collective).
+
+        Of vertices equally near (to 1e-9 relative: a symmetric mesh has such ties) the one with
+        the smallest (x, y), so that neither round-off, the units nor the number of ranks decide.
+
+        Args:
+            point: (x, y) in the parameter plane (mesh length units).
+
+        Returns:
+            Coordinates (2,) of the vertex.
+        """
         x = self.mesh.geometry.x[:, :2]
         d = np.hypot(x[:, 0] - point[0], x[:, 1] - point[1]) if len(x) else np.array([np.inf])
         nearest = self.comm.allreduce(float(d.min()), op=MPI.MIN)
@@ -69,7 +76,16 @@ class SupportsMixin:
         return self._mesh_size
 
     def vertex_entities(self, point):
-        """Local vertex indices (owned or ghost) at exactly ``point``."""
+        """Local vertex indices (owned or ghost) at ``point`` (to 1e-10 of the mesh's size).
+
+        Collective on the first call of a problem (it measures the mesh).
+
+        Args:
+            point: (x, y) in the parameter plane (mesh length units).
+
+        Returns:
+            int32 array of this rank's vertices there, empty if none: the caller checks.
+        """
         self.mesh.topology.create_connectivity(0, self.mesh.topology.dim)
         tol = 1e-10 * self._size()
         return dolfinx.mesh.locate_entities(self.mesh, 0, lambda x: np.hypot(x[0] - point[0], x[1] - point[1]) < tol)
