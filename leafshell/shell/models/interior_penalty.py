@@ -8,6 +8,13 @@ cell height across the facet (|T| / |F|, right for stretched cells) and max(D J)
 bending stiffness of the two sides (robust to jumps in thickness and modulus). Rotation
 conditions on boundary edges use the same terms with the slope relative to its target
 (Nitsche's method). alpha must be large enough for coercivity (about 10 or more for P2).
+
+The slope jump, the cell height and the facet length are measured in the reference
+surface's metric a0 = F0^T F0, not in the parameter domain: the penalty carries the factor
+(t.a0 t / det a0)^2 (t the facet's unit tangent in the parameter domain), which is 1 on a
+flat reference phi0 = (x, y, 0) and makes the discretisation the same for any affine
+reparameterisation (a plate meshed on a domain stretched s times in one direction gives the
+same deflection, and stays coercive for s < 1).
 """
 
 from __future__ import annotations
@@ -22,13 +29,23 @@ def normal_moment(M, nu_f):
     return ufl.dot(nu_f, M * nu_f)
 
 
+def metric_factor(F0, nu_f):
+    """(t.a0 t / det a0)^2 with a0 = F0^T F0 and t the unit facet tangent (nu_f turned by 90
+    degrees): converts the parameter-domain penalty D J [[s]]^2 / h_F into the same measured
+    on the reference surface (slope per surface length, surface cell height and facet length)."""
+    a0 = F0.T * F0
+    t = ufl.as_vector([-nu_f[1], nu_f[0]])
+    return (ufl.inner(t, a0 * t) / ufl.det(a0)) ** 2
+
+
 def interior_terms(ctx, M, jump_s, alpha, degree):
     """The interior-facet bending terms for a slope jump ``jump_s`` (a dS-restricted scalar)."""
     nu_f = ufl.FacetNormal(ctx.mesh)
     h_f = ufl.avg(ufl.CellVolume(ctx.mesh)) / ufl.avg(ufl.FacetArea(ctx.mesh))  # cell height across the facet
     Mnn = normal_moment(M, nu_f)
     DJ = ctx.D * ctx.J
-    penalty = alpha * ufl.max_value(DJ("+"), DJ("-")) / h_f
+    g = metric_factor(ufl.avg(ctx.F0), nu_f("+"))
+    penalty = alpha * ufl.max_value(DJ("+"), DJ("-")) * g / h_f
     return FacetTerm("bending", -ufl.avg(Mnn) * jump_s + 0.5 * penalty * jump_s**2, "dS", degree)
 
 
@@ -37,7 +54,7 @@ def boundary_terms(ctx, M, slope, alpha, degree, tag):
     nu_f = ufl.FacetNormal(ctx.mesh)
     h = ufl.CellVolume(ctx.mesh) / ufl.FacetArea(ctx.mesh)
     Mnn = normal_moment(M, nu_f)
-    penalty = alpha * ctx.D * ctx.J / h
+    penalty = alpha * ctx.D * ctx.J * metric_factor(ctx.F0, nu_f) / h
     return FacetTerm("bending", -Mnn * slope + 0.5 * penalty * slope**2, "ds", degree, tag)
 
 
