@@ -54,9 +54,7 @@ class ReferenceSurface:
         Raises:
             ValueError: radius not positive.
         """
-        r = float(radius)
-        if r <= 0:
-            raise ValueError(f"cylinder radius must be positive, got {radius}")
+        r = _radius("cylinder", radius)
         return ReferenceSurface(
             f"cylinder(r={r:g})", lambda x: ufl.as_vector([r * ufl.sin(x[0]), x[1], r * ufl.cos(x[0])])
         )
@@ -89,9 +87,14 @@ class ReferenceSurface:
         Raises:
             ValueError: radius not positive.
         """
-        r = float(radius)
-        if r <= 0:
-            raise ValueError(f"sphere radius must be positive, got {radius}")
-        return ReferenceSurface(
-            f"sphere(r={r:g})", lambda x: ufl.as_vector([x[0], x[1], ufl.sqrt(r**2 - x[0] ** 2 - x[1] ** 2) - r])
-        )
+        r = _radius("sphere", radius)
+        cap = lambda x: ufl.as_vector([x[0], x[1], ufl.sqrt(r**2 - x[0] ** 2 - x[1] ** 2) - r])  # noqa: E731
+        return ReferenceSurface(f"sphere(r={r:g})", cap)
+
+
+def _radius(kind: str, radius) -> float:
+    """radius as a float; ValueError unless it is positive."""
+    r = float(radius)
+    if not r > 0:
+        raise ValueError(f"{kind} radius must be positive, got {radius}")
+    return r

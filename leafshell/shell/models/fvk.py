@@ -11,7 +11,7 @@ import ufl
 
 from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
 from leafshell.shell.models import interior_penalty as ip
-from leafshell.shell.models.base import CellTerm, ModelTerms
+from leafshell.shell.models.base import ModelTerms
 
 
 class FvKModel(ip.DisplacementModel):
@@ -32,10 +32,7 @@ class FvKModel(ip.DisplacementModel):
             raise ValueError("the fvk model needs a flat reference surface (ReferenceSurface.plane())")
         a, b = self.kinematics(ctx, q)
         deg = self.quadrature
-        alpha = ip.penalty_constant(ctx.mesh, self.penalty)
-        out = ModelTerms()
-        out.cells.append(CellTerm("stretching", ctx.stretching_density(a), deg))
-        out.cells.append(CellTerm("bending", ctx.bending_density(b), deg))
+        out, alpha = self.cell_terms(ctx, a, b)
         nu_f = ufl.FacetNormal(ctx.mesh)
         gw = ufl.grad(q[2])
         jump_s = ufl.dot(gw("+"), nu_f("+")) + ufl.dot(gw("-"), nu_f("-"))

@@ -11,7 +11,7 @@ import ufl
 
 from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
 from leafshell.shell.models import interior_penalty as ip
-from leafshell.shell.models.base import CellTerm, ModelTerms
+from leafshell.shell.models.base import ModelTerms
 from leafshell.shell.tensors import curvature, metric, unit_normal
 
 
@@ -34,10 +34,7 @@ class KoiterModel(ip.DisplacementModel):
     def terms(self, ctx, q, conditions) -> ModelTerms:
         phi, F, n, a, b = self.kinematics(ctx, q)
         deg = self.quadrature
-        alpha = ip.penalty_constant(ctx.mesh, self.penalty)
-        out = ModelTerms()
-        out.cells.append(CellTerm("stretching", ctx.stretching_density(a), deg))
-        out.cells.append(CellTerm("bending", ctx.bending_density(b), deg))
+        out, alpha = self.cell_terms(ctx, a, b)
         nu_f = ufl.FacetNormal(ctx.mesh)
         navg = ufl.avg(n)
         jump_s = ufl.dot(navg, F("+") * nu_f("+")) + ufl.dot(navg, F("-") * nu_f("-"))
