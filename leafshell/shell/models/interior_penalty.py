@@ -12,7 +12,7 @@ conditions on boundary edges use the same terms with the slope relative to its t
 The slope jump, the cell height and the facet length are measured in the reference
 surface's metric a0 = F0^T F0, not in the parameter domain: the penalty carries the factor
 (t.a0 t / det a0)^2 (t the facet's unit tangent in the parameter domain), which is 1 on a
-flat reference phi0 = (x, y, 0) and makes the discretisation the same for any affine
+flat reference phi0 = (x, y, 0) (left out there) and makes the discretisation the same for any affine
 reparameterisation (a plate meshed on a domain stretched s times in one direction gives the
 same deflection, and stays coercive for s < 1).
 """
@@ -44,8 +44,9 @@ def interior_terms(ctx, M, jump_s, alpha, degree):
     h_f = ufl.avg(ufl.CellVolume(ctx.mesh)) / ufl.avg(ufl.FacetArea(ctx.mesh))  # cell height across the facet
     Mnn = normal_moment(M, nu_f)
     DJ = ctx.D * ctx.J
-    g = metric_factor(ufl.avg(ctx.F0), nu_f("+"))
-    penalty = alpha * ufl.max_value(DJ("+"), DJ("-")) * g / h_f
+    penalty = alpha * ufl.max_value(DJ("+"), DJ("-")) / h_f
+    if not ctx.flat:  # on phi0 = (x, y, 0) the factor is 1: the flat forms stay as small as they are
+        penalty = penalty * metric_factor(ctx.F0("+"), nu_f("+"))  # one side: a weight, not a measure
     return FacetTerm("bending", -ufl.avg(Mnn) * jump_s + 0.5 * penalty * jump_s**2, "dS", degree)
 
 
@@ -54,7 +55,9 @@ def boundary_terms(ctx, M, slope, alpha, degree, tag):
     nu_f = ufl.FacetNormal(ctx.mesh)
     h = ufl.CellVolume(ctx.mesh) / ufl.FacetArea(ctx.mesh)
     Mnn = normal_moment(M, nu_f)
-    penalty = alpha * ctx.D * ctx.J * metric_factor(ctx.F0, nu_f) / h
+    penalty = alpha * ctx.D * ctx.J / h
+    if not ctx.flat:
+        penalty = penalty * metric_factor(ctx.F0, nu_f)
     return FacetTerm("bending", -Mnn * slope + 0.5 * penalty * slope**2, "ds", degree, tag)
 
 
