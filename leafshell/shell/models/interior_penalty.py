@@ -12,7 +12,8 @@ conditions on boundary edges use the same terms with the slope relative to its t
 The slope jump, the cell height and the facet length are measured in the reference
 surface's metric a0 = F0^T F0, not in the parameter domain: the penalty carries the factor
 (t.a0 t / det a0)^2 (t the facet's unit tangent in the parameter domain), which is 1 on a
-flat reference phi0 = (x, y, 0) (left out there) and makes the discretisation the same for any affine
+flat reference phi0 = (x, y, 0) (left out there, and for graph imperfections of the plane:
+measured_on_surface) and makes the discretisation the same for any affine
 reparameterisation (a plate meshed on a domain stretched s times in one direction gives the
 same deflection, and stays coercive for s < 1).
 """
@@ -38,6 +39,14 @@ def metric_factor(F0, nu_f):
     return (ufl.inner(t, a0 * t) / ufl.det(a0)) ** 2
 
 
+def measured_on_surface(ctx) -> bool:
+    """Whether the penalty carries metric_factor: on smooth, non-flat references (cylinders,
+    spheres, reparameterised planes). The plane's factor is 1 and is left out (its forms stay
+    as they are); a graph imperfection of the plane (a Lagrange height, slopes of order its
+    amplitude over its wavelength) keeps the plane's parameter-domain penalty."""
+    return not ctx.flat and ctx.smooth
+
+
 def interior_terms(ctx, M, jump_s, alpha, degree):
     """The interior-facet bending terms for a slope jump ``jump_s`` (a dS-restricted scalar)."""
     nu_f = ufl.FacetNormal(ctx.mesh)
@@ -45,7 +54,7 @@ def interior_terms(ctx, M, jump_s, alpha, degree):
     Mnn = normal_moment(M, nu_f)
     DJ = ctx.D * ctx.J
     penalty = alpha * ufl.max_value(DJ("+"), DJ("-")) / h_f
-    if not ctx.flat:  # on phi0 = (x, y, 0) the factor is 1: the flat forms stay as small as they are
+    if measured_on_surface(ctx):
         penalty = penalty * metric_factor(ctx.F0("+"), nu_f("+"))  # one side: a weight, not a measure
     return FacetTerm("bending", -ufl.avg(Mnn) * jump_s + 0.5 * penalty * jump_s**2, "dS", degree)
 
@@ -56,7 +65,7 @@ def boundary_terms(ctx, M, slope, alpha, degree, tag):
     h = ufl.CellVolume(ctx.mesh) / ufl.FacetArea(ctx.mesh)
     Mnn = normal_moment(M, nu_f)
     penalty = alpha * ctx.D * ctx.J / h
-    if not ctx.flat:
+    if measured_on_surface(ctx):
         penalty = penalty * metric_factor(ctx.F0, nu_f)
     return FacetTerm("bending", -Mnn * slope + 0.5 * penalty * slope**2, "ds", degree, tag)
 
