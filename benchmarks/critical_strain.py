@@ -25,7 +25,7 @@ import numpy as np
 from mpi4py import MPI
 
 from leafshell.leaf.config import LeafConfig, validate
-from leafshell.io.atomic import write_text
+from leafshell.io.tables import write_csv
 from leafshell.leaf.critical import critical_strain
 
 FIG3 = dict(W=10.0, L=20.0, h=0.075, R=0.25, E_l=30.0, E_v=1000.0, nu=0.48)
@@ -83,8 +83,7 @@ def rod_study(out: Path, comm, say) -> int:
                 f"B_v/B_l={r.B_v_over_B_l:.4g} ({r.seconds:.0f} s)", flush=True)
             rows.append({k: str(v) for k, v in row.items()})
             if comm.rank == 0:
-                out.mkdir(parents=True, exist_ok=True)
-                write_text(table, _csv_text(rows))
+                write_csv(rows, table, ROD_FIELDS)
     curves, slopes = {}, {}
     for hl in ROD_LEVELS:
         x, y = np.array(sorted((float(r["h_over_W"]), float(r["eps0_c"])) for r in rows
@@ -112,16 +111,6 @@ def rod_study(out: Path, comm, say) -> int:
         fig.savefig(out / "critical_strain_rod.png", dpi=150)
         say(f"wrote {table}, {out / 'critical_strain_rod.png'}")
     return 0 if all(math.isfinite(v) for v in slopes.values()) else 1
-
-
-def _csv_text(rows) -> str:
-    import io
-
-    buf = io.StringIO(newline="")
-    w = csv.DictWriter(buf, fieldnames=ROD_FIELDS)
-    w.writeheader()
-    w.writerows(rows)
-    return buf.getvalue()
 
 
 def main():
