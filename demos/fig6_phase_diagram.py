@@ -12,7 +12,8 @@ step is 0.01 h/W (below every eps0_c). Coarse mode puts the cylinder's stiffness
     python demos/fig6_phase_diagram.py --coarse
 
 Full mode: B_v/B_l in {0.3, 1, 3, 10, 30, 100} x h/W in {1e-3, 2.5e-3, 5e-3, 1e-2} (24 leaves,
-resumable: rerun to continue). Coarse mode: B_v/B_l in {0.3, 100} at h/W = 1e-2 to
+resumable: rerun to continue; --ratios and --thickness give another grid, in another --out).
+Coarse mode: B_v/B_l in {0.3, 100} at h/W = 1e-2 to
 eps0 = 0.02 on the coarse leaf, asserting: both stable, the soft midvein curls, the stiff
 one folds. Writes fig6.png, sweep.csv, one folder per point.
 """
@@ -36,8 +37,12 @@ STRIP_KEYS = ("h", "strip_thickness", "strip_modulus")
 ROD_KEYS = ("h", "step", "R")
 
 
-def sweep(coarse: bool, out: Path, ranks_per_run: int) -> Sweep:
-    ratios, thickness = (COARSE_RATIOS, COARSE_THICKNESS) if coarse else (RATIOS, THICKNESS)
+def sweep(coarse: bool, out: Path, ranks_per_run: int, ratios=None, thickness=None) -> Sweep:
+    """The grid's sweep; ratios and thickness (full mode only) replace the paper's grid."""
+    if coarse:
+        ratios, thickness = COARSE_RATIOS, COARSE_THICKNESS
+    else:
+        ratios, thickness = ratios or RATIOS, thickness or THICKNESS
     points = []
     for hw in thickness:
         for b in ratios:
@@ -65,10 +70,16 @@ def full_base(hw: float) -> dict:
 def main(argv=None) -> int:
     p = parser(__doc__, "fig6")
     p.add_argument("--ranks-per-run", type=int, default=1, help="ranks per leaf (the world is split into groups)")
+    p.add_argument("--ratios", type=float, nargs="+", help="full mode: these B_v/B_l instead of the paper's "
+                   f"{' '.join(f'{b:g}' for b in RATIOS)} (use another --out: a sweep folder keeps its grid)")
+    p.add_argument("--thickness", type=float, nargs="+", help="full mode: these h/W instead of "
+                   f"{' '.join(f'{t:g}' for t in THICKNESS)}")
     args = p.parse_args(argv)
+    if args.coarse and (args.ratios or args.thickness):
+        p.error("--ratios and --thickness set the full mode's grid; the coarse grid is fixed")
     comm = MPI.COMM_WORLD
     out = Path(args.out)
-    rows = run_sweep(sweep(args.coarse, out, args.ranks_per_run), comm=comm, progress=not args.quiet)
+    rows = run_sweep(sweep(args.coarse, out, args.ranks_per_run, args.ratios, args.thickness), comm=comm, progress=not args.quiet)
     for r in rows:
         r["h_over_W"] = r["h"] / 10.0
     if comm.rank == 0:

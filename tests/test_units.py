@@ -47,7 +47,10 @@ def test_the_same_path_in_other_units(reference, E_l, length_unit):
     assert len(rows) == len(ref)
     for a, b in zip(rows, ref):
         assert a[0] == b[0] and a[2] == b[2] and a[3] == b[3]
-        assert a[1] == pytest.approx(b[1], rel=1e-9)
+        # the critical point's bracket is placed by regula falsi on eigenvalues of states that
+        # Newton converged to snes_rtol = 1e-9 (its Krylov solves to 1e-9): its points agree to
+        # that order (measured 1.3e-9 apart on one machine, 0 on another), not to round-off
+        assert a[1] == pytest.approx(b[1], rel=1e-7)
         assert a[4] == pytest.approx(b[4], rel=1e-6, abs=1e-12)
         assert a[5] == pytest.approx(b[5], rel=1e-6, abs=1e-15)
     assert path.critical[0]["parameter"] == pytest.approx(ref_path.critical[0]["parameter"], rel=1e-6)

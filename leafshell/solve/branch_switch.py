@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from leafshell.solve.descent import minimize
+from leafshell.solve.descent import SIGMA0, minimize
 from leafshell.solve.newton import NotConverged
 
 
@@ -53,6 +53,32 @@ def best_amplitude(problem, q_u, v, a_min, a_max):
     return amps[i], float(energies[i])
 
 
+DESCENT_CHUNK = 60  # descent iterations before each Newton polish
+DESCENT_CHUNKS = 4  # at most this many (a thin leaf's valley from the saddle can be long)
+
+
+def descend_and_polish(problem, solver, hessian, e_u):
+    """Energy descent from the current state, then Newton; when Newton fails from a descent
+    that is still going downhill below e_u, the descent goes on from where it stopped (up to
+    DESCENT_CHUNKS chunks). Returns (NewtonResult, converged). On a thin leaf the valley from
+    the saddle is long and shallow: 60 descent iterations took the energy 0.7 % of the way
+    down and Newton from there converged or not with the rounding of the machine."""
+    sigma0 = SIGMA0
+    for _ in range(DESCENT_CHUNKS):
+        d = minimize(problem, hessian, max_it=DESCENT_CHUNK, rtol=1e-3, sigma0=sigma0)
+        q_d = problem.q.x.array.copy()
+        try:
+            return solver.solve(divergence_test=False), True  # a polish from a descent
+        except NotConverged as exc:
+            res = exc.result
+        if d.converged or not (np.isfinite(d.energy) and d.energy < e_u):
+            break  # a converged descent Newton cannot polish, or one that went nowhere
+        problem.q.x.array[:] = q_d  # go on downhill with the shift the descent had reached
+        problem.q.x.scatter_forward()
+        sigma0 = d.sigma
+    return res, False
+
+
 def switch_branch(problem, solver, hessian, modes, *, a_min, a_max, energy_tol=0.0, report=None):
     """Try each (eigenvalue, mode) and both signs; returns (accepted, attempts).
 
@@ -70,12 +96,7 @@ def switch_branch(problem, solver, hessian, modes, *, a_min, a_max, energy_tol=0
         for sign in (1, -1):
             a, _ = best_amplitude(problem, q_u, sign * v, a_min, a_max)
             problem.q.x.array[:] = q_u + sign * a * v
-            minimize(problem, hessian, max_it=60, rtol=1e-3)
-            try:
-                res = solver.solve(divergence_test=False)  # a polish from a descent
-                converged = True
-            except NotConverged as exc:
-                res, converged = exc.result, False
+            res, converged = descend_and_polish(problem, solver, hessian, e_u)
             if converged:
                 inertia = hessian.inertia()
                 energy = problem.energy()
