@@ -15,7 +15,9 @@ Full mode: B_v/B_l in {0.3, 1, 3, 10, 30, 100} x h/W in {1e-3, 2.5e-3, 5e-3, 1e-
 resumable: rerun to continue; --ratios and --thickness give another grid, in another --out).
 Coarse mode: B_v/B_l in {0.3, 100} at h/W = 1e-2 to
 eps0 = 0.02 on the coarse leaf, asserting: both stable, the soft midvein curls, the stiff
-one folds. Writes fig6.png, sweep.csv, one folder per point.
+one folds. Writes fig6.png, sweep.csv, boundary.csv (the B_v/B_l bracket where the final mode
+turns from curl to fold at each h/W, from this grid and any --merge'd one), one folder per
+point.
 """
 
 from __future__ import annotations
@@ -27,8 +29,10 @@ from mpi4py import MPI
 
 from leafshell.leaf.config import LeafConfig, validate
 from leafshell.leaf.paper import coarse_leaf, paper_midvein, paper_rod
+from leafshell.analysis.boundary import phase_boundary
+from leafshell.io.tables import write_csv
 from _support import Checks, finish, main_exit, parser
-from leafshell.sweep import Sweep, run_sweep
+from leafshell.sweep import Sweep, finished_rows, run_sweep
 
 RATIOS = (0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
 THICKNESS = (1e-3, 2.5e-3, 5e-3, 1e-2)
@@ -67,6 +71,18 @@ def full_base(hw: float) -> dict:
     return dict(h=hw * 10.0, R=0.25, mesh_grading=0.5, eps0_max=0.1, step=0.01 * hw)
 
 
+def print_boundary(boundary: dict, path: Path):
+    """Print the curl-to-fold bracket of B_v/B_l at each h/W and write it as a CSV table."""
+    table = []
+    for hw, b in boundary.items():
+        table.append({"h_over_W": hw, "curls_up_to": b.curl, "folds_from": b.fold, "estimate": b.estimate,
+                      "ordered": b.ordered})
+        where = (f"between {b.curl:g} and {b.fold:g}" if b.estimate else
+                 f"above {b.curl:g} (no fold)" if b.fold is None else f"below {b.fold:g} (no curl)")
+        print(f"  boundary at h/W {hw:.4g}: B_v/B_l {where}" + ("" if b.ordered else " (a curl above a fold)"))
+    write_csv(table, path)
+
+
 def main(argv=None) -> int:
     p = parser(__doc__, "fig6")
     p.add_argument("--ranks-per-run", type=int, default=1, help="ranks per leaf (the world is split into groups)")
@@ -74,22 +90,26 @@ def main(argv=None) -> int:
                    f"{' '.join(f'{b:g}' for b in RATIOS)} (use another --out: a sweep folder keeps its grid)")
     p.add_argument("--thickness", type=float, nargs="+", help="full mode: these h/W instead of "
                    f"{' '.join(f'{t:g}' for t in THICKNESS)}")
+    p.add_argument("--merge", nargs="+", default=[], metavar="DIR",
+                   help="full mode: draw (and bracket the boundary with) these other sweeps' finished points too")
     args = p.parse_args(argv)
     if args.coarse and (args.ratios or args.thickness):
         p.error("--ratios and --thickness set the full mode's grid; the coarse grid is fixed")
     comm = MPI.COMM_WORLD
     out = Path(args.out)
     rows = run_sweep(sweep(args.coarse, out, args.ranks_per_run, args.ratios, args.thickness), comm=comm, progress=not args.quiet)
-    for r in rows:
-        r["h_over_W"] = r["h"] / 10.0
     if comm.rank == 0:
         from leafshell.plot.phase_diagram import plot_phase_diagram
 
-        plot_phase_diagram(rows, ["B_v_over_B_l", "h_over_W"], out / "fig6.png", title="Fig. 6: final mode at the last eps0",
-                           labels={"B_v_over_B_l": "$B_v/B_l$", "h_over_W": "h/W"})
-        for r in rows:
+        drawn = rows + [r for d in args.merge for r in finished_rows(d)]
+        for r in drawn:
+            r["h_over_W"] = r["h"] / 10.0
+        plot_phase_diagram(drawn, ["B_v_over_B_l", "h_over_W"], out / "fig6.png",
+                           title="Fig. 6: final mode at the last eps0", labels={"B_v_over_B_l": "$B_v/B_l$", "h_over_W": "h/W"})
+        for r in sorted(drawn, key=lambda r: (r["h_over_W"], r.get("B_v_over_B_l") or 0)):
             print(f"  B_v/B_l {r.get('B_v_over_B_l') or float('nan'):8.3g}  h/W {r['h_over_W']:.4g}: "
                   f"{r.get('mode')} (stable {r.get('stable')}, {r['status']})")
+        print_boundary(phase_boundary(drawn, "B_v_over_B_l", "h_over_W"), out / "boundary.csv")
         print(f"wrote {out / 'fig6.png'}")
     checks = Checks()
     checks.expect(all(r["status"] != "failed" and r.get("stable") for r in rows), "every point ran and ends stable")

@@ -1,5 +1,6 @@
 """The figure demos' coarse modes: each runs and its qualitative checks hold (one under -n 2)."""
 
+import csv
 import importlib.util
 import sys
 from pathlib import Path
@@ -33,6 +34,10 @@ def test_coarse_demo_checks_hold(name, tmp_path, capsys):
     assert "check FAILED" not in printed and "check ok" in printed, printed
     assert status == 0
     assert (tmp_path / FIGURE[name]).stat().st_size > 0
+    if name == "fig6_phase_diagram":  # the coarse grid's soft midvein curls, the stiff one folds
+        (row,) = csv.DictReader((tmp_path / "boundary.csv").open())
+        got = [float(row[k]) for k in ("h_over_W", "curls_up_to", "folds_from", "estimate")]
+        assert got == pytest.approx([0.01, 0.3, 100.0, 30**0.5]) and row["ordered"] == "True", row
 
 
 def test_coarse_demo_on_two_ranks(tmp_path, mpirun):
