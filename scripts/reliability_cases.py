@@ -191,15 +191,30 @@ def written(before: dict, after: dict) -> str:
     return "; ".join(parts) or "nothing"
 
 
+def without_launcher_notices(stderr: str) -> str:
+    """stderr without the MPI launcher's own notices: Open MPI's launcher reports a rank's
+    non-zero exit in a block framed by lines of dashes (MPICH's prints nothing); what the
+    program wrote stays."""
+    kept, inside = [], False
+    for ln in stderr.splitlines():
+        if len(ln.strip()) >= 20 and set(ln.strip()) == {"-"}:
+            inside = not inside
+        elif not inside:
+            kept.append(ln)
+    return "\n".join(kept)
+
+
 def run_case(case: Case, folder: Path, finished: Path) -> dict:
-    """Prepare, run and observe one case in the empty ``folder``: code, line, written."""
+    """Prepare, run and observe one case in the empty ``folder``: code, line, written, and
+    the program's stderr (the launcher's notices taken out)."""
     prepare(case, folder, finished)
     before = snapshot(folder)
     res = leafshell(case.argv, folder, ranks=case.ranks)
-    lines = [ln.strip() for ln in res.stderr.splitlines() if ln.startswith(("leafshell", "note:"))]
+    stderr = without_launcher_notices(res.stderr)
+    lines = [ln.strip() for ln in stderr.splitlines() if ln.startswith(("leafshell", "note:"))]
     line = lines[0] if lines else ""
     return {"code": res.returncode, "line": line, "written": written(before, snapshot(folder)),
-            "traceback": "Traceback" in res.stderr, "stderr": res.stderr}
+            "traceback": "Traceback" in stderr, "stderr": stderr}
 
 
 def row(case: Case, outcome: dict) -> str:

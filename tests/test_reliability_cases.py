@@ -51,3 +51,14 @@ def test_run_files_are_readable_by_others(finished):
     assert {"config.toml", "path.h5", "summary.json", "checkpoint.npz", "checkpoint.prev.npz", "00000.npz"} <= names
     for p in files:
         assert p.stat().st_mode & stat.S_IROTH, p
+
+
+def test_the_launchers_notices_are_not_the_programs_lines():
+    # Open MPI's launcher frames its report of a rank's non-zero exit in dashes (seen in the
+    # Docker image); the program's own lines, a table rule among them, stay
+    dashes = "-" * 74
+    stderr = "\n".join(["leafshell run: --out OUT: exists and is not a folder", "|---|---|", dashes,
+                        "prterun detected that one or more processes exited with non-zero status,",
+                        "   Exit code:    2", dashes])
+    assert cases.without_launcher_notices(stderr).splitlines() == [
+        "leafshell run: --out OUT: exists and is not a folder", "|---|---|"]
