@@ -15,7 +15,7 @@ def plot_phase_diagram(rows, keys, png, *, title="final mode of each run", label
     """Scatter of the rows over keys[0] (x) and keys[1] (y, or a single line): any row field
     (grid keys or summary columns such as B_v_over_B_l), marker and colour by final mode,
     hollow when the final state is unstable and a cross for failed runs. Log axes when a
-    key's values are positive and span > 10x. labels: {key: axis label}. Returns the path,
+    key's values are positive and span 10x or more. labels: {key: axis label}. Returns the path,
     or None when there is nothing to draw."""
     import matplotlib
 
@@ -27,7 +27,7 @@ def plot_phase_diagram(rows, keys, png, *, title="final mode of each run", label
         return None
     xkey = keys[0]
     ykey = keys[1] if len(keys) > 1 else None
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+    fig, ax = plt.subplots(figsize=(7, 4))
     for mode in MODES:
         pts = [r for r in ok if r.get("mode") == mode]
         if not pts:
@@ -49,14 +49,14 @@ def plot_phase_diagram(rows, keys, png, *, title="final mode of each run", label
         if key is None:
             continue
         vals = [r[key] for r in rows if isinstance(r.get(key), (int, float))]
-        if vals and min(vals) > 0 and max(vals) > 10 * min(vals):
+        if vals and min(vals) > 0 and max(vals) >= 10 * min(vals) * (1 - 1e-9):
             set_scale("log")
     labels = labels or {}
     ax.set_xlabel(labels.get(xkey, xkey))
     ax.set_ylabel(labels.get(ykey, ykey or ""))
     if ykey is None:
         ax.set_yticks([])
-    ax.legend(fontsize=8, loc="best")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)  # never over a point
     ax.set_title(title)
     fig.tight_layout()
     try:
