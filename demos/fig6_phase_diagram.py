@@ -77,7 +77,7 @@ def print_boundary(boundary: dict, path: Path):
     for hw, b in boundary.items():
         table.append({"h_over_W": hw, "curls_up_to": b.curl, "folds_from": b.fold, "estimate": b.estimate,
                       "ordered": b.ordered})
-        where = (f"between {b.curl:g} and {b.fold:g}" if b.estimate else
+        where = (f"between {b.curl:g} and {b.fold:g}" if b.estimate is not None else
                  f"above {b.curl:g} (no fold)" if b.fold is None else f"below {b.fold:g} (no curl)")
         print(f"  boundary at h/W {hw:.4g}: B_v/B_l {where}" + ("" if b.ordered else " (a curl above a fold)"))
     write_csv(table, path)

@@ -238,12 +238,8 @@ def finished_rows(out) -> list[dict]:
     """Rows like sweep.csv's of every finished run folder under ``out`` (one holding a
     summary.json): its configuration's keys, the summary's COLUMNS, run and status 'done'.
     For drawing the results of several sweeps in one table or picture (serial)."""
-    rows = []
-    for summary in sorted(Path(out).glob("*/summary.json")):
-        s = json.loads(summary.read_text())
-        rows.append({**s.get("config", {}), **{k: s.get(k) for k in COLUMNS}, "run": summary.parent.name,
-                     "status": "done"})
-    return rows
+    return [_row(json.loads(summary.read_text()).get("config", {}), summary.parent, "done")
+            for summary in sorted(Path(out).glob("*/summary.json"))]
 
 
 def write_table(rows, keys, path: Path):
