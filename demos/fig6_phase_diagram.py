@@ -13,11 +13,12 @@ step is 0.01 h/W (below every eps0_c). Coarse mode puts the cylinder's stiffness
 
 Full mode: B_v/B_l in {0.3, 1, 3, 10, 30, 100} x h/W in {1e-3, 2.5e-3, 5e-3, 1e-2} (24 leaves,
 resumable: rerun to continue; --ratios and --thickness give another grid, in another --out).
-Coarse mode: B_v/B_l in {0.3, 100} at h/W = 1e-2 to
-eps0 = 0.02 on the coarse leaf, asserting: both stable, the soft midvein curls, the stiff
-one folds. Writes fig6.png, sweep.csv, boundary.csv (the B_v/B_l bracket where the final mode
-turns from curl to fold at each h/W, from this grid and any --merge'd one), one folder per
-point.
+Coarse mode: B_v/B_l in {0.3, 100} at h/W = 1e-2 to eps0 = 0.02 on the coarse leaf,
+asserting: both stable, the soft midvein curls, the stiff one folds. Full mode on the
+paper's grid compares the same two with the paper (printed; the exit status is 0); on
+another grid it checks only that every point ends stable. Writes fig6.png, sweep.csv,
+boundary.csv (the B_v/B_l bracket where the final mode turns from curl to fold at each h/W,
+from this grid and any --merge'd one), one folder per point.
 """
 
 from __future__ import annotations
@@ -113,10 +114,12 @@ def main(argv=None) -> int:
         print(f"wrote {out / 'fig6.png'}")
     checks = Checks()
     checks.expect(all(r["status"] != "failed" and r.get("stable") for r in rows), "every point ran and ends stable")
-    soft = min(rows, key=lambda r: r["B_v_over_B_l"] or 0)
-    stiff = max(rows, key=lambda r: r["B_v_over_B_l"] or 0)
-    checks.expect(soft.get("mode") in ("C-curl", "S-curl"), f"softest midvein curls: {soft.get('mode')}")
-    checks.expect(stiff.get("mode") in ("folded", "folded-wavy"), f"stiffest midvein folds: {stiff.get('mode')}")
+    if not (args.ratios or args.thickness):  # the paper's claims hold for its grid, not for any other
+        soft = min(rows, key=lambda r: r["B_v_over_B_l"] or 0)
+        stiff = max(rows, key=lambda r: r["B_v_over_B_l"] or 0)
+        claim = "" if args.coarse else "as in the paper: "
+        checks.expect(soft.get("mode") in ("C-curl", "S-curl"), f"{claim}softest midvein curls: {soft.get('mode')}")
+        checks.expect(stiff.get("mode") in ("folded", "folded-wavy"), f"{claim}stiffest midvein folds: {stiff.get('mode')}")
     return finish(checks, args.coarse, comm)
 
 

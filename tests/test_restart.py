@@ -66,9 +66,9 @@ def reference(tmp_path_factory):
     return out, path, labels
 
 
-def assert_same_run(out, ref, same_partition=True):
+def assert_same_run(out, ref):
     """Every row, the summary, the states and the field output of ``out`` equal ``ref``'s
-    (the state vectors too if both ran on the same ranks). eps0 agrees to 1e-7 like the
+    (on any ranks: the state files do not depend on the partition). eps0 agrees to 1e-7 like the
     energies: a located critical point is the root of eigenvalues from iterative solves
     (SLEPc, Newton to its tolerance), so it moves with their round-off (measured: 1.2e-9
     relative between a run and its restart on the same rank; 2.7e-9 across rank counts)."""
@@ -91,11 +91,9 @@ def assert_same_run(out, ref, same_partition=True):
     assert [c["parameter"] for c in sa["critical"]] == pytest.approx(critical, rel=rtol_parameter)
     assert sorted(p.name for p in (out / "states").iterdir()) == sorted(p.name for p in (ref / "states").iterdir())
     last = f"{b['n_rows'] - 1:05d}.npz"
-    if not same_partition:
-        return
     with np.load(out / "states" / last) as qa, np.load(ref / "states" / last) as qb:
-        scale = np.abs(qb["state_rank0"]).max()
-        np.testing.assert_allclose(qa["state_rank0"], qb["state_rank0"], rtol=0, atol=1e-7 * scale)
+        scale = np.abs(qb["state"]).max()
+        np.testing.assert_allclose(qa["state"], qb["state"], rtol=0, atol=1e-7 * scale)
     assert vtx_steps(out) in (None, b["n_rows"]) and vtx_steps(ref) in (None, b["n_rows"])
     assert vtx_steps(ref) is not None or (ref / "displacement.xdmf").exists()
 
@@ -115,7 +113,7 @@ def test_killed_anywhere_restart_gives_the_same_run(reference, tmp_path, where, 
     assert not (out / "summary.json").exists()
     res = leafshell_run(out, "--restart", ranks=ranks)
     assert res.returncode == 0, res.stderr
-    assert_same_run(out, ref, same_partition=ranks == 1)
+    assert_same_run(out, ref)
 
 
 @pytest.mark.slow

@@ -1,9 +1,13 @@
-"""The full solution of distributed states on disk: each rank's owned dofs, gathered to rank 0.
+"""The full solution of distributed states on disk, independent of the mesh partition.
 
-A file holds, for every rank r, arrays ``<name>_rank<r>``; reading it back needs the same
-number of ranks and the same mesh partition (the caller checks both). Files are replaced
-atomically (leafshell.io.atomic). ``STATES_DIR``/<row>.npz holds row <row> of a run's
-path.h5 (the state vector), so the ParaView output can be rebuilt after a restart.
+A file holds each array as its values on every cell of the mesh: ``<name>`` of shape
+(cells, dofs per cell), row c for the cell with original (input) index c, and ``midpoints``
+(cells, 3), which identify the mesh. Any partition of the same mesh (any number of ranks,
+any partitioner) reads it back; a file of another mesh or discretisation is refused. Files
+are replaced atomically (leafshell.io.atomic). ``STATES_DIR``/<row>.npz holds row <row> of
+a run's path.h5 (the state vector), so the ParaView output can be rebuilt after a restart.
+Files of the earlier per-rank layout (``<name>_rank<r>``) are still read, on the ranks and
+partition that wrote them.
 """
 
 from __future__ import annotations
@@ -13,10 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
+from leafshell.compat import dolfinx
 from leafshell.errors import agree
 from leafshell.io import atomic
 
 STATES_DIR = "states"
+MIDPOINTS = "midpoints"
+HEADER = "header"
 
 
 def owned_size(problem) -> int:
@@ -25,15 +32,46 @@ def owned_size(problem) -> int:
     return imap.size_local * problem.V.dofmap.index_map_bs
 
 
-def save(path, problem, arrays: dict, header: bytes | None = None) -> None:
-    """Write {name: full dof array} (this rank's owned part of each) to ``path`` (collective;
-    rank 0 writes). ``header``: bytes stored as the array "header" (e.g. JSON)."""
+def _cells(problem, ghosts: bool):
+    """(original indices, dof indices into q.x.array (cells, dofs per cell), midpoints
+    (cells, 3)) of this rank's owned cells, and its ghost cells too if ``ghosts``."""
+    mesh, dofmap = problem.V.mesh, problem.V.dofmap
+    tdim = mesh.topology.dim
+    imap = mesh.topology.index_map(tdim)
+    n = imap.size_local + (imap.num_ghosts if ghosts else 0)
+    bs = dofmap.bs
+    blocks = np.asarray(dofmap.list)[:n]
+    dofs = (blocks[:, :, None] * bs + np.arange(bs)).reshape(n, -1)
+    original = np.asarray(mesh.topology.original_cell_index)[:n]
+    midpoints = dolfinx.mesh.compute_midpoints(mesh, tdim, np.arange(n, dtype=np.int32))
+    return original, dofs, midpoints
+
+
+def _with_ghosts(problem, array):
+    """A copy of full dof array ``array`` whose ghost entries are its owners' values."""
     n = owned_size(problem)
-    parts = problem.comm.gather({k: np.asarray(a)[:n].copy() for k, a in arrays.items()}, root=0)
+    w = dolfinx.fem.Function(problem.V)
+    w.x.array[:n] = np.asarray(array)[:n]
+    w.x.scatter_forward()
+    return w.x.array.copy()
+
+
+def save(path, problem, arrays: dict, header: bytes | None = None) -> None:
+    """Write {name: full dof array} to ``path`` (collective; rank 0 writes). Only the owned
+    entries of each array are used. ``header``: bytes stored as the array "header" (e.g. JSON)."""
+    original, dofs, midpoints = _cells(problem, ghosts=False)
+    local = {name: _with_ghosts(problem, a)[dofs] for name, a in arrays.items()}
+    parts = problem.comm.gather((original, midpoints, local), root=0)
     if problem.comm.rank == 0:
-        out = {f"{k}_rank{r}": a for r, d in enumerate(parts) for k, a in d.items()}
+        n_cells = sum(len(p[0]) for p in parts)
+        out = {MIDPOINTS: np.empty((n_cells, 3))}
+        out.update({name: np.empty((n_cells, dofs.shape[1])) for name in arrays})
+        for cells, mids, values in parts:
+            out[MIDPOINTS][cells] = mids
+            for name, v in values.items():
+                out[name][cells] = v
         if header is not None:
-            out["header"] = np.frombuffer(header, dtype=np.uint8)
+            out[HEADER] = np.frombuffer(header, dtype=np.uint8)
         buf = io.BytesIO()
         np.savez(buf, **out)
         atomic.write_bytes(path, buf.getvalue())
@@ -43,34 +81,59 @@ def save(path, problem, arrays: dict, header: bytes | None = None) -> None:
 def read_header(path) -> bytes:
     """The header bytes of a file written by :func:`save` (any rank; reads only that array)."""
     with np.load(path) as data:
-        return data["header"].tobytes()
+        return data[HEADER].tobytes()
+
+
+def _read_cells(path, problem) -> dict:
+    """{name: full dof array} of this rank from a file of the per-cell layout (ValueError if
+    it holds another mesh or discretisation)."""
+    original, dofs, midpoints = _cells(problem, ghosts=True)
+    n_global = problem.V.mesh.topology.index_map(problem.V.mesh.topology.dim).size_global
+    with np.load(path) as data:
+        mids = data[MIDPOINTS]
+        if len(mids) != n_global:
+            raise ValueError(f"{path} holds a mesh of {len(mids)} cells; this run's has {n_global}")
+        scale = max(np.abs(mids).max(), np.finfo(float).tiny)
+        if not np.allclose(mids[original], midpoints, rtol=0, atol=1e-9 * scale):
+            raise ValueError(f"{path} holds another mesh (cell midpoints differ)")
+        out = {}
+        for name in data.files:
+            if name in (MIDPOINTS, HEADER):
+                continue
+            values = data[name]
+            if values.shape[1] != dofs.shape[1]:
+                raise ValueError(f"{path} holds {values.shape[1]} dofs per cell; this run's "
+                                 f"discretisation has {dofs.shape[1]}")
+            full = np.zeros_like(problem.q.x.array)
+            full[dofs] = values[original]
+            out[name] = full
+    return out
+
+
+def _read_ranks(path, problem) -> dict:
+    """{name: full dof array, owned entries set} of this rank from a file of the per-rank
+    layout of earlier versions (ValueError unless written on this partition)."""
+    n = owned_size(problem)
+    suffix = f"_rank{problem.comm.rank}"
+    with np.load(path) as data:
+        own = {k[: -len(suffix)]: data[k] for k in data.files if k.endswith(suffix)}
+    if not own or any(len(a) != n for a in own.values()):
+        raise ValueError(f"{path} does not match this run's mesh partition (a file of an earlier version: "
+                         "same ranks and mesh needed)")
+    return {name: np.concatenate([a, np.zeros(len(problem.q.x.array) - n)]) for name, a in own.items()}
 
 
 def load(path, problem) -> dict:
     """{name: full dof array, ghosts updated} of this rank from ``path`` (every rank reads
-    its own part; problem.q is left as it was). UserError on every rank if the file does not
-    match this run's partition on any."""
-    n = owned_size(problem)
-    suffix = f"_rank{problem.comm.rank}"
+    the file; problem.q is left as it was). UserError on every rank if the file does not hold
+    this run's mesh and discretisation (any rank's failure)."""
 
     def read():
         with np.load(path) as data:
-            own = {k[: -len(suffix)]: data[k] for k in data.files if k.endswith(suffix)}
-        if not own or any(len(a) != n for a in own.values()):
-            raise ValueError(f"{path} does not match this run's mesh partition (same ranks and mesh needed)")
-        return own
+            cells = MIDPOINTS in data.files
+        return _read_cells(path, problem) if cells else _read_ranks(path, problem)
 
-    own = agree(problem.comm, read)
-    saved = problem.q.x.array.copy()
-    out = {}
-    try:
-        for name, arr in own.items():
-            problem.q.x.array[:n] = arr
-            problem.q.x.scatter_forward()
-            out[name] = problem.q.x.array.copy()
-    finally:
-        problem.q.x.array[:] = saved
-    return out
+    return {name: _with_ghosts(problem, a) for name, a in agree(problem.comm, read).items()}
 
 
 def state_file(out_dir, row: int) -> Path:

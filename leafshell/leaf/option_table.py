@@ -142,8 +142,9 @@ OPTIONS: tuple[Option, ...] = (
     _O("descent_step", "float", 0.0, "-", "0: energy descent on any failed step; > 0: only on failed steps up to this "
       "size in eps0 (longer ones are halved first)", ">= 0"),
     # seeds
-    _O("seed", "str", "none", "-", "initial perturbation; eigenmode: the flat leaf's softest Hessian mode",
-      choices=("none", "C", "S", "random", "eigenmode")),
+    _O("seed", "str", "none", "-", "initial perturbation; C: an arc along x, S: an S along x, fold: a V across "
+      "the midvein, random: noise, eigenmode: the flat leaf's softest Hessian mode",
+      choices=("none", "C", "S", "fold", "random", "eigenmode")),
     _O("seed_amplitude", "float", 0.0, "mm", "seed amplitude, max |w|", ">= 0"),
     _O("seed_as", "str", "state", "-", "state: a perturbation of the first state (needs eps0_start > 0); geometry: an "
       "imperfect stress-free reference (koiter, naghdi)", choices=("state", "geometry")),

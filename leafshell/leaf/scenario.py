@@ -119,9 +119,12 @@ def build_leaf(config: LeafConfig, comm=None, *, rod_options=None) -> Leaf:
 
 def seed_shape(kind: str, x, W, L, seed=7):
     """Out-of-plane seed w(x, y) (mm per unit amplitude): C = (2x/L)^2 (one arc), S = sin(2 pi x / L)
-    (curvature of both signs), random = coordinate noise (the same for any number of ranks)."""
+    (curvature of both signs), fold = |2y/W| (two flat halves hinged at the midvein), random =
+    coordinate noise (the same for any number of ranks)."""
     if kind == "C":
         return (2 * x[0] / L) ** 2
+    if kind == "fold":
+        return np.abs(2 * x[1] / W)
     if kind == "S":
         return np.sin(2 * np.pi * x[0] / L)
     if kind == "random":

@@ -1,8 +1,8 @@
 """Checkpoints of a continuation: the state, the path so far and what the driver does next.
 
-One file, DIR/checkpoint.npz: each rank's owned dofs of the state (and of any extra arrays,
-e.g. the predictor's previous state) and the meta (JSON) as its "header", replaced
-atomically. The checkpoint before it is kept as DIR/checkpoint.prev.npz; a newest file that
+One file, DIR/checkpoint.npz: the state (and any extra arrays, e.g. the predictor's previous
+state) in leafshell.io.states' partition-free layout and the meta (JSON) as its "header",
+replaced atomically. The checkpoint before it is kept as DIR/checkpoint.prev.npz; a newest file that
 cannot be read is passed over for it (the caller is told). A restart needs the same number
 of ranks and the same mesh (both checked).
 """
