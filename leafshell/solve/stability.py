@@ -146,8 +146,9 @@ class Hessian:
         """Eigenpairs (value, vector) of the Hessian at the current state nearest to zero
         (SLEPc, shift-invert at 0, with this Hessian's factor unless reuse_for_modes is off):
         the ``n`` closest plus, when given, enough to include the ``n_negative`` negative ones
-        (the search widens, up to 4 times by 4, while soft positive modes crowd them out);
-        sorted ascending. Vectors are dof arrays (owned + ghost entries) normalised to
+        (the search widens, up to 4 times by 4, while soft positive modes crowd them out; if
+        still none of them is found, a search shifted below the spectrum adds the n_negative
+        most negative ones); sorted ascending. Vectors are dof arrays (owned + ghost entries) normalised to
         max |v| = 1 with a positive largest entry, zero on Dirichlet dofs. The caller must
         check how many negative pairs came back. assemble=False: the caller has just factored
         this state."""
@@ -156,13 +157,35 @@ class Hessian:
         want = n_negative or 0
         nev = max(n, want + 2)
         for _ in range(4):
-            modes = self._nearest_zero(nev, tol)
+            modes = self._nearest(nev, tol)
             if sum(m[0] < 0 for m in modes) >= want or nev >= self.A.getSize()[0] // 2:
                 break
             nev *= 4
+        if want and not any(m[0] < 0 for m in modes):  # soft positive modes hid every negative one
+            modes = sorted(self._most_negative(want, tol, max((abs(m[0]) for m in modes), default=0.0)) + modes,
+                           key=lambda m: m[0])
         return modes
 
-    def _nearest_zero(self, nev, tol):
+    def _most_negative(self, want, tol, s):
+        """The ``want`` most negative eigenpairs, all of which lie below -s < 0: s doubles until
+        H + s I has no negative direction (every eigenvalue >= -s, by inertia); shift-invert at
+        -2 s then meets the negative eigenvalues (distance < 2 s) before any positive one
+        (distance > 2 s). Returns only negative pairs ([] if none is found)."""
+        ones = self.A.createVecRight()
+        ones.set(1.0)
+        s = s if s > 0 else 1e-12 * float(self.diag or 1.0)
+        try:
+            for _ in range(80):
+                if self.shifted_inertia(s, ones).negative == 0:
+                    break
+                s *= 2.0
+            else:
+                return []
+        finally:
+            ones.destroy()
+        return [m for m in self._nearest(want, tol, target=-2.0 * s) if m[0] < 0]
+
+    def _nearest(self, nev, tol, target=0.0):
         from slepc4py import SLEPc
 
         eps = SLEPc.EPS().create(self.comm)
@@ -170,7 +193,7 @@ class Hessian:
         eps.setProblemType(SLEPc.EPS.ProblemType.HEP)
         eps.setDimensions(nev, max(2 * nev + 1, nev + 8))
         eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
-        eps.setTarget(0.0)
+        eps.setTarget(target)
         st = eps.getST()
         st.setType(SLEPc.ST.Type.SINVERT)
         ksp = st.getKSP()
