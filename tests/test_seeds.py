@@ -40,3 +40,12 @@ def test_eigenmode_seed_is_the_softest_flat_mode_and_picks_the_branch():
     assert max_deflection(prob) > 0.05 * cfg.W  # buckled, not flat
     # the buckled shape continues the seed: positive overlap with it
     assert float(np.dot(prob.q.x.array, seed_state)) > 0
+
+
+def test_fold_seed_is_a_v_across_the_midvein():
+    """seed = fold: w = a |2y/W|, exact at every node (y = 0 is a mesh line)."""
+    a = 0.3
+    leaf = build_leaf(lc.load(None, COARSE + ["seed=fold", "seed_as=geometry", f"seed_amplitude={a}"]))
+    w0 = leaf.imperfection
+    y = w0.function_space.tabulate_dof_coordinates()[:, 1]
+    np.testing.assert_allclose(w0.x.array, a * np.abs(2 * y / leaf.config.W), rtol=0, atol=1e-12)
