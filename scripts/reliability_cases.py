@@ -15,6 +15,7 @@ case, checks its expected exit code and message, and that its row is in docs/rel
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -191,15 +192,19 @@ def written(before: dict, after: dict) -> str:
     return "; ".join(parts) or "nothing"
 
 
+PMIX_NOTICE = re.compile(r"^\[[^\]\s]+:\d+\] PMIX ERROR: ")
+
+
 def without_launcher_notices(stderr: str) -> str:
     """stderr without the MPI launcher's own notices: Open MPI's launcher reports a rank's
-    non-zero exit in a block framed by lines of dashes (MPICH's prints nothing); what the
-    program wrote stays."""
+    non-zero exit in a block framed by lines of dashes, and its PMIx server may print a
+    "[host:pid] PMIX ERROR: ..." line when a rank exits while it is talking to it (MPICH's
+    prints nothing); what the program wrote stays."""
     kept, inside = [], False
     for ln in stderr.splitlines():
         if len(ln.strip()) >= 20 and set(ln.strip()) == {"-"}:
             inside = not inside
-        elif not inside:
+        elif not inside and not PMIX_NOTICE.match(ln):
             kept.append(ln)
     return "\n".join(kept)
 

@@ -54,11 +54,13 @@ def test_run_files_are_readable_by_others(finished):
 
 
 def test_the_launchers_notices_are_not_the_programs_lines():
-    # Open MPI's launcher frames its report of a rank's non-zero exit in dashes (seen in the
-    # Docker image); the program's own lines, a table rule among them, stay
+    # Open MPI's launcher frames its report of a rank's non-zero exit in dashes, and its PMIx
+    # server may add an error line (both seen in the Docker image); the program's own lines, a
+    # table rule among them, stay
     dashes = "-" * 74
     stderr = "\n".join(["leafshell run: --out OUT: exists and is not a folder", "|---|---|", dashes,
                         "prterun detected that one or more processes exited with non-zero status,",
-                        "   Exit code:    2", dashes])
+                        "   Exit code:    2", dashes,
+                        "[070d073a1bfb:00087] PMIX ERROR: PMIX_ERR_UNREACH in file pmix_server.c at line 3184"])
     assert cases.without_launcher_notices(stderr).splitlines() == [
         "leafshell run: --out OUT: exists and is not a folder", "|---|---|"]
