@@ -31,6 +31,7 @@ from mpi4py import MPI
 from leafshell.io.tables import write_csv
 from leafshell.leaf.config import LeafConfig, validate
 from leafshell.leaf.paper import paper_rod
+from leafshell.leaf.resolution import edge_wavelength
 from leafshell.sweep import Sweep, run_sweep
 
 THICKNESS = (5e-3, 1e-2, 2e-2)  # h/W
@@ -39,11 +40,12 @@ H_EDGE = 0.15  # mm
 STATIONS = [0.04, 0.06, 0.08]
 KEYS = ("h", "R", "step")
 MIN_WAVES = 2.0
+W = LeafConfig().W  # mm, every leaf's width
 
 
 def config(h_over_W: float) -> LeafConfig:
     """The leaf at h/W (W = 10 mm); the first step 0.01 h/W lies below its eps0_c."""
-    base = LeafConfig(h=h_over_W * 10.0, R=0.25, mesh_grading=0.5, eps0_max=0.1, step=0.01 * h_over_W,
+    base = LeafConfig(h=h_over_W * W, R=0.25, mesh_grading=0.5, eps0_max=0.1, step=0.01 * h_over_W,
                       h_edge=H_EDGE, sample_nx=161, eps0_stations=STATIONS)
     return paper_rod(validate(base), RATIO)
 
@@ -66,10 +68,10 @@ def wavy_states(rows, out: Path) -> list[dict]:
         m = p["measures"]
         for i in range(p["n_rows"]):
             if p["mode"][i] == "folded-wavy" and m["n_waves"][i] >= MIN_WAVES and p["stable"][i]:
-                table.append({"h_over_W": r["h"] / 10.0, "eps0": float(p["parameter"][i]),
+                table.append({"h_over_W": r["h"] / W, "eps0": float(p["parameter"][i]),
                               "wavelength": float(m["wavelength"][i]), "n_waves": float(m["n_waves"][i]),
                               "wave_amplitude": float(m["wave_amplitude"][i]), "fold_angle": float(m["fold_angle"][i]),
-                              "paper_scale": (r["h"] ** (2 / 3)) * p["parameter"][i] ** -0.5 * 10.0 ** (1 / 3)})
+                              "paper_scale": edge_wavelength(r["h"], W, float(p["parameter"][i]))})
     return table
 
 
@@ -125,7 +127,7 @@ def main(argv=None) -> int:
     table = wavy_states(rows, out)
     write_csv(table, out / "edge_waves.csv")
     for r in rows:
-        print(f"  h/W {r['h'] / 10:.4g}: {r.get('mode')} (stable {r.get('stable')}, {r['status']}, "
+        print(f"  h/W {r['h'] / W:.4g}: {r.get('mode')} (stable {r.get('stable')}, {r['status']}, "
               f"{r.get('seconds') or 0:.0f} s, {r.get('dofs')} dofs)")
     if not table:
         print("no folded-wavy state with two or more waves: nothing to fit")
