@@ -11,9 +11,10 @@ from __future__ import annotations
 from petsc4py import PETSc
 
 # the factorisation's MUMPS settings (options under the solver's prefix override them)
+# (the ordering is MUMPS's automatic choice, AMF here: METIS factors the Fig. 3 leaf's
+# Hessian within 10 % of it either way, one and two ranks)
 FACTOR_DEFAULTS = {
-    "mat_mumps_icntl_7": 5,  # METIS ordering (fastest here, see benchmarks)
-    "mat_mumps_icntl_14": 80,  # workspace margin (%)
+    "mat_mumps_icntl_14": 80,  # workspace margin (%): MUMPS's 20 ran out on two ranks
     "mat_mumps_icntl_24": 1,  # null-pivot detection (also needed for the inertia)
 }
 

@@ -8,7 +8,9 @@ distributed and the count is exact in parallel, ICNTL(24) = 1 null-pivot detecti
 state each belongs to. Newton (leafshell.solve.newton) solves with that factor, so the
 converged state's inertia costs one assembly and one factorisation; SLEPc's shift-invert mode
 search at 0 and the energy descent's shifted factorisations reuse it or its analysis.
-``inertia()`` always refactors when the state moved: an inertia is never of another state.
+``inertia()`` always refactors when the state moved: an inertia is never of another state,
+nor of a failed factorisation (a workspace shortage is redone with a larger margin, any
+other MUMPS error raises FactorisationFailed).
 A state is stable when it has no negative and no zero direction.
 """
 
@@ -229,18 +231,72 @@ class Hessian:
                 obj.destroy()
 
 
+# MUMPS INFOG(1) errors that a larger workspace margin (ICNTL(14), in %) cures: in parallel,
+# MUMPS's dynamic scheduling and delayed pivots can need more than the analysis estimated,
+# and that varies from one launch to the next
+WORKSPACE_ERRORS = (-8, -9, -11, -12, -14, -15, -17, -20)
+WORKSPACE_RETRIES = 4  # the margin doubles each time
+
+
+class FactorisationFailed(RuntimeError):
+    """MUMPS could not factor the matrix (its INFOG(1) error code in the message)."""
+
+
 def factor_inertia(ksp, A) -> Inertia:
     """Factor A with the KSP's MUMPS Cholesky (LDL^T) PC and return its inertia (collective).
-    A second call with the same matrix object and nonzero pattern reuses the analysis."""
+    A second call with the same matrix object and nonzero pattern reuses the analysis. The
+    factor matrix reads the MUMPS options under the KSP's prefix (e.g. PREFIX_mat_mumps_icntl_7).
+    A factorisation that runs out of workspace is redone (analysis included: PETSc does not
+    refactor after a failure) with the margin ICNTL(14) doubled, up to WORKSPACE_RETRIES
+    times; any other MUMPS failure raises FactorisationFailed: never an inertia of a failed
+    factorisation."""
+    F = _factor(ksp, A)
+    for _ in range(WORKSPACE_RETRIES):
+        if F.getMumpsInfog(1) not in WORKSPACE_ERRORS:
+            break
+        F = _factor_again(ksp, A, margin=max(2 * F.getMumpsIcntl(14), 40))
+    info = F.getMumpsInfog(1)
+    if info < 0:
+        raise FactorisationFailed(
+            f"MUMPS LDL^T factorisation failed: INFOG(1) = {info}, INFOG(2) = {F.getMumpsInfog(2)}"
+            f" (ICNTL(14) = {F.getMumpsIcntl(14)} %; see the MUMPS users' guide, error codes)")
+    neg, zero, pos = F.getInertia()
+    return Inertia(int(neg), int(zero), int(pos))
+
+
+def _factor(ksp, A):
+    """Set up the KSP's factorisation of A; returns the factor matrix (check its INFOG(1))."""
     ksp.setOperators(A)
     pc = ksp.getPC()
     pc.setFactorSetUpSolverType()
     F = pc.getFactorMatrix()
+    if ksp.getOptionsPrefix() and not F.getOptionsPrefix():
+        F.setOptionsPrefix(ksp.getOptionsPrefix())  # read at the analysis (PETSc gives it none)
     F.setMumpsIcntl(13, 1)
     F.setMumpsIcntl(24, 1)
     pc.setUp()
-    neg, zero, pos = F.getInertia()
-    return Inertia(int(neg), int(zero), int(pos))
+    return F
+
+
+def _factor_again(ksp, A, margin: int):
+    """A new analysis and factorisation of A with workspace margin ``margin`` (%), the KSP's
+    options otherwise unchanged (the margin goes through the options database, which the
+    analysis reads last, and the entry is put back afterwards)."""
+    db = PETSc.Options()
+    key = (ksp.getOptionsPrefix() or "") + "mat_mumps_icntl_14"
+    before = db.getString(key) if db.hasName(key) else None
+    db[key] = margin
+    try:
+        ksp.reset()
+        pc = ksp.getPC()
+        pc.setType("cholesky")
+        pc.setFactorSolverType("mumps")
+        return _factor(ksp, A)
+    finally:
+        if before is None:
+            db.delValue(key)
+        else:
+            db[key] = before
 
 
 def _dirichlet_rows(problem) -> np.ndarray:
