@@ -76,3 +76,25 @@ def test_a_failed_factorisation_is_an_error_not_an_inertia():
     finally:
         db.delValue("fsing_mat_mumps_icntl_24")
     assert np.isfinite(A.norm())
+
+
+def test_the_mode_search_redoes_a_short_shift_invert_factorisation(problem, monkeypatch):
+    # SLEPc factors H - target I itself; a shortage there is redone like the Hessian's: the
+    # same eigenvalues with every outcome counted as a shortage
+    h = Hessian(problem)
+    h.assemble()
+    plain = [v for v, _ in h._nearest(3, 1e-10, target=-1.0)]
+    monkeypatch.setattr(stability, "WORKSPACE_ERRORS", (0,))
+    margins = []
+    factor_again = stability._factor_again
+
+    def counted(ksp, A, margin):
+        margins.append(margin)
+        return factor_again(ksp, A, margin)
+
+    monkeypatch.setattr(stability, "_factor_again", counted)
+    redone = [v for v, _ in h._nearest(3, 1e-10, target=-1.0)]
+    assert len(margins) == stability.WORKSPACE_RETRIES  # (SLEPc's factor starts at MUMPS's 20 %)
+    assert margins == [margins[0] * 2 ** k for k in range(stability.WORKSPACE_RETRIES)]
+    assert len(plain) >= 3
+    assert np.allclose(redone, plain, rtol=1e-8, atol=0.0)

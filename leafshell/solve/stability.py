@@ -209,6 +209,9 @@ class Hessian:
         if shared:
             st.setKSP(self.ksp)  # shift 0: the operator is H itself, already factored
         try:
+            eps.setUp()  # factors H - target I
+            if not shared:
+                _checked_factor(st.getKSP())
             eps.solve()
         finally:
             if shared:  # give the EPS a KSP of its own again, or destroying it resets ours
@@ -262,6 +265,14 @@ def factor_inertia(ksp, A) -> Inertia:
             f" (ICNTL(14) = {F.getMumpsIcntl(14)} %; see the MUMPS users' guide, error codes)")
     neg, zero, pos = F.getInertia()
     return Inertia(int(neg), int(zero), int(pos))
+
+
+def _checked_factor(ksp):
+    """A factorisation another solver set up (SLEPc's shift-invert): redone as in factor_inertia
+    when MUMPS ran out of workspace; FactorisationFailed on any other failure (collective)."""
+    info = ksp.getPC().getFactorMatrix().getMumpsInfog(1)
+    if info < 0 or info in WORKSPACE_ERRORS:
+        factor_inertia(ksp, ksp.getOperators()[0])
 
 
 def _factor(ksp, A):
