@@ -29,6 +29,14 @@ def eps0_c(config) -> float:
     return r.eps0_c
 
 
+def _global_points(mesh):
+    """Every rank's owned geometry points, sorted: the same for any partition of the mesh
+    (dolfinx 0.9 may partition the same mesh differently in two builds)."""
+    n = mesh.geometry.index_map().size_local
+    x = np.concatenate(mesh.comm.allgather(mesh.geometry.x[:n]))
+    return x[np.lexsort(x.T[::-1])]
+
+
 @pytest.mark.mpi
 def test_rod_leaf_has_one_mesh_for_every_R():
     # R only enters the rod's stiffness: the same mesh, and eps0_c grows with R (measured
@@ -36,7 +44,7 @@ def test_rod_leaf_has_one_mesh_for_every_R():
     # twice as wide along the rod) moves eps0_c by less than 1 % (measured 0.3 %)
     a, b = build_leaf(rod_leaf(R=0.3)), build_leaf(rod_leaf(R=0.5))
     assert a.problem.num_dofs == b.problem.num_dofs
-    np.testing.assert_array_equal(a.mesh.mesh.geometry.x, b.mesh.mesh.geometry.x)
+    np.testing.assert_array_equal(_global_points(a.mesh.mesh), _global_points(b.mesh.mesh))
     # the size guard's estimate knows the line mesh (measured 4196 against 4635 dofs)
     assert estimate_dofs(rod_leaf()) == pytest.approx(b.problem.num_dofs, rel=0.2)
     values = [eps0_c(rod_leaf(R=R)) for R in (0.3, 0.4, 0.5)]
