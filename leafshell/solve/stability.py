@@ -253,7 +253,20 @@ def factor_inertia(ksp, A) -> Inertia:
     refactor after a failure) with the margin ICNTL(14) doubled, up to WORKSPACE_RETRIES
     times; any other MUMPS failure raises FactorisationFailed: never an inertia of a failed
     factorisation."""
-    F = _factor(ksp, A)
+    F = _succeeded(ksp, A, _factor(ksp, A))
+    neg, zero, pos = F.getInertia()
+    return Inertia(int(neg), int(zero), int(pos))
+
+
+def _checked_factor(ksp):
+    """A factorisation another solver set up (SLEPc's shift-invert): redone as in factor_inertia
+    when MUMPS ran out of workspace; FactorisationFailed on any other failure (collective)."""
+    _succeeded(ksp, ksp.getOperators()[0], ksp.getPC().getFactorMatrix())
+
+
+def _succeeded(ksp, A, F):
+    """F, the KSP's factor of A, or its redone factor after a workspace shortage (up to
+    WORKSPACE_RETRIES times, the margin doubling); FactorisationFailed if MUMPS still fails."""
     for _ in range(WORKSPACE_RETRIES):
         if F.getMumpsInfog(1) not in WORKSPACE_ERRORS:
             break
@@ -263,16 +276,7 @@ def factor_inertia(ksp, A) -> Inertia:
         raise FactorisationFailed(
             f"MUMPS LDL^T factorisation failed: INFOG(1) = {info}, INFOG(2) = {F.getMumpsInfog(2)}"
             f" (ICNTL(14) = {F.getMumpsIcntl(14)} %; see the MUMPS users' guide, error codes)")
-    neg, zero, pos = F.getInertia()
-    return Inertia(int(neg), int(zero), int(pos))
-
-
-def _checked_factor(ksp):
-    """A factorisation another solver set up (SLEPc's shift-invert): redone as in factor_inertia
-    when MUMPS ran out of workspace; FactorisationFailed on any other failure (collective)."""
-    info = ksp.getPC().getFactorMatrix().getMumpsInfog(1)
-    if info < 0 or info in WORKSPACE_ERRORS:
-        factor_inertia(ksp, ksp.getOperators()[0])
+    return F
 
 
 def _factor(ksp, A):
