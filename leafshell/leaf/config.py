@@ -118,6 +118,10 @@ def validate(c):
         _fail("strip_thickness", "an explicit midvein strip needs strip_thickness > 0 and strip_modulus > 0")
     if c.midvein == "rod":
         _check_rod(c)
+    if c.midvein_joint == "hinged" and c.midvein == "rod":
+        _fail("midvein_joint", "a hinged joint lies at the edges of a midvein strip: use midvein cylinder or strip")
+    if c.midvein_joint == "hinged" and c.model == "naghdi":
+        _fail("midvein_joint", "a hinged joint needs model koiter or fvk (naghdi's rotations are continuous)")
     if c.profile == "tanh" and not c.zeta0 > 0:
         _fail("zeta0", "the tanh profile needs zeta0 > 0")
     if c.shape == "outline" and len(c.outline) < 3:

@@ -19,11 +19,10 @@ from dataclasses import dataclass
 import ufl
 
 from leafshell.compat import dolfinx
+from leafshell.geometry.spec import LAMINA, MIDVEIN
 from leafshell.shell import fields
 from leafshell.shell.material import Material
 from leafshell.shell.tensors import curvature, metric, unit_normal
-
-LAMINA, MIDVEIN = 1, 2
 
 
 def equivalent_strip(R: float, E_v: float) -> tuple[float, float]:

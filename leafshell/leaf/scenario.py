@@ -9,9 +9,11 @@ import numpy as np
 from leafshell.geometry.leaf_mesh import leaf_mesh
 from leafshell.geometry.line_mesh import line_mesh
 from leafshell.leaf.config import LeafConfig
+from leafshell.geometry.spec import LAMINA, MIDVEIN
 from leafshell.leaf.physics import leaf_physics, leaf_rod, stiffness_ratio, strip_stiffness_ratio
 from leafshell.shell import ReferenceSurface, ShellProblem
 from leafshell.shell.conditions import FreeFloating
+from leafshell.shell.joint import Joint
 from leafshell.shell.state_fields import coordinate_noise
 
 ROD_BAND_FRACTION = 40  # a rod midvein's mesh band is W / 40 wide on each side unless rod_band is set
@@ -77,6 +79,13 @@ def _mesh(c: LeafConfig, comm):
     return line_mesh(band=band, cells_across_band=cells, **kw, comm=comm)
 
 
+def midvein_joint(c: LeafConfig):
+    """The Joint of a hinged midvein strip (spring joint_stiffness D_l / W per unit length), or None."""
+    if c.midvein_joint != "hinged":
+        return None
+    return Joint((LAMINA, MIDVEIN), c.joint_stiffness * c.E_l * c.h**3 / (12 * (1 - c.nu**2)) / c.W)
+
+
 def build_leaf(config: LeafConfig, comm=None, *, rod_options=None) -> Leaf:
     """Mesh the leaf, set up its targets and fields, and the free-floating shell problem.
     rod_options: fields of leafshell.shell.rod.Rod (penalty, hinges) for a rod midvein."""
@@ -101,7 +110,8 @@ def build_leaf(config: LeafConfig, comm=None, *, rod_options=None) -> Leaf:
                                 zeta0=c.zeta0 or None, reference=reference, **strip)
         prob = ShellProblem(lm.mesh, material=phys.material, model=c.model, model_options=model_options(c),
                             cell_tags=lm.cell_tags, facet_tags=lm.facet_tags, region_names=lm.region_names,
-                            abar=phys.abar, bbar=phys.bbar, conditions=[support], reference=reference, rod=rod)
+                            abar=phys.abar, bbar=phys.bbar, conditions=[support], reference=reference, rod=rod,
+                            joint=midvein_joint(c))
         return Leaf(c, lm, phys, prob)
 
     leaf = make()

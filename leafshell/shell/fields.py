@@ -47,7 +47,7 @@ def region_field(values: dict, mesh, cell_tags, *, name="field"):
         assigned[cells] = True
     missing = mesh.comm.allreduce(int(np.count_nonzero(~assigned[:n_local])))
     if missing:
-        known = sorted({int(t) for t in mesh.comm.allgather(np.unique(cell_tags.values).tolist())[0]})
+        known = sorted({int(t) for part in mesh.comm.allgather(np.unique(cell_tags.values).tolist()) for t in part})
         raise ValueError(f"{name}: {missing} cells have a tag not in {sorted(values)} (mesh tags: {known})")
     f.x.scatter_forward()
     return f
@@ -61,4 +61,5 @@ def indicator(mesh, cell_tags, tag):
         f.x.array[:] = 1.0
     else:
         f.x.array[cell_tags.find(int(tag))] = 1.0
+        f.x.scatter_forward()  # ghost cells take their owner's value
     return f

@@ -55,19 +55,21 @@ class ShellProblem(SupportsMixin):
         jit_options: overrides of the form-compiler options (leafshell.compat.jit_options).
         rod: a leafshell.shell.rod.Rod tied to the shell along its line (koiter, fvk), its energy
             reported as the region 'midvein'; its facets are added to ``facet_tags``.
+        joint: a leafshell.shell.joint.Joint (koiter, fvk; needs ``cell_tags``): the facets between
+            its two regions carry only its rotational spring, not the shell's bending moment.
 
     Raises:
         ValueError: an unknown model (or fvk on a curved reference); edge tags of conditions
             or loads missing from ``facet_tags``; a Symmetry normal that is not a coordinate
             axis; free-floating support points that are not three distinct, non-collinear
             vertices; a point force off the mesh vertices; a RodMoment without a rod; a rod
-            line without mesh edges.
+            line without mesh edges; a joint on naghdi or on tags the mesh lacks.
         TypeError: an unsupported condition or load.
     """
 
     def __init__(self, mesh, *, material: Material, model="koiter", model_options=None, reference=None,
                  abar=None, bbar=None, cell_tags=None, facet_tags=None, region_names=None,
-                 conditions=(), loads=(), jit_options=None, rod=None):
+                 conditions=(), loads=(), jit_options=None, rod=None, joint=None):
         self.mesh = mesh
         self.comm = mesh.comm
         self.cell_tags, self.facet_tags = cell_tags, facet_tags
@@ -97,6 +99,9 @@ class ShellProblem(SupportsMixin):
             E=fields.as_field(material.young, mesh, cell_tags, name="young"),
             nu=fields.as_field(material.poisson, mesh, cell_tags, name="poisson"),
             shear_factor=material.shear_factor, flat=self.reference.flat, smooth=self.reference.smooth)
+        self.joint = joint
+        if joint is not None:
+            self.ctx.joint = self._joint_terms(joint)
 
         self.V = dolfinx.fem.functionspace(mesh, self.model.element(mesh))
         self.q = dolfinx.fem.Function(self.V, name="state")
@@ -141,6 +146,15 @@ class ShellProblem(SupportsMixin):
             missing = need - have
             if missing:
                 raise ValueError(f"edge tags {sorted(missing)} not found among facet tags {sorted(have)}")
+
+    def _joint_terms(self, joint):
+        """(on-joint facet indicator, stiffness Constant) for the model's interior-facet terms."""
+        from leafshell.shell.joint import on_joint
+
+        if self.model.has_shear:
+            raise ValueError(f"a joint needs a displacement-only model (koiter or fvk), not {self.model.name}")
+        k = dolfinx.fem.Constant(self.mesh, dolfinx.default_scalar_type(joint.stiffness))
+        return on_joint(joint, self.mesh, self.cell_tags), k
 
     def _regions(self, names):
         if self.cell_tags is None:

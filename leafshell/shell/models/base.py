@@ -15,7 +15,9 @@ class ShellContext:
 
     phi0: reference surface (3-vector of x); F0 = grad phi0; abar, bbar: targets (2x2);
     h, E, nu: thickness, Young's modulus, Poisson ratio (scalars); J = sqrt(det abar);
-    smooth: whether phi0 has continuous slopes (else facet models measure slope jumps from its own).
+    smooth: whether phi0 has continuous slopes (else facet models measure slope jumps from its own);
+    joint: None, or (a dS indicator of the joint's facets, its rotational stiffness) set by
+    ShellProblem (leafshell.shell.joint).
     """
 
     mesh: object
@@ -30,6 +32,7 @@ class ShellContext:
     shear_factor: float
     flat: bool
     smooth: bool = True  # False: phi0 is only C0 (a Lagrange field), its slope jumps across facets
+    joint: object = None
 
     def __post_init__(self):
         self.abar_inv = ufl.inv(self.abar)

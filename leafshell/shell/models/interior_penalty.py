@@ -7,7 +7,8 @@ bending moment (the symmetric interior-penalty method written as an energy), h_F
 cell height across the facet (|T| / |F|, right for stretched cells) and max(D J) the larger
 bending stiffness of the two sides (robust to jumps in thickness and modulus). Rotation
 conditions on boundary edges use the same terms with the slope relative to its target
-(Nitsche's method). alpha must be large enough for coercivity (about 10 or more for P2).
+(Nitsche's method). alpha must be large enough for coercivity (about 10 or more for P2). On a joint's facets
+(leafshell.shell.joint) the two terms give way to the joint's spring.
 
 The slope jump, the cell height and the facet length are measured in the reference
 surface's metric a0 = F0^T F0, not in the parameter domain: the penalty carries the factor
@@ -47,8 +48,9 @@ def measured_on_surface(ctx) -> bool:
     return not ctx.flat and ctx.smooth
 
 
-def interior_terms(ctx, M, jump_s, alpha, degree):
-    """The interior-facet bending terms for a slope jump ``jump_s`` (a dS-restricted scalar)."""
+def interior_terms(ctx, M, jump_s, alpha, degree, kink=None):
+    """The interior-facet bending terms for a slope jump ``jump_s`` (a dS-restricted scalar);
+    on a joint's facets its spring on ``kink`` (the kink angle; default jump_s)."""
     nu_f = ufl.FacetNormal(ctx.mesh)
     h_f = ufl.avg(ufl.CellVolume(ctx.mesh)) / ufl.avg(ufl.FacetArea(ctx.mesh))  # cell height across the facet
     Mnn = normal_moment(M, nu_f)
@@ -56,7 +58,12 @@ def interior_terms(ctx, M, jump_s, alpha, degree):
     penalty = alpha * ufl.max_value(DJ("+"), DJ("-")) / h_f
     if measured_on_surface(ctx):
         penalty = penalty * metric_factor(ctx.F0("+"), nu_f("+"))  # one side: a weight, not a measure
-    return FacetTerm("bending", -ufl.avg(Mnn) * jump_s + 0.5 * penalty * jump_s**2, "dS", degree)
+    integrand = -ufl.avg(Mnn) * jump_s + 0.5 * penalty * jump_s**2
+    if ctx.joint is not None:  # a joint's facets carry only its spring (leafshell.shell.joint)
+        on, k = ctx.joint
+        kink = jump_s if kink is None else kink
+        integrand = (1 - on) * integrand + on * 0.5 * k * kink**2
+    return FacetTerm("bending", integrand, "dS", degree)
 
 
 def boundary_terms(ctx, M, slope, alpha, degree, tag):

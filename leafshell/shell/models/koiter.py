@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ufl
 
+from leafshell.shell.joint import kink_angle
 from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
 from leafshell.shell.models import interior_penalty as ip
 from leafshell.shell.models.base import ModelTerms
@@ -42,7 +43,12 @@ class KoiterModel(ip.DisplacementModel):
             n0 = ufl.avg(unit_normal(ctx.F0))
             jump_s -= ufl.dot(n0, ctx.F0("+") * nu_f("+")) + ufl.dot(n0, ctx.F0("-") * nu_f("-"))
         M = ctx.moment(b)
-        out.facets.append(ip.interior_terms(ctx, M, jump_s, alpha, self.facet_quadrature))
+        kink = None
+        if ctx.joint is not None:  # the joint's spring acts on the true kink angle
+            kink = kink_angle(F, n, nu_f)
+            if not ctx.smooth:
+                kink -= kink_angle(ctx.F0, unit_normal(ctx.F0), nu_f)
+        out.facets.append(ip.interior_terms(ctx, M, jump_s, alpha, self.facet_quadrature, kink))
         for c in conditions:
             slope = self.boundary_slope(ctx, n, c)
             if slope is not None:

@@ -1,0 +1,68 @@
+"""A joint: the interior facets between two tagged regions, across which a displacement-only
+shell (koiter, fvk) carries no bending moment beyond a rotational spring.
+
+On the joint's facets the interior-penalty bending terms (which make the C0 shell's slope
+continuous) are replaced by the spring energy stiffness theta^2 / 2 per unit length, theta
+the kink angle across the line (koiter: the exact angle between the two sides' unit
+conormals, blind to stretching; fvk: the jump of dw/dn, its small-slope model). The
+displacement stays continuous: the two regions are tied along the line as a hinge with a
+spring. stiffness -> 0 is a free hinge, which is a
+mechanism at rest (a flap turning about the line costs nothing); the caller keeps it
+positive so that the stress-free state stays coercive.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import ufl
+
+from leafshell.shell import fields
+
+
+@dataclass(frozen=True)
+class Joint:
+    """Facets between cells tagged ``between[0]`` and ``between[1]``, with a rotational spring
+    of ``stiffness`` (moment per unit length per radian, i.e. force: N for N mm/mm; > 0)."""
+
+    between: tuple[int, int]
+    stiffness: float
+
+    def __post_init__(self):
+        if len(self.between) != 2 or self.between[0] == self.between[1]:
+            raise ValueError(f"a joint lies between two different cell tags, got {self.between!r}")
+        if not self.stiffness > 0:
+            raise ValueError(f"a joint's rotational stiffness must be positive (a free hinge is a mechanism), "
+                             f"got {self.stiffness!r}")
+
+
+def on_joint(joint: Joint, mesh, cell_tags):
+    """A dS-restricted UFL expression: 1 on the joint's facets, 0 on every other interior facet.
+
+    Collective. Raises ValueError without cell tags or when a tag of the joint is on no cell.
+    """
+    import numpy as np
+
+    if cell_tags is None:
+        raise ValueError("a joint needs cell tags on the mesh")
+    present = {int(t) for part in mesh.comm.allgather(np.unique(cell_tags.values).tolist()) for t in part}
+    absent = [t for t in joint.between if t not in present]
+    if absent:
+        raise ValueError(f"joint between cell tags {joint.between}: tags {absent} are on no cell "
+                         f"(mesh tags: {sorted(present)})")
+    a, b = (fields.indicator(mesh, cell_tags, t) for t in joint.between)
+    return a("+") * b("-") + b("+") * a("-")
+
+
+def kink_angle(F, n, nu_f):
+    """The signed angle (radians) between the two sides' surfaces across an interior facet:
+    -2 asin((m . t+ + m . t-) / 2), t the unit conormals F nu / |F nu| leaving each side, m the
+    unit mean of the sides' unit normals n. F: grad phi (3x2); n: unit normal; nu_f: facet normal.
+    Exact for any kink below pi and independent of the conormals' stretch."""
+    m = n("+") + n("-")
+    m = m / ufl.sqrt(ufl.dot(m, m))
+
+    def unit(v):
+        return v / ufl.sqrt(ufl.dot(v, v))
+
+    return -2 * ufl.asin((ufl.dot(m, unit(F("+") * nu_f("+"))) + ufl.dot(m, unit(F("-") * nu_f("-")))) / 2)

@@ -1,0 +1,118 @@
+"""A joint (leafshell.shell.joint): a clamped strip bent by an end moment, with a rotational
+spring across its middle, against the exact kinked arc; the refusals."""
+
+import numpy as np
+import pytest
+
+from leafshell.compat import dolfinx
+from leafshell.meshing.rectangle import LEFT, RIGHT, rectangle
+from leafshell.shell import Clamped, EdgeMoment, Material, ShellProblem
+from leafshell.shell.joint import Joint
+from leafshell.shell.probe import evaluate
+from leafshell.solve.load_loop import load_loop
+from leafshell.solve.stability import Hessian
+
+# a strip L x b x t (mm, MPa, nu = 0: cylindrical bending is exact), a joint at x = A
+L, B, T, E = 12.0, 1.0, 0.1, 1.2e6
+D = E * T**3 / 12
+A = L / 2
+KAPPA = 1.0 / L  # the curvature of the end moment m = D kappa: one radian over the strip
+THETA = 0.4  # the kink: the spring's moment k theta balances m
+
+
+def halves(mesh):
+    """Cell tags 1 (x < A) and 2 (x > A)."""
+    tdim = mesh.topology.dim
+    n = mesh.topology.index_map(tdim).size_local + mesh.topology.index_map(tdim).num_ghosts
+    cells = np.arange(n, dtype=np.int32)
+    mid = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)
+    return dolfinx.mesh.meshtags(mesh, tdim, cells, np.where(mid[:, 0] < A, 1, 2).astype(np.int32))
+
+
+def strip(joint=True, model="koiter", nx=24):
+    mesh, edges = rectangle((0.0, 0.0), (L, B), nx, 2)
+    m = D * KAPPA
+    k = m / THETA
+    return ShellProblem(mesh, material=Material(T, E, 0.0), model=model, facet_tags=edges, cell_tags=halves(mesh),
+                        conditions=[Clamped(LEFT)], loads=[EdgeMoment(RIGHT, axis=(0.0, -1.0, 0.0), moment=m)],
+                        joint=Joint((1, 2), k) if joint else None)
+
+
+def exact_tip(theta):
+    """Displacement (x, z) of the tip: arcs of curvature KAPPA, turned by theta beyond x = A."""
+    k, a = KAPPA, A
+    x = np.sin(k * a) / k + (np.sin(k * L + theta) - np.sin(k * a + theta)) / k
+    z = (1 - np.cos(k * a)) / k + (np.cos(k * a + theta) - np.cos(k * L + theta)) / k
+    return np.array([x - L, z])
+
+
+def tip(prob):
+    u = evaluate(prob.q, [[L, B / 2]])[0]
+    return np.array([u[0], u[2]])
+
+
+@pytest.mark.mpi
+def test_a_joint_kinks_the_bent_strip_by_its_spring_law():
+    # exact: uniform curvature m / D on both sides and a kink theta = m / k. The spring on the
+    # facets' slope jump (-sin(theta) for unit conormals) would kink by 0.4636 and, letting the
+    # conormals shorten at the joint, by more on finer meshes; the strip without a joint ends
+    # 2.3 mm away.
+    prob = strip()
+    assert Hessian(prob).inertia().stable  # the unloaded jointed strip is coercive
+    load_loop(prob, np.linspace(0.25, 1.0, 4))
+    got = tip(prob)
+    assert np.allclose(got, exact_tip(THETA), atol=5e-4 * L), (got, exact_tip(THETA))
+    assert not np.allclose(got, exact_tip(np.arcsin(2 * THETA) / 2), atol=5e-3 * L)
+    plain = strip(joint=False)
+    load_loop(plain, np.linspace(0.25, 1.0, 4))
+    assert np.allclose(tip(plain), exact_tip(0.0), atol=5e-4 * L)
+
+
+def test_a_joint_needs_a_displacement_model_and_its_tags():
+    with pytest.raises(ValueError, match="koiter or fvk"):
+        strip(model="naghdi")
+    mesh, edges = rectangle((0.0, 0.0), (L, B), 4, 1)
+    with pytest.raises(ValueError, match="on no cell"):
+        ShellProblem(mesh, material=Material(T, E, 0.0), cell_tags=halves(mesh), joint=Joint((1, 3), 1.0))
+    with pytest.raises(ValueError, match="needs cell tags"):
+        ShellProblem(mesh, material=Material(T, E, 0.0), joint=Joint((1, 2), 1.0))
+    with pytest.raises(ValueError, match="positive"):
+        Joint((1, 2), 0.0)
+    with pytest.raises(ValueError, match="two different"):
+        Joint((1, 1), 1.0)
+
+
+@pytest.mark.mpi
+def test_a_hinged_leaf_costs_only_its_spring_to_flap_and_is_coercive_at_rest():
+    # a lamina half y > R turned rigidly by delta about the joint line y = R (the strip at rest):
+    # no stretching, no bending in the cells, the spring's k delta^2 / 2 per unit length of
+    # the line (exact in P2); the rigid joint charges its interior penalty instead
+    from leafshell.leaf.paper import coarse_leaf
+    from leafshell.leaf.scenario import build_leaf, midvein_joint
+
+    delta = 0.3
+    c = coarse_leaf(midvein_joint="hinged", joint_stiffness=2.0)
+    leaf = build_leaf(c)
+    prob = leaf.problem
+    assert Hessian(prob).inertia().stable
+    k = midvein_joint(c).stiffness
+    assert k == pytest.approx(2.0 * c.E_l * c.h**3 / (12 * (1 - c.nu**2)) / c.W)
+
+    def flap(x):
+        s = np.maximum(x[1] - c.R, 0.0)
+        return np.vstack([0 * s, s * (np.cos(delta) - 1), s * np.sin(delta)])
+
+    prob.q.interpolate(flap)
+    e = prob.energies()
+    assert e["stretching"]["total"] == pytest.approx(0.0, abs=1e-12 * k)
+    assert e["bending"]["total"] == pytest.approx(0.5 * k * delta**2 * c.L, rel=1e-9)
+
+
+@pytest.mark.parametrize("changes, key", [
+    (dict(midvein="rod"), "midvein_joint"), (dict(model="naghdi"), "midvein_joint"),
+    (dict(joint_stiffness=0.0), "joint_stiffness")])
+def test_a_hinged_joint_refuses_what_it_cannot_carry(changes, key):
+    from leafshell.leaf.paper import coarse_leaf
+
+    with pytest.raises(ValueError, match=f"config: {key}"):
+        coarse_leaf(midvein_joint="hinged", **changes)
