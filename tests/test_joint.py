@@ -68,6 +68,15 @@ def test_a_joint_kinks_the_bent_strip_by_its_spring_law():
     assert np.allclose(tip(plain), exact_tip(0.0), atol=5e-4 * L)
 
 
+def test_fvk_kinks_by_its_small_slope_law():
+    # fvk at a thousandth of the load: the linear tip height kappa L^2 / 2 + theta (L - A)
+    # (measured within 1e-9: P2 holds the exact solution)
+    prob = strip(model="fvk")
+    load_loop(prob, [1e-3])
+    exact = 1e-3 * (KAPPA * L**2 / 2 + THETA * (L - A))
+    assert tip(prob)[1] == pytest.approx(exact, rel=1e-4)
+
+
 def test_a_joint_needs_a_displacement_model_and_its_tags():
     with pytest.raises(ValueError, match="koiter or fvk"):
         strip(model="naghdi")
