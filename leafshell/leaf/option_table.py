@@ -104,7 +104,7 @@ OPTIONS: tuple[Option, ...] = (
     _O("rod_band", "float", 0.0, "mm", "half-width of the structured mesh band around a rod midvein's line "
        "(midvein = rod; 0: W/40; the mesh does not depend on R), below W/2", ">= 0"),
     _O("midvein_joint", "str", "rigid", "-", "how the lamina meets a midvein strip (midvein = cylinder, strip): "
-       "rigid, one continuous shell; hinged, the strip's edges |y| = R carry only a rotational spring of "
+       "rigid, one continuous shell; hinged, the strip's edges |y| = R(x) carry only a rotational spring of "
        "joint_stiffness (koiter or fvk)", choices=("rigid", "hinged")),
     _O("joint_stiffness", "float", 1.0, "-", "rotational spring of a hinged midvein joint per unit length, in "
        "units of D_l / W, D_l = E_l h^3 / (12 (1 - nu^2)) (midvein_joint = hinged)", "> 0"),

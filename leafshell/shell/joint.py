@@ -3,8 +3,9 @@ shell (koiter, fvk) carries no bending moment beyond a rotational spring.
 
 On the joint's facets the interior-penalty bending terms (which make the C0 shell's slope
 continuous) are replaced by the spring energy stiffness theta^2 / 2 per unit length, theta
-the kink angle across the line (koiter: the exact angle between the two sides' unit
-conormals, blind to stretching; fvk: the jump of dw/dn, its small-slope model). The
+the kink angle across the line (koiter: the exact dihedral angle between the two sides'
+surfaces, blind to stretching and shear; fvk: the jump of dw/dn, its small-slope model). The
+spring is integrated over every interior facet times the joint's indicator (0 off the joint). The
 displacement stays continuous: the two regions are tied along the line as a hinge with a
 spring. stiffness -> 0 is a free hinge, which is a
 mechanism at rest (a flap turning about the line costs nothing); the caller keeps it
@@ -56,13 +57,11 @@ def on_joint(joint: Joint, mesh, cell_tags):
 
 def kink_angle(F, n, nu_f):
     """The signed angle (radians) between the two sides' surfaces across an interior facet:
-    -2 asin((m . t+ + m . t-) / 2), t the unit conormals F nu / |F nu| leaving each side, m the
-    unit mean of the sides' unit normals n. F: grad phi (3x2); n: unit normal; nu_f: facet normal.
-    Exact for any kink below pi and independent of the conormals' stretch."""
-    m = n("+") + n("-")
-    m = m / ufl.sqrt(ufl.dot(m, m))
-
-    def unit(v):
-        return v / ufl.sqrt(ufl.dot(v, v))
-
-    return -2 * ufl.asin((ufl.dot(m, unit(F("+") * nu_f("+"))) + ufl.dot(m, unit(F("-") * nu_f("-")))) / 2)
+    atan2((n+ x n-) . e, n+ . n-), e the unit tangent F tau of the facet's image (common to both
+    sides), n the unit normal. Both normals are orthogonal to e, so this is the exact dihedral
+    kink for any angle below pi, blind to stretching and shearing of the two sides. F: grad phi
+    (3x2); nu_f: the facet normal of the parameter domain."""
+    tau = ufl.as_vector([-nu_f("+")[1], nu_f("+")[0]])
+    e = F("+") * tau
+    e = e / ufl.sqrt(ufl.dot(e, e))
+    return ufl.atan2(ufl.dot(ufl.cross(n("+"), n("-")), e), ufl.dot(n("+"), n("-")))

@@ -150,8 +150,9 @@ class ShellProblem(SupportsMixin):
     def _joint_terms(self, joint):
         """(on-joint facet indicator, stiffness Constant) for the model's interior-facet terms."""
         from leafshell.shell.joint import on_joint
+        from leafshell.shell.models.interior_penalty import DisplacementModel
 
-        if self.model.has_shear:
+        if not isinstance(self.model, DisplacementModel):
             raise ValueError(f"a joint needs a displacement-only model (koiter or fvk), not {self.model.name}")
         k = dolfinx.fem.Constant(self.mesh, dolfinx.default_scalar_type(joint.stiffness))
         return on_joint(joint, self.mesh, self.cell_tags), k
