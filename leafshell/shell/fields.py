@@ -30,6 +30,11 @@ def as_field(value, mesh, cell_tags=None, *, name="field"):
     raise TypeError(f"{name}: expected a number, a UFL expression or a {{tag: value}} dict, got {type(value).__name__}")
 
 
+def tag_values(tags, comm) -> set[int]:
+    """The values of MeshTags ``tags`` on every rank of ``comm`` (collective)."""
+    return {int(t) for part in comm.allgather(np.unique(tags.values).tolist()) for t in part}
+
+
 def region_field(values: dict, mesh, cell_tags, *, name="field"):
     """A DG0 Function equal to ``values[tag]`` on the cells tagged ``tag``.
 
@@ -47,7 +52,7 @@ def region_field(values: dict, mesh, cell_tags, *, name="field"):
         assigned[cells] = True
     missing = mesh.comm.allreduce(int(np.count_nonzero(~assigned[:n_local])))
     if missing:
-        known = sorted({int(t) for part in mesh.comm.allgather(np.unique(cell_tags.values).tolist()) for t in part})
+        known = sorted(tag_values(cell_tags, mesh.comm))
         raise ValueError(f"{name}: {missing} cells have a tag not in {sorted(values)} (mesh tags: {known})")
     f.x.scatter_forward()
     return f

@@ -42,11 +42,9 @@ def on_joint(joint: Joint, mesh, cell_tags):
 
     Collective. Raises ValueError without cell tags or when a tag of the joint is on no cell.
     """
-    import numpy as np
-
     if cell_tags is None:
         raise ValueError("a joint needs cell tags on the mesh")
-    present = {int(t) for part in mesh.comm.allgather(np.unique(cell_tags.values).tolist()) for t in part}
+    present = fields.tag_values(cell_tags, mesh.comm)
     absent = [t for t in joint.between if t not in present]
     if absent:
         raise ValueError(f"joint between cell tags {joint.between}: tags {absent} are on no cell "

@@ -142,7 +142,7 @@ class ShellProblem(SupportsMixin):
         if need and self.facet_tags is None:
             raise ValueError(f"conditions/loads on edges {sorted(need)} need facet tags")
         if need:
-            have = set(int(t) for t in np.concatenate(self.comm.allgather(np.unique(self.facet_tags.values))))
+            have = fields.tag_values(self.facet_tags, self.comm)
             missing = need - have
             if missing:
                 raise ValueError(f"edge tags {sorted(missing)} not found among facet tags {sorted(have)}")
@@ -160,7 +160,7 @@ class ShellProblem(SupportsMixin):
     def _regions(self, names):
         if self.cell_tags is None:
             return {"all": None}
-        tags = sorted(set(int(t) for t in np.concatenate(self.comm.allgather(np.unique(self.cell_tags.values)))))
+        tags = sorted(fields.tag_values(self.cell_tags, self.comm))
         names = names or {}
         return {names.get(t, f"region{t}"): t for t in tags}
 

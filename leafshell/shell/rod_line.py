@@ -21,6 +21,7 @@ import numpy as np
 from mpi4py import MPI
 
 from leafshell.compat import dolfinx
+from leafshell.shell import fields
 
 ROD_LINE, ROD_FAN = 11, 12
 
@@ -138,7 +139,7 @@ def _merge_tags(mesh, facet_tags, extra: dict):
     idx = [np.asarray(facet_tags.indices, dtype=np.int32)] if facet_tags is not None else []
     val = [np.asarray(facet_tags.values, dtype=np.int32)] if facet_tags is not None else []
     if facet_tags is not None:
-        used = set(int(v) for v in np.concatenate(mesh.comm.allgather(np.unique(facet_tags.values))))
+        used = fields.tag_values(facet_tags, mesh.comm)
         clash = sorted(used & set(extra))
         if clash:
             raise ValueError(f"the shell's facet tags already use {clash}, reserved for the rod")
