@@ -8,12 +8,13 @@ import numpy as np
 
 from leafshell.geometry.leaf_mesh import leaf_mesh
 from leafshell.geometry.line_mesh import line_mesh
-from leafshell.leaf.config import LeafConfig
 from leafshell.geometry.spec import LAMINA, MIDVEIN
+from leafshell.leaf.config import LeafConfig
 from leafshell.leaf.physics import leaf_physics, leaf_rod, stiffness_ratio, strip_stiffness_ratio
 from leafshell.shell import ReferenceSurface, ShellProblem
 from leafshell.shell.conditions import FreeFloating
 from leafshell.shell.joint import Joint
+from leafshell.shell.material import bending_stiffness
 from leafshell.shell.state_fields import coordinate_noise
 
 ROD_BAND_FRACTION = 40  # a rod midvein's mesh band is W / 40 wide on each side unless rod_band is set
@@ -83,7 +84,7 @@ def midvein_joint(c: LeafConfig):
     """The Joint of a hinged midvein strip (spring joint_stiffness D_l / W per unit length), or None."""
     if c.midvein_joint != "hinged":
         return None
-    return Joint((LAMINA, MIDVEIN), c.joint_stiffness * c.E_l * c.h**3 / (12 * (1 - c.nu**2)) / c.W)
+    return Joint((LAMINA, MIDVEIN), c.joint_stiffness * bending_stiffness(c.E_l, c.h, c.nu) / c.W)
 
 
 def build_leaf(config: LeafConfig, comm=None, *, rod_options=None) -> Leaf:

@@ -5,11 +5,10 @@ On the joint's facets the interior-penalty bending terms (which make the C0 shel
 continuous) are replaced by the spring energy stiffness theta^2 / 2 per unit length, theta
 the kink angle across the line (koiter: the exact dihedral angle between the two sides'
 surfaces, blind to stretching and shear; fvk: the jump of dw/dn, its small-slope model). The
-spring is integrated over every interior facet times the joint's indicator (0 off the joint). The
-displacement stays continuous: the two regions are tied along the line as a hinge with a
-spring. stiffness -> 0 is a free hinge, which is a
-mechanism at rest (a flap turning about the line costs nothing); the caller keeps it
-positive so that the stress-free state stays coercive.
+spring is integrated over every interior facet times the joint's indicator (0 off the joint).
+The displacement stays continuous: the two regions are tied along the line as a hinge with a
+spring. A free hinge (stiffness 0) is a mechanism at rest (a flap turning about the line
+costs nothing), so Joint refuses it.
 """
 
 from __future__ import annotations

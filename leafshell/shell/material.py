@@ -6,6 +6,11 @@ from dataclasses import dataclass
 from typing import Any
 
 
+def bending_stiffness(E, h, nu):
+    """Plate bending stiffness D = E h^3 / (12 (1 - nu^2)) (force x length); numbers or UFL."""
+    return E * h**3 / (12 * (1 - nu**2))
+
+
 @dataclass
 class Material:
     """Material and thickness of the shell, each a number, a UFL expression or a {cell_tag: value} dict.

@@ -99,7 +99,6 @@ class ShellProblem(SupportsMixin):
             E=fields.as_field(material.young, mesh, cell_tags, name="young"),
             nu=fields.as_field(material.poisson, mesh, cell_tags, name="poisson"),
             shear_factor=material.shear_factor, flat=self.reference.flat, smooth=self.reference.smooth)
-        self.joint = joint
         if joint is not None:
             self.ctx.joint = self._joint_terms(joint)
 

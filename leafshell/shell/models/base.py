@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import ufl
 
+from leafshell.shell.material import bending_stiffness
 from leafshell.shell.tensors import elastic_norm_sq, stress_like
 
 
@@ -37,7 +38,7 @@ class ShellContext:
     def __post_init__(self):
         self.abar_inv = ufl.inv(self.abar)
         self.J = ufl.sqrt(ufl.det(self.abar))
-        self.D = self.E * self.h**3 / (12 * (1 - self.nu**2))  # bending stiffness
+        self.D = bending_stiffness(self.E, self.h, self.nu)
 
     def stretching_density(self, a):
         """E h / (8 (1 - nu^2)) |a - abar|^2 per unit parameter area (J included)."""

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import ufl
 
-from leafshell.shell.joint import kink_angle
 from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
+from leafshell.shell.joint import kink_angle
 from leafshell.shell.models import interior_penalty as ip
 from leafshell.shell.models.base import ModelTerms
 from leafshell.shell.tensors import curvature, metric, unit_normal
