@@ -7,7 +7,11 @@ eps0 = 0.02. Every point must end buckled (max |u_z| / W > BUCKLED) and stable; 
 one row per point (dofs, states, eps0_c, mode, failed switch attempts, wall time) to
 OUT/parameter_space.csv, the phase diagram and the wall times to OUT/parameter_space.png.
 Then the thinnest corner (h/W = 1e-3, both ends of B_v/B_l) on a second mesh level (every
-cell size halved) against the first: eps0_c within 2 %, the same mode.
+cell size halved) against the first: eps0_c within 2 %, and the same mode of the lowest-energy
+stable state each level has. Two paths can end in different stable states (at the thin, soft
+corner a C-curl and an S-curl within 0.5 % in energy), so each level's end state is carried
+onto the other level's mesh and relaxed there (leafshell.leaf.carry); each level then knows
+both states, and the lower one's mode is compared. Written to OUT/two_levels.csv.
 
     mpiexec -n 2 python benchmarks/parameter_space.py [--out results/parameter_space]
     python benchmarks/parameter_space.py --thickness 1e-3 --ratios 100   # one point
@@ -25,6 +29,7 @@ from pathlib import Path
 import leafshell  # noqa: F401  (FEniCSx import order)
 from mpi4py import MPI
 
+from leafshell.io.tables import write_csv
 from leafshell.leaf.config import LeafConfig, validate
 from leafshell.leaf.paper import paper_midvein
 from leafshell.sweep import Sweep, run_sweep
@@ -35,6 +40,7 @@ EPS0_MAX = 0.02
 BUCKLED = 0.01  # max |u_z| / W above which a leaf counts as buckled
 KEYS = ("h", "strip_thickness", "strip_modulus", "h_lamina", "cells_across_vein")
 LEVEL2 = dict(h_lamina=0.5, cells_across_vein=8)
+LEVEL_RTOL = 0.02  # eps0_c of the two mesh levels
 
 
 def point(h_over_W: float, ratio: float, level: int = 1) -> dict:
@@ -71,6 +77,47 @@ def table_row(r: dict, level: int, out: Path) -> dict:
             "buckled": bool(w is not None and w / 10.0 > BUCKLED),
             "failed_switch_attempts": r.get("failed_switch_attempts"), "seconds": r.get("seconds"),
             "status": r["status"]}
+
+
+def level_pairs(rows, pts, thin) -> list:
+    """[(B_v/B_l, level-1 sweep row, level-2 sweep row)] at h/W = ``thin`` for every B_v/B_l
+    run on both levels, both finished."""
+    by = {(hw, b, lv): r for r, (hw, b, lv) in zip(rows, pts) if r["status"] != "failed"}
+    return [(b, by[(hw, b, 1)], r) for (hw, b, lv), r in by.items() if lv == 2 and hw == thin and (hw, b, 1) in by]
+
+
+def two_levels(ratio, r1, r2, out: Path, comm, say) -> tuple:
+    """The two-level check at one B_v/B_l: eps0_c within LEVEL_RTOL, and the same mode of the
+    lowest-energy stable state each level has (its own path's end state, or the other level's
+    carried onto its mesh and relaxed there: leafshell.leaf.carry). Returns (met, csv rows)."""
+    from leafshell.leaf.carry import carry
+
+    runs = {1: r1, 2: r2}
+    rows = [{"B_v_over_B_l": ratio, "level": lv, "state": "own path", "mode": r["mode"], "stable": r["stable"],
+             "energy": r["energy"], "kappa_x": r["kappa_x"], "w_max_over_W": r["w_max_over_W"]}
+            for lv, r in runs.items()]
+    for src, dst in ((1, 2), (2, 1)):
+        c = carry(out / runs[src]["run"], out / runs[dst]["run"], comm)
+        rows.append({"B_v_over_B_l": ratio, "level": dst, "state": f"level {src}'s end state", "mode": c.mode,
+                     "stable": c.stable, "energy": c.energy, "kappa_x": c.kappa_x, "w_max_over_W": c.w_max_over_W})
+    lowest = {}
+    for lv in runs:
+        mine = [r for r in rows if r["level"] == lv]
+        stable = [r for r in mine if r["stable"]]
+        low = min(stable, key=lambda r: r["energy"]) if stable else None
+        for r in mine:
+            r["energy_above_lowest"] = None if low is None else r["energy"] / low["energy"] - 1
+        lowest[lv] = None if low is None else low["mode"]
+    e1, e2 = r1["eps0_c"], r2["eps0_c"]
+    met = bool(e1 and e2 and abs(e2 / e1 - 1) <= LEVEL_RTOL and lowest[1] is not None and lowest[1] == lowest[2])
+    say(f"  two mesh levels at B_v/B_l = {ratio:g}: eps0_c {e1:.5e} / {e2:.5e} ({e2 / e1 - 1:+.2%}); "
+        f"paths end {r1['mode']} / {r2['mode']}")
+    for r in rows:
+        gap = r["energy_above_lowest"]
+        say(f"    level {r['level']}, {r['state']:<18} {r['mode']!s:<12} stable {r['stable']!s:<5} energy "
+            f"{r['energy']:.6e}" + ("" if gap is None else f" ({gap:+.3%})") + f", kappa_x {r['kappa_x'] or 0:.4f}")
+    say(f"    lowest-energy stable mode: {lowest[1]} / {lowest[2]}: {'met' if met else 'NOT met'}")
+    return met, rows
 
 
 def plot(rows, png):
@@ -118,7 +165,7 @@ def main(argv=None) -> int:
     pts = [(hw, b, 1) for hw in args.thickness for b in args.ratios]
     thin = min(args.thickness)
     if not args.no_level2:
-        pts += [(thin, b, 2) for b in (min(args.ratios), max(args.ratios))]
+        pts += [(thin, b, 2) for b in sorted({min(args.ratios), max(args.ratios)})]
     sweep = Sweep.from_points(base(), [point(hw, b, lv) for hw, b, lv in pts], out, ranks_per_run=1)
     t0 = time.perf_counter()
     rows = run_sweep(sweep, comm=comm, progress=True)
@@ -136,14 +183,14 @@ def main(argv=None) -> int:
                 f"{r['mode']:<12} stable {r['stable']!s:<5} buckled {r['buckled']!s:<5} eps0_c {r['eps0_c'] or 0:.4e} "
                 f"{r['dofs']} dofs {r['states']} states, {r['failed_switch_attempts']} failed switches, "
                 f"{r['seconds'] or 0:.0f} s  [{r['status']}]")
-        for b in (min(args.ratios), max(args.ratios)):
-            pair = [r for r in table if r["h_over_W"] == thin and r["B_v_over_B_l"] is not None
-                    and abs(r["B_v_over_B_l"] / b - 1) < 1e-6]
-            if len(pair) == 2 and all(p["eps0_c"] for p in pair):
-                a, c = sorted(pair, key=lambda p: p["level"])
-                say(f"  two mesh levels at h/W = {thin:g}, B_v/B_l = {b:g}: eps0_c {a['eps0_c']:.5e} / "
-                    f"{c['eps0_c']:.5e} ({c['eps0_c'] / a['eps0_c'] - 1:+.2%}), mode {a['mode']} / {c['mode']}")
-        say(f"wall time of this sweep {wall:.0f} s on {comm.size} rank(s); every point buckled and stable: {ok}")
+    pairs = [] if args.no_level2 else level_pairs(rows, pts, thin)
+    checks = [two_levels(b, r1, r2, out, comm, say) for b, r1, r2 in pairs]
+    ok = ok and all(met for met, _ in checks)
+    if comm.rank == 0:
+        if checks:
+            write_csv([row for _, part in checks for row in part], out / "two_levels.csv")
+        say(f"wall time of this sweep {wall:.0f} s on {comm.size} rank(s); every point buckled and stable, "
+            f"every two-level check met: {ok}")
         say(f"wrote {out / 'parameter_space.csv'}, {out / 'parameter_space.png'}")
     return 0 if ok else 1
 

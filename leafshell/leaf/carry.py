@@ -1,0 +1,159 @@
+"""A finished run's final state carried onto another run's mesh, relaxed there and checked.
+
+Two meshes of one leaf can end their paths in different stable states (at the thin, soft
+corner of the paper's grid a C-curl and an S-curl whose energies are within 0.5 %): which
+state a path reaches is then not a property of the mesh. Carrying each mesh's end state onto
+the other mesh tells the two apart: if the carried state relaxes to a stable state there, both
+states exist on both meshes, and their energies, compared on one mesh, say which is lower.
+
+The carried state is interpolated (leafshell.shell.transfer), moved by the rigid motion that
+puts it back on the target's 3-2-1 pins (the two meshes' pin vertices differ; koiter's energy
+does not change under a rigid motion), relaxed by energy descent from where it lands and
+polished by Newton (leafshell.solve.branch_switch.descend_and_polish) at the target run's
+final eps0. It is reported stable only if Newton converged, the Hessian has
+no negative or zero direction, and the energy is finite with a non-negative elastic part.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from leafshell.errors import UserError
+from leafshell.io import states
+from leafshell.io.run_files import CONFIG_FILE, SUMMARY_FILE
+from leafshell.leaf import config as leaf_config
+
+
+@dataclass
+class CarriedState:
+    """The relaxed state on the target mesh. energy: N mm (the config's units); converged: the
+    Newton polish converged (else nothing else is meaningful); negative: Hessian's negative
+    directions (-1 when not converged); mode: classify's; kappa_x (1/mm), w_max_over_W: measures;
+    newton_iterations: of the final polish."""
+
+    source: str
+    target: str
+    eps0: float
+    converged: bool
+    stable: bool
+    negative: int
+    energy: float
+    elastic_energy: float
+    mode: str | None
+    kappa_x: float | None
+    w_max_over_W: float | None
+    newton_iterations: int
+
+
+def finished_run(run_dir) -> tuple:
+    """(LeafConfig, summary dict) of the finished run in ``run_dir``; UserError without one."""
+    run_dir = Path(run_dir)
+    summary = run_dir / SUMMARY_FILE
+    if not summary.exists():
+        raise UserError(f"{run_dir}: no {SUMMARY_FILE}: the run is not finished")
+    try:
+        config = leaf_config.from_dict(leaf_config.read_toml(run_dir / CONFIG_FILE))
+    except (OSError, ValueError) as exc:
+        raise UserError(f"{run_dir}: its {CONFIG_FILE} cannot be read: {exc}") from None
+    return config, json.loads(summary.read_text())
+
+
+def _final_leaf(run_dir, comm):
+    """(leaf, continuation, config, summary) with the run's final state loaded at its final eps0."""
+    from leafshell.leaf.options import continuation_options
+    from leafshell.leaf.scenario import build_leaf
+    from leafshell.solve.continuation import Continuation
+
+    config, summary = finished_run(run_dir)
+    leaf = build_leaf(config, comm)
+    leaf.eps0.value = summary["eps0_final"]
+    cont = Continuation(leaf.problem, leaf.eps0, options=continuation_options(config, progress=False))
+    last = states.rows_present(run_dir) - 1 if comm.rank == 0 else 0
+    last = comm.bcast(last, root=0)
+    if last < 0:
+        raise UserError(f"{run_dir}: no saved states")
+    leaf.problem.q.x.array[:] = states.load_row(run_dir, last, leaf.problem)
+    leaf.problem.q.x.scatter_forward()
+    return leaf, cont, config, summary
+
+
+def _frame(e1, side):
+    """Right-handed orthonormal columns (e1, e2, e3) with e2 along the part of ``side`` normal to e1."""
+    w = side - (side @ e1) * e1
+    e2 = w / np.linalg.norm(w)
+    return np.column_stack([e1, e2, np.cross(e1, e2)])
+
+
+def align_to_pins(problem) -> None:
+    """Move problem.q (koiter: q = u, the flat reference phi0 = (x, y, 0)) by the rigid motion
+    after which it meets the problem's free-floating pins (leafshell.shell.conditions.FreeFloating):
+    u = 0 at the origin vertex, u_y = u_z = 0 at the axis vertex, u_z = 0 at the side vertex.
+    Collective."""
+    from mpi4py import MPI
+
+    comm = problem.comm
+    pins = [np.array([p[0], p[1], 0.0]) for p in problem.support_points]
+    X = problem.V.tabulate_dof_coordinates()
+    u = problem.q.x.array.reshape(-1, 3)
+    tol = 1e-9 * problem._size()
+
+    def deformed(p):  # phi = x + u at the pin vertex (a P2 node), from the rank that has it
+        i = np.flatnonzero(np.linalg.norm(X[:, :2] - p[:2], axis=1) < tol)
+        local = X[i[0]] + u[i[0]] if len(i) else np.full(3, -np.inf)
+        return comm.allreduce(local, op=MPI.MAX)
+
+    o, a, s = pins
+    po, pa, ps = (deformed(p) for p in pins)
+    d = np.linalg.norm(pa - po)
+    dy = a[1] - o[1]
+    dx = math.copysign(math.sqrt(max(d * d - dy * dy, 0.0)), a[0] - o[0])
+    f1 = np.array([dx, dy, 0.0]) / d  # the axis pin's image lies on its line y = a_y, z = 0
+    F = _frame(f1, np.array([-f1[1], f1[0], 0.0]))  # e3 = z: the side pin's image at z = 0
+    G = _frame((pa - po) / d, ps - po)
+    if (s - o) @ F[:, 1] < 0:  # keep the side pin on its side
+        G[:, 1:] *= -1
+    R = F @ G.T
+    phi = X + u
+    u[:] = o + (phi - po) @ R.T - X
+    problem.q.x.scatter_forward()
+
+
+def carry(source_dir, target_dir, comm=None) -> CarriedState:
+    """The final state of the run in ``source_dir`` on the mesh of the run in ``target_dir``,
+    relaxed at the target's final eps0 (both runs finished, with the same final eps0 and the
+    same leaf outline). Collective; costs a descent of tens of factorisations on the target."""
+    from mpi4py import MPI
+
+    from leafshell.analysis import classify, measure_all
+    from leafshell.leaf.run import SurfaceSampler
+    from leafshell.shell.transfer import transfer_state
+    from leafshell.solve.branch_switch import descend_and_polish
+
+    comm = comm or MPI.COMM_WORLD
+    src, _, _, s_sum = _final_leaf(source_dir, comm)
+    dst, cont, d_cfg, d_sum = _final_leaf(target_dir, comm)
+    if not math.isclose(s_sum["eps0_final"], d_sum["eps0_final"], rel_tol=1e-12):
+        raise UserError(f"carry: the runs end at different eps0 ({s_sum['eps0_final']} and {d_sum['eps0_final']})")
+    if d_cfg.model != "koiter":
+        raise UserError(f"carry: {d_cfg.model} leaves are not supported (koiter's energy is invariant under the rigid "
+                        f"motion that puts a carried state on the target's pins)")
+    transfer_state(src.problem, dst.problem)
+    align_to_pins(dst.problem)
+    res, converged = descend_and_polish(dst.problem, cont.solver, cont.hessian, math.inf)
+    prob = dst.problem
+    energy, elastic = prob.energy(), prob.elastic_energy()
+    negative, stable, mode, kx, wr = -1, False, None, None, None
+    if converged:
+        inertia = cont.hessian.inertia()
+        negative = inertia.negative
+        stable = bool(inertia.stable and math.isfinite(energy) and elastic >= 0.0)
+        sample = SurfaceSampler(dst, d_cfg.sample_nx, d_cfg.sample_ny).sample()
+        m = measure_all(sample)
+        mode, kx, wr = classify(m, sample), float(m["kappa_x"]), float(m["w_max_over_W"])
+    return CarriedState(str(source_dir), str(target_dir), float(d_sum["eps0_final"]), bool(converged), stable,
+                        int(negative), float(energy), float(elastic), mode, kx, wr, int(res.iterations))
