@@ -30,7 +30,7 @@ import leafshell  # noqa: F401  (FEniCSx import order)
 from mpi4py import MPI
 
 from leafshell.io.tables import write_csv
-from leafshell.leaf.config import LeafConfig, validate
+from leafshell.leaf.config import LeafConfig, from_dict, validate
 from leafshell.leaf.paper import paper_midvein
 from leafshell.sweep import Sweep, run_sweep
 
@@ -39,15 +39,15 @@ THICKNESS = (1e-3, 2.5e-3, 5e-3, 1e-2)
 EPS0_MAX = 0.02
 BUCKLED = 0.01  # max |u_z| / W above which a leaf counts as buckled
 KEYS = ("h", "strip_thickness", "strip_modulus", "h_lamina", "cells_across_vein")
-LEVEL2 = dict(h_lamina=0.5, cells_across_vein=8)
+LEVELS = {1: dict(h_lamina=1.0, cells_across_vein=4), 2: dict(h_lamina=0.5, cells_across_vein=8),
+          3: dict(h_lamina=0.25, cells_across_vein=16)}  # each level halves every cell size
 LEVEL_RTOL = 0.02  # eps0_c of the two mesh levels
 
 
 def point(h_over_W: float, ratio: float, level: int = 1) -> dict:
     """The grid point's LeafConfig keys that differ between points."""
-    mesh = LEVEL2 if level == 2 else dict(h_lamina=1.0, cells_across_vein=4)
     c = paper_midvein(validate(LeafConfig(h=h_over_W * 10.0, R=0.25, mesh_grading=0.5, eps0_max=EPS0_MAX,
-                                                   **mesh)), ratio)
+                                          **LEVELS[level])), ratio)
     return {k: getattr(c, k) for k in KEYS}
 
 
@@ -86,22 +86,34 @@ def level_pairs(rows, pts, thin) -> list:
     return [(b, by[(hw, b, 1)], r) for (hw, b, lv), r in by.items() if lv == 2 and hw == thin and (hw, b, 1) in by]
 
 
-def two_levels(ratio, r1, r2, out: Path, comm, say) -> tuple:
+def two_levels(ratio, r1, r2, out: Path, comm, say, level3=None) -> tuple:
     """The two-level check at one B_v/B_l: eps0_c within LEVEL_RTOL, and the same mode of the
     lowest-energy stable state each level has (its own path's end state, or the other level's
-    carried onto its mesh and relaxed there: leafshell.leaf.carry). Returns (met, csv rows)."""
-    from leafshell.leaf.carry import carry
+    carried onto its mesh and relaxed there: leafshell.leaf.carry). ``level3``: None, or the
+    LeafConfig of a third level, on which both end states are relaxed and eps0_c is bisected
+    (its mode joins the check). Returns (met, csv rows)."""
+    from leafshell.leaf.carry import carry, carry_onto
+    from leafshell.leaf.critical import critical_strain
 
     runs = {1: r1, 2: r2}
-    rows = [{"B_v_over_B_l": ratio, "level": lv, "state": "own path", "mode": r["mode"], "stable": r["stable"],
-             "energy": r["energy"], "kappa_x": r["kappa_x"], "w_max_over_W": r["w_max_over_W"]}
-            for lv, r in runs.items()]
-    for src, dst in ((1, 2), (2, 1)):
+
+    def row(lv, state, r, eps0_c, dofs):
+        return {"B_v_over_B_l": ratio, "level": lv, "dofs": dofs, "eps0_c": eps0_c, "state": state, "mode": r["mode"],
+                "stable": r["stable"], "energy": r["energy"], "kappa_x": r["kappa_x"],
+                "w_max_over_W": r["w_max_over_W"]}
+
+    rows = [row(lv, "own path", r, r["eps0_c"], r["dofs"]) for lv, r in runs.items()]
+    for src, dst in ((2, 1), (1, 2)):
         c = carry(out / runs[src]["run"], out / runs[dst]["run"], comm)
-        rows.append({"B_v_over_B_l": ratio, "level": dst, "state": f"level {src}'s end state", "mode": c.mode,
-                     "stable": c.stable, "energy": c.energy, "kappa_x": c.kappa_x, "w_max_over_W": c.w_max_over_W})
+        rows.append(row(dst, f"level {src}'s end state", c.__dict__, runs[dst]["eps0_c"], c.dofs))
+    if level3 is not None:
+        e3 = critical_strain(level3, comm=comm).eps0_c
+        for src in runs:
+            c = carry_onto(out / runs[src]["run"], level3, comm, target="level 3")
+            rows.append(row(3, f"level {src}'s end state", c.__dict__, e3, c.dofs))
+    rows.sort(key=lambda r: (r["level"], r["state"] != "own path"))
     lowest = {}
-    for lv in runs:
+    for lv in sorted({r["level"] for r in rows}):
         mine = [r for r in rows if r["level"] == lv]
         stable = [r for r in mine if r["stable"]]
         low = min(stable, key=lambda r: r["energy"]) if stable else None
@@ -109,14 +121,17 @@ def two_levels(ratio, r1, r2, out: Path, comm, say) -> tuple:
             r["energy_above_lowest"] = None if low is None else r["energy"] / low["energy"] - 1
         lowest[lv] = None if low is None else low["mode"]
     e1, e2 = r1["eps0_c"], r2["eps0_c"]
-    met = bool(e1 and e2 and abs(e2 / e1 - 1) <= LEVEL_RTOL and lowest[1] is not None and lowest[1] == lowest[2])
-    say(f"  two mesh levels at B_v/B_l = {ratio:g}: eps0_c {e1:.5e} / {e2:.5e} ({e2 / e1 - 1:+.2%}); "
+    met = bool(e1 and e2 and abs(e2 / e1 - 1) <= LEVEL_RTOL and None not in lowest.values()
+               and len(set(lowest.values())) == 1)
+    say(f"  mesh levels at B_v/B_l = {ratio:g}: eps0_c {e1:.5e} / {e2:.5e} ({e2 / e1 - 1:+.2%}); "
         f"paths end {r1['mode']} / {r2['mode']}")
     for r in rows:
         gap = r["energy_above_lowest"]
-        say(f"    level {r['level']}, {r['state']:<18} {r['mode']!s:<12} stable {r['stable']!s:<5} energy "
-            f"{r['energy']:.6e}" + ("" if gap is None else f" ({gap:+.3%})") + f", kappa_x {r['kappa_x'] or 0:.4f}")
-    say(f"    lowest-energy stable mode: {lowest[1]} / {lowest[2]}: {'met' if met else 'NOT met'}")
+        say(f"    level {r['level']} ({r['dofs']} dofs, eps0_c {r['eps0_c'] or 0:.5e}), {r['state']:<18} "
+            f"{r['mode']!s:<12} stable {r['stable']!s:<5} energy {r['energy']:.6e}"
+            + ("" if gap is None else f" ({gap:+.3%})") + f", kappa_x {r['kappa_x'] or 0:.4f}")
+    say(f"    lowest-energy stable mode by level: {' / '.join(str(m) for m in lowest.values())}: "
+        f"{'met' if met else 'NOT met'}")
     return met, rows
 
 
@@ -158,6 +173,9 @@ def main(argv=None) -> int:
     ap.add_argument("--ratios", type=float, nargs="+", default=RATIOS)
     ap.add_argument("--thickness", type=float, nargs="+", default=THICKNESS)
     ap.add_argument("--no-level2", action="store_true", help="skip the second mesh level of the thinnest corner")
+    ap.add_argument("--level3", action="store_true",
+                    help="also relax the two levels' end states on a third level (cells halved again) and bisect "
+                         "eps0_c there")
     args = ap.parse_args(argv)
     comm = MPI.COMM_WORLD
     say = print if comm.rank == 0 else (lambda *a, **k: None)
@@ -184,7 +202,8 @@ def main(argv=None) -> int:
                 f"{r['dofs']} dofs {r['states']} states, {r['failed_switch_attempts']} failed switches, "
                 f"{r['seconds'] or 0:.0f} s  [{r['status']}]")
     pairs = [] if args.no_level2 else level_pairs(rows, pts, thin)
-    checks = [two_levels(b, r1, r2, out, comm, say) for b, r1, r2 in pairs]
+    third = (lambda b: from_dict({**base(), **point(thin, b, 3)})) if args.level3 else (lambda b: None)
+    checks = [two_levels(b, r1, r2, out, comm, say, third(b)) for b, r1, r2 in pairs]
     ok = ok and all(met for met, _ in checks)
     if comm.rank == 0:
         if checks:

@@ -135,3 +135,16 @@ def test_task_farm_on_two_ranks_matches_serial(tmp_path, mpirun):
         assert float(b["energy"]) == pytest.approx(float(a["energy"]), rel=1e-9)  # in-plane shrinkage energy
         assert float(a["energy"]) > 0
         assert float(b["B_v_over_B_l"]) == pytest.approx(float(a["B_v_over_B_l"]), rel=1e-14)
+
+
+def test_task_farm_resumes_when_one_group_has_only_finished_points(tmp_path, mpirun):
+    # E_v = 500 finished by a serial sweep; the farm gives it to group 0, which has nothing to
+    # do and waits for group 1's run of E_v = 1000 (PETSc's logging, started by a run, is
+    # collective on the world: started by group 1 alone it hung)
+    out = tmp_path / "out"
+    mpirun(1, "-m", "leafshell", "sweep", str(write(tmp_path, "one.toml", SWEEP.replace("[500.0, 1000.0]", "[500.0]")
+                                                  .format(out=out))))
+    log = mpirun(2, "-m", "leafshell", "sweep", str(write(tmp_path, "two.toml", SWEEP.format(out=out))), timeout=300)
+    assert "2 group(s) of 1 rank(s)" in log
+    assert [r["status"] for r in read_csv(out / "sweep.csv")] == ["skipped", "ok"]
+    assert "E_v=500: skipped" in log and "E_v=1000: ok" in log

@@ -34,7 +34,7 @@ class CarriedState:
     """The relaxed state on the target mesh. energy: N mm (the config's units); converged: the
     Newton polish converged (else nothing else is meaningful); negative: Hessian's negative
     directions (-1 when not converged); mode: classify's; kappa_x (1/mm), w_max_over_W: measures;
-    newton_iterations: of the final polish."""
+    newton_iterations: of the final polish; dofs: the target mesh's."""
 
     source: str
     target: str
@@ -48,6 +48,7 @@ class CarriedState:
     kappa_x: float | None
     w_max_over_W: float | None
     newton_iterations: int
+    dofs: int
 
 
 def finished_run(run_dir) -> tuple:
@@ -63,23 +64,28 @@ def finished_run(run_dir) -> tuple:
     return config, json.loads(summary.read_text())
 
 
-def _final_leaf(run_dir, comm):
-    """(leaf, continuation, config, summary) with the run's final state loaded at its final eps0."""
+def _leaf_at(config, eps0, comm):
+    """(leaf, continuation) of ``config`` with eps0 set."""
     from leafshell.leaf.options import continuation_options
     from leafshell.leaf.scenario import build_leaf
     from leafshell.solve.continuation import Continuation
 
-    config, summary = finished_run(run_dir)
     leaf = build_leaf(config, comm)
-    leaf.eps0.value = summary["eps0_final"]
-    cont = Continuation(leaf.problem, leaf.eps0, options=continuation_options(config, progress=False))
+    leaf.eps0.value = eps0
+    return leaf, Continuation(leaf.problem, leaf.eps0, options=continuation_options(config, progress=False))
+
+
+def _final_leaf(run_dir, comm):
+    """(leaf, config, summary) with the run's final state loaded at its final eps0."""
+    config, summary = finished_run(run_dir)
+    leaf, _ = _leaf_at(config, summary["eps0_final"], comm)
     last = states.rows_present(run_dir) - 1 if comm.rank == 0 else 0
     last = comm.bcast(last, root=0)
     if last < 0:
         raise UserError(f"{run_dir}: no saved states")
     leaf.problem.q.x.array[:] = states.load_row(run_dir, last, leaf.problem)
     leaf.problem.q.x.scatter_forward()
-    return leaf, cont, config, summary
+    return leaf, config, summary
 
 
 def _frame(e1, side):
@@ -123,10 +129,11 @@ def align_to_pins(problem) -> None:
     problem.q.x.scatter_forward()
 
 
-def carry(source_dir, target_dir, comm=None) -> CarriedState:
-    """The final state of the run in ``source_dir`` on the mesh of the run in ``target_dir``,
-    relaxed at the target's final eps0 (both runs finished, with the same final eps0 and the
-    same leaf outline). Collective; costs a descent of tens of factorisations on the target."""
+def carry_onto(source_dir, config, comm=None, *, target: str = "config") -> CarriedState:
+    """The final state of the finished run in ``source_dir`` on the mesh of ``config`` (a
+    LeafConfig of the same leaf, koiter, e.g. a finer mesh), relaxed there at the run's final
+    eps0. ``target`` names the mesh in the result. Collective; costs a descent of tens of
+    factorisations on the target mesh. The caller checks ``converged`` and ``stable``."""
     from mpi4py import MPI
 
     from leafshell.analysis import classify, measure_all
@@ -135,13 +142,15 @@ def carry(source_dir, target_dir, comm=None) -> CarriedState:
     from leafshell.solve.branch_switch import descend_and_polish
 
     comm = comm or MPI.COMM_WORLD
-    src, _, _, s_sum = _final_leaf(source_dir, comm)
-    dst, cont, d_cfg, d_sum = _final_leaf(target_dir, comm)
-    if not math.isclose(s_sum["eps0_final"], d_sum["eps0_final"], rel_tol=1e-12):
-        raise UserError(f"carry: the runs end at different eps0 ({s_sum['eps0_final']} and {d_sum['eps0_final']})")
-    if d_cfg.model != "koiter":
-        raise UserError(f"carry: {d_cfg.model} leaves are not supported (koiter's energy is invariant under the rigid "
+    src, s_cfg, s_sum = _final_leaf(source_dir, comm)
+    if config.model != "koiter":
+        raise UserError(f"carry: {config.model} leaves are not supported (koiter's energy is invariant under the rigid "
                         f"motion that puts a carried state on the target's pins)")
+    if (config.W, config.L, config.shape) != (s_cfg.W, s_cfg.L, s_cfg.shape):
+        raise UserError(f"carry: the target is another leaf (W, L, shape {config.W}, {config.L}, {config.shape} "
+                        f"against {s_cfg.W}, {s_cfg.L}, {s_cfg.shape})")
+    eps0 = float(s_sum["eps0_final"])
+    dst, cont = _leaf_at(config, eps0, comm)
     transfer_state(src.problem, dst.problem)
     align_to_pins(dst.problem)
     res, converged = descend_and_polish(dst.problem, cont.solver, cont.hessian, math.inf)
@@ -152,8 +161,19 @@ def carry(source_dir, target_dir, comm=None) -> CarriedState:
         inertia = cont.hessian.inertia()
         negative = inertia.negative
         stable = bool(inertia.stable and math.isfinite(energy) and elastic >= 0.0)
-        sample = SurfaceSampler(dst, d_cfg.sample_nx, d_cfg.sample_ny).sample()
+        sample = SurfaceSampler(dst, config.sample_nx, config.sample_ny).sample()
         m = measure_all(sample)
         mode, kx, wr = classify(m, sample), float(m["kappa_x"]), float(m["w_max_over_W"])
-    return CarriedState(str(source_dir), str(target_dir), float(d_sum["eps0_final"]), bool(converged), stable,
-                        int(negative), float(energy), float(elastic), mode, kx, wr, int(res.iterations))
+    return CarriedState(str(source_dir), target, eps0, bool(converged), stable, int(negative), float(energy),
+                        float(elastic), mode, kx, wr, int(res.iterations), prob.num_dofs)
+
+
+def carry(source_dir, target_dir, comm=None) -> CarriedState:
+    """The final state of the run in ``source_dir`` on the mesh of the run in ``target_dir``
+    (both finished, at the same final eps0), relaxed there: carry_onto with the target run's
+    configuration."""
+    t_cfg, t_sum = finished_run(target_dir)
+    _, s_sum = finished_run(source_dir)
+    if not math.isclose(s_sum["eps0_final"], t_sum["eps0_final"], rel_tol=1e-12):
+        raise UserError(f"carry: the runs end at different eps0 ({s_sum['eps0_final']} and {t_sum['eps0_final']})")
+    return carry_onto(source_dir, t_cfg, comm, target=str(target_dir))

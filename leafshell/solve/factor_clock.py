@@ -5,6 +5,10 @@ logging (if it is not on yet) and remembers the event times; seconds() is the ti
 then in the symbolic and numeric factorisation events of PETSc (LU and Cholesky, whichever
 solver package does them). Times are per rank; seconds() returns the largest over ``comm``
 (collective). Events logged before the clock was made are not counted.
+
+Starting PETSc's logging is collective on PETSc's world communicator (it duplicates it): a
+task farm whose groups make clocks at different times must call start_logging() on every
+rank first (leafshell.sweep does), or a group that makes one while another waits deadlocks.
 """
 
 from __future__ import annotations
@@ -15,7 +19,8 @@ FACTOR_EVENTS = ("MatLUFactorSym", "MatLUFactorNum", "MatCholFctrSym", "MatCholF
 _started = False
 
 
-def _start_logging() -> None:
+def start_logging() -> None:
+    """Turn PETSc's event log on (once; collective on PETSc's world communicator the first time)."""
     global _started
     if not _started:
         PETSc.Log.begin()
@@ -31,7 +36,7 @@ class FactorClock:
     """Seconds in factorisations since construction (see the module docstring)."""
 
     def __init__(self, comm):
-        _start_logging()
+        start_logging()
         self.comm = comm
         self._start = _event_perf("time")
         self._start_counts = _event_perf("count")
