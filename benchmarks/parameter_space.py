@@ -104,11 +104,14 @@ def two_levels(ratio, r1, r2, out: Path, comm, say, level3=None) -> tuple:
 
     rows = [row(lv, "own path", r, r["eps0_c"], r["dofs"]) for lv, r in runs.items()]
     for src, dst in ((2, 1), (1, 2)):
+        say(f"  B_v/B_l = {ratio:g}: level {src}'s end state relaxed on level {dst}", flush=True)
         c = carry(out / runs[src]["run"], out / runs[dst]["run"], comm)
         rows.append(row(dst, f"level {src}'s end state", c.__dict__, runs[dst]["eps0_c"], c.dofs))
     if level3 is not None:
+        say(f"  B_v/B_l = {ratio:g}: eps0_c on level 3", flush=True)
         e3 = critical_strain(level3, comm=comm).eps0_c
         for src in runs:
+            say(f"  B_v/B_l = {ratio:g}: level {src}'s end state relaxed on level 3", flush=True)
             c = carry_onto(out / runs[src]["run"], level3, comm, target="level 3")
             rows.append(row(3, f"level {src}'s end state", c.__dict__, e3, c.dofs))
     rows.sort(key=lambda r: (r["level"], r["state"] != "own path"))
