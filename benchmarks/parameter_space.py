@@ -138,6 +138,29 @@ def two_levels(ratio, r1, r2, out: Path, comm, say, level3=None) -> tuple:
     return met, rows
 
 
+def tile_levels(pairs, out: Path) -> Path:
+    """OUT/two_levels.png: the end state of each level's own path (its shape_final.png), one row
+    per B_v/B_l."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from leafshell.plot.figure_panels import image
+
+    fig, axes = plt.subplots(len(pairs), 2, figsize=(8, 2.9 * len(pairs)), squeeze=False)
+    for (ratio, *runs), row in zip(pairs, axes):
+        for lv, (r, ax) in enumerate(zip(runs, row), start=1):
+            png = out / r["run"] / "shape_final.png"
+            image(ax, png if png.exists() else None,
+                  f"B_v/B_l {ratio:g}, level {lv} ({r['dofs']} dofs): {r['mode']}, kappa_x {r['kappa_x']:.3f}/mm")
+    fig.tight_layout()
+    png = out / "two_levels.png"
+    fig.savefig(png, dpi=90)
+    plt.close(fig)
+    return png
+
+
 def plot(rows, png):
     import matplotlib
 
@@ -211,6 +234,7 @@ def main(argv=None) -> int:
     if comm.rank == 0:
         if checks:
             write_csv([row for _, part in checks for row in part], out / "two_levels.csv")
+            say(f"wrote {out / 'two_levels.csv'}, {tile_levels(pairs, out)}")
         say(f"wall time of this sweep {wall:.0f} s on {comm.size} rank(s); every point buckled and stable, "
             f"every two-level check met: {ok}")
         say(f"wrote {out / 'parameter_space.csv'}, {out / 'parameter_space.png'}")
