@@ -100,8 +100,6 @@ def align_to_pins(problem) -> None:
     after which it meets the problem's free-floating pins (leafshell.shell.conditions.FreeFloating):
     u = 0 at the origin vertex, u_y = u_z = 0 at the axis vertex, u_z = 0 at the side vertex.
     Collective."""
-    from mpi4py import MPI
-
     comm = problem.comm
     pins = [np.array([p[0], p[1], 0.0]) for p in problem.support_points]
     X = problem.V.tabulate_dof_coordinates()
@@ -110,8 +108,8 @@ def align_to_pins(problem) -> None:
 
     def deformed(p):  # phi = x + u at the pin vertex (a P2 node), from the rank that has it
         i = np.flatnonzero(np.linalg.norm(X[:, :2] - p[:2], axis=1) < tol)
-        local = X[i[0]] + u[i[0]] if len(i) else np.full(3, -np.inf)
-        return comm.allreduce(local, op=MPI.MAX)
+        found = [v for v in comm.allgather(X[i[0]] + u[i[0]] if len(i) else None) if v is not None]
+        return found[0]
 
     o, a, s = pins
     po, pa, ps = (deformed(p) for p in pins)
