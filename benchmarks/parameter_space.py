@@ -11,10 +11,13 @@ cell size halved) against the first: eps0_c within 2 %, and the same mode of the
 stable state each level has. Two paths can end in different stable states (at the thin, soft
 corner a C-curl and an S-curl within 0.5 % in energy), so each level's end state is carried
 onto the other level's mesh and relaxed there (leafshell.leaf.carry); each level then knows
-both states, and the lower one's mode is compared. Written to OUT/two_levels.csv.
+both states, and the lower one's mode is compared. Written to OUT/two_levels.csv and
+OUT/two_levels.png; --level3 adds a third level (cells halved again: both end states relaxed
+there, eps0_c bisected there).
 
     mpiexec -n 2 python benchmarks/parameter_space.py [--out results/parameter_space]
     python benchmarks/parameter_space.py --thickness 1e-3 --ratios 100   # one point
+    mpiexec -n 2 python benchmarks/parameter_space.py --thickness 1e-3 --ratios 0.3 100 --level3
 
 A task farm (leafshell.sweep, one rank per leaf), resumable: rerun to continue.
 """
