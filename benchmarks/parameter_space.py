@@ -32,6 +32,7 @@ from pathlib import Path
 import leafshell  # noqa: F401  (FEniCSx import order)
 from mpi4py import MPI
 
+from leafshell.errors import UserError
 from leafshell.io.tables import write_csv
 from leafshell.leaf.config import LeafConfig, from_dict, validate
 from leafshell.leaf.paper import paper_midvein
@@ -106,17 +107,26 @@ def two_levels(ratio, r1, r2, out: Path, comm, say, level3=None) -> tuple:
                 "w_max_over_W": r["w_max_over_W"]}
 
     rows = [row(lv, "own path", r, r["eps0_c"], r["dofs"]) for lv, r in runs.items()]
-    for src, dst in ((2, 1), (1, 2)):
+
+    def carried(src, dst, relax, eps0_c):
         say(f"  B_v/B_l = {ratio:g}: level {src}'s end state relaxed on level {dst}", flush=True)
-        c = carry(out / runs[src]["run"], out / runs[dst]["run"], comm)
-        rows.append(row(dst, f"level {src}'s end state", c.__dict__, runs[dst]["eps0_c"], c.dofs))
+        try:  # the same outcome on every rank
+            c = relax()
+        except (UserError, ValueError) as exc:  # recorded, not stable: the check is not met
+            say(f"    not relaxed: {exc}")
+            c = {"mode": None, "stable": False, "energy": float("nan"), "kappa_x": None, "w_max_over_W": None,
+                 "dofs": None}
+        else:
+            c = {**c.__dict__}
+        rows.append(row(dst, f"level {src}'s end state", c, eps0_c, c["dofs"]))
+
+    for src, dst in ((2, 1), (1, 2)):
+        carried(src, dst, lambda: carry(out / runs[src]["run"], out / runs[dst]["run"], comm), runs[dst]["eps0_c"])
     if level3 is not None:
         say(f"  B_v/B_l = {ratio:g}: eps0_c on level 3", flush=True)
         e3 = critical_strain(level3, comm=comm).eps0_c
         for src in runs:
-            say(f"  B_v/B_l = {ratio:g}: level {src}'s end state relaxed on level 3", flush=True)
-            c = carry_onto(out / runs[src]["run"], level3, comm, target="level 3")
-            rows.append(row(3, f"level {src}'s end state", c.__dict__, e3, c.dofs))
+            carried(src, 3, lambda: carry_onto(out / runs[src]["run"], level3, comm, target="level 3"), e3)
     rows.sort(key=lambda r: (r["level"], r["state"] != "own path"))
     lowest = {}
     for lv in sorted({r["level"] for r in rows}):
@@ -127,13 +137,13 @@ def two_levels(ratio, r1, r2, out: Path, comm, say, level3=None) -> tuple:
             r["energy_above_lowest"] = None if low is None else r["energy"] / low["energy"] - 1
         lowest[lv] = None if low is None else low["mode"]
     e1, e2 = r1["eps0_c"], r2["eps0_c"]
-    met = bool(e1 and e2 and abs(e2 / e1 - 1) <= LEVEL_RTOL and None not in lowest.values()
-               and len(set(lowest.values())) == 1)
-    say(f"  mesh levels at B_v/B_l = {ratio:g}: eps0_c {e1:.5e} / {e2:.5e} ({e2 / e1 - 1:+.2%}); "
-        f"paths end {r1['mode']} / {r2['mode']}")
+    change = e2 / e1 - 1 if e1 and e2 else float("nan")
+    met = bool(abs(change) <= LEVEL_RTOL and None not in lowest.values() and len(set(lowest.values())) == 1)
+    say(f"  mesh levels at B_v/B_l = {ratio:g}: eps0_c {e1 or float('nan'):.5e} / {e2 or float('nan'):.5e} "
+        f"({change:+.2%}); paths end {r1['mode']} / {r2['mode']}")
     for r in rows:
         gap = r["energy_above_lowest"]
-        say(f"    level {r['level']} ({r['dofs']} dofs, eps0_c {r['eps0_c'] or 0:.5e}), {r['state']:<18} "
+        say(f"    level {r['level']} ({r['dofs']} dofs, eps0_c {r['eps0_c'] or float('nan'):.5e}), {r['state']:<18} "
             f"{r['mode']!s:<12} stable {r['stable']!s:<5} energy {r['energy']:.6e}"
             + ("" if gap is None else f" ({gap:+.3%})") + f", kappa_x {r['kappa_x'] or 0:.4f}")
     say(f"    lowest-energy stable mode by level: {' / '.join(str(m) for m in lowest.values())}: "
@@ -206,6 +216,8 @@ def main(argv=None) -> int:
                     help="also relax the two levels' end states on a third level (cells halved again) and bisect "
                          "eps0_c there")
     args = ap.parse_args(argv)
+    if args.level3 and args.no_level2:
+        ap.error("--level3 needs the second level (drop --no-level2)")
     comm = MPI.COMM_WORLD
     say = print if comm.rank == 0 else (lambda *a, **k: None)
     out = Path(args.out)

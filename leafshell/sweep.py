@@ -178,7 +178,7 @@ def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
         raise ValueError(f"sweep: {world.size} ranks cannot be split into groups of {size}")
     n_groups = world.size // size
     group = world.rank // size
-    start_logging()  # collective on the world: a group's first run must not start it alone
+    start_logging()  # collective on PETSc's world (comm must span it): a group's first run must not start it alone
     sub = world.Split(color=group, key=world.rank)
     say = print if progress and world.rank == 0 else (lambda *a, **k: None)
     say(f"sweep: {len(sweep.runs)} runs on {n_groups} group(s) of {size} rank(s); results in {sweep.out}")

@@ -4,12 +4,13 @@ the same leaf it relaxes to the finer run's own end state; bad pairs are refused
 
 import json
 import shutil
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from leafshell.errors import UserError
-from leafshell.leaf.carry import carry
+from leafshell.leaf.carry import carry, carry_onto, finished_run
 from leafshell.leaf.paper import coarse_leaf
 from leafshell.leaf.run import run_leaf
 
@@ -56,6 +57,13 @@ def test_unfinished_runs_and_different_strains_are_refused(runs, tmp_path):
     (other / "summary.json").write_text(json.dumps({**s, "eps0_final": EPS0_MAX / 2}))
     with pytest.raises(UserError, match="different eps0"):
         carry(other, runs["coarse"])
+    config, _ = finished_run(runs["coarse"])
+    with pytest.raises(UserError, match="another leaf .*W 12.0 against 10.0"):
+        carry_onto(runs["coarse"], replace(config, W=12.0))
+    with pytest.raises(UserError, match="imperfect reference"):
+        carry_onto(runs["coarse"], replace(config, seed="C", seed_as="geometry", seed_amplitude=0.1))
+    with pytest.raises(UserError, match="fvk leaf"):
+        carry_onto(runs["coarse"], replace(config, model="fvk"))
 
 
 @pytest.mark.mpi

@@ -9,9 +9,10 @@ states exist on both meshes, and their energies, compared on one mesh, say which
 The carried state is interpolated (leafshell.shell.transfer), moved by the rigid motion that
 puts it back on the target's 3-2-1 pins (the two meshes' pin vertices differ; koiter's energy
 does not change under a rigid motion), relaxed by energy descent from where it lands and
-polished by Newton (leafshell.solve.branch_switch.descend_and_polish) at the target run's
-final eps0. It is reported stable only if Newton converged, the Hessian has
-no negative or zero direction, and the energy is finite with a non-negative elastic part.
+polished by Newton (leafshell.solve.branch_switch.descend_and_polish) at the source run's
+final eps0. It is reported stable only if Newton converged, the Hessian has no negative or
+zero direction, and the energy is finite with a non-negative elastic part. Koiter leaves on
+the flat reference only (no imperfection as geometry): the alignment is rigid for those.
 """
 
 from __future__ import annotations
@@ -115,6 +116,8 @@ def align_to_pins(problem) -> None:
     po, pa, ps = (deformed(p) for p in pins)
     d = np.linalg.norm(pa - po)
     dy = a[1] - o[1]
+    if d <= abs(dy):  # the axis pin's image cannot reach its line: no rigid motion meets the pins
+        raise ValueError(f"align_to_pins: the pins are {d:.6g} apart in the state, less than their offset {abs(dy):.6g}")
     dx = math.copysign(math.sqrt(max(d * d - dy * dy, 0.0)), a[0] - o[0])
     f1 = np.array([dx, dy, 0.0]) / d  # the axis pin's image lies on its line y = a_y, z = 0
     F = _frame(f1, np.array([-f1[1], f1[0], 0.0]))  # e3 = z: the side pin's image at z = 0
@@ -140,13 +143,20 @@ def carry_onto(source_dir, config, comm=None, *, target: str = "config") -> Carr
     from leafshell.solve.branch_switch import descend_and_polish
 
     comm = comm or MPI.COMM_WORLD
-    src, s_cfg, s_sum = _final_leaf(source_dir, comm)
-    if config.model != "koiter":
-        raise UserError(f"carry: {config.model} leaves are not supported (koiter's energy is invariant under the rigid "
-                        f"motion that puts a carried state on the target's pins)")
-    if (config.W, config.L, config.shape) != (s_cfg.W, s_cfg.L, s_cfg.shape):
-        raise UserError(f"carry: the target is another leaf (W, L, shape {config.W}, {config.L}, {config.shape} "
-                        f"against {s_cfg.W}, {s_cfg.L}, {s_cfg.shape})")
+    s_cfg, s_sum = finished_run(source_dir)
+    for name, c in (("source", s_cfg), ("target", config)):
+        if c.model != "koiter":
+            raise UserError(f"carry: the {name} is a {c.model} leaf; only koiter leaves are supported (koiter's "
+                            f"energy is invariant under the rigid motion that puts a carried state on the pins)")
+        if c.seed != "none" and c.seed_as == "geometry":
+            raise UserError(f"carry: the {name} has an imperfect reference (seed_as = geometry), on which the "
+                            f"alignment to the pins is not rigid")
+    outline = ("W", "L", "shape", "outline", "taper_tip")
+    if any(getattr(config, k) != getattr(s_cfg, k) for k in outline):
+        raise UserError("carry: the target is another leaf (" + ", ".join(
+            f"{k} {getattr(config, k)!r} against {getattr(s_cfg, k)!r}" for k in outline
+            if getattr(config, k) != getattr(s_cfg, k)) + ")")
+    src, _, _ = _final_leaf(source_dir, comm)
     eps0 = float(s_sum["eps0_final"])
     dst, cont = _leaf_at(config, eps0, comm)
     transfer_state(src.problem, dst.problem)
