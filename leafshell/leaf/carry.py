@@ -26,7 +26,7 @@ import numpy as np
 
 from leafshell.errors import UserError
 from leafshell.io import states
-from leafshell.io.run_files import CONFIG_FILE, SUMMARY_FILE
+from leafshell.io.run_files import SUMMARY_FILE
 from leafshell.leaf import config as leaf_config
 
 
@@ -53,16 +53,17 @@ class CarriedState:
 
 
 def finished_run(run_dir) -> tuple:
-    """(LeafConfig, summary dict) of the finished run in ``run_dir``; UserError without one."""
+    """(LeafConfig, summary dict) of the finished run in ``run_dir``, the configuration the one
+    its summary was written for; UserError without one."""
     run_dir = Path(run_dir)
-    summary = run_dir / SUMMARY_FILE
-    if not summary.exists():
+    path = run_dir / SUMMARY_FILE
+    if not path.exists():
         raise UserError(f"{run_dir}: no {SUMMARY_FILE}: the run is not finished")
     try:
-        config = leaf_config.from_dict(leaf_config.read_toml(run_dir / CONFIG_FILE))
-    except (OSError, ValueError) as exc:
-        raise UserError(f"{run_dir}: its {CONFIG_FILE} cannot be read: {exc}") from None
-    return config, json.loads(summary.read_text())
+        summary = json.loads(path.read_text())
+        return leaf_config.from_dict(summary["config"]), summary
+    except (ValueError, KeyError, TypeError) as exc:
+        raise UserError(f"{path} cannot be read as a run's summary: {exc}") from None
 
 
 def _leaf_at(config, eps0, comm):
@@ -76,9 +77,9 @@ def _leaf_at(config, eps0, comm):
     return leaf, Continuation(leaf.problem, leaf.eps0, options=continuation_options(config, progress=False))
 
 
-def _final_leaf(run_dir, comm):
-    """(leaf, config, summary) with the run's final state loaded at its final eps0."""
-    config, summary = finished_run(run_dir)
+def _final_leaf(run_dir, config, summary, comm):
+    """The leaf of the finished run in ``run_dir`` (its config and summary) with its final state
+    loaded at its final eps0."""
     leaf, _ = _leaf_at(config, summary["eps0_final"], comm)
     last = states.rows_present(run_dir) - 1 if comm.rank == 0 else 0
     last = comm.bcast(last, root=0)
@@ -86,7 +87,7 @@ def _final_leaf(run_dir, comm):
         raise UserError(f"{run_dir}: no saved states")
     leaf.problem.q.x.array[:] = states.load_row(run_dir, last, leaf.problem)
     leaf.problem.q.x.scatter_forward()
-    return leaf, config, summary
+    return leaf
 
 
 def _frame(e1, side):
@@ -118,7 +119,7 @@ def align_to_pins(problem) -> None:
     dy = a[1] - o[1]
     if d <= abs(dy):  # the axis pin's image cannot reach its line: no rigid motion meets the pins
         raise ValueError(f"align_to_pins: the pins are {d:.6g} apart in the state, less than their offset {abs(dy):.6g}")
-    dx = math.copysign(math.sqrt(max(d * d - dy * dy, 0.0)), a[0] - o[0])
+    dx = math.copysign(math.sqrt(d * d - dy * dy), a[0] - o[0])
     f1 = np.array([dx, dy, 0.0]) / d  # the axis pin's image lies on its line y = a_y, z = 0
     F = _frame(f1, np.array([-f1[1], f1[0], 0.0]))  # e3 = z: the side pin's image at z = 0
     G = _frame((pa - po) / d, ps - po)
@@ -135,6 +136,10 @@ def carry_onto(source_dir, config, comm=None, *, target: str = "config") -> Carr
     LeafConfig of the same leaf, koiter, e.g. a finer mesh), relaxed there at the run's final
     eps0. ``target`` names the mesh in the result. Collective; costs a descent of tens of
     factorisations on the target mesh. The caller checks ``converged`` and ``stable``."""
+    return _carry(source_dir, *finished_run(source_dir), config, comm, target)
+
+
+def _carry(source_dir, s_cfg, s_sum, config, comm, target) -> CarriedState:
     from mpi4py import MPI
 
     from leafshell.analysis import classify, measure_all
@@ -143,7 +148,6 @@ def carry_onto(source_dir, config, comm=None, *, target: str = "config") -> Carr
     from leafshell.solve.branch_switch import descend_and_polish
 
     comm = comm or MPI.COMM_WORLD
-    s_cfg, s_sum = finished_run(source_dir)
     for name, c in (("source", s_cfg), ("target", config)):
         if c.model != "koiter":
             raise UserError(f"carry: the {name} is a {c.model} leaf; only koiter leaves are supported (koiter's "
@@ -156,7 +160,7 @@ def carry_onto(source_dir, config, comm=None, *, target: str = "config") -> Carr
         raise UserError("carry: the target is another leaf (" + ", ".join(
             f"{k} {getattr(config, k)!r} against {getattr(s_cfg, k)!r}" for k in outline
             if getattr(config, k) != getattr(s_cfg, k)) + ")")
-    src, _, _ = _final_leaf(source_dir, comm)
+    src = _final_leaf(source_dir, s_cfg, s_sum, comm)
     eps0 = float(s_sum["eps0_final"])
     dst, cont = _leaf_at(config, eps0, comm)
     transfer_state(src.problem, dst.problem)
@@ -181,7 +185,7 @@ def carry(source_dir, target_dir, comm=None) -> CarriedState:
     (both finished, at the same final eps0), relaxed there: carry_onto with the target run's
     configuration."""
     t_cfg, t_sum = finished_run(target_dir)
-    _, s_sum = finished_run(source_dir)
+    s_cfg, s_sum = finished_run(source_dir)
     if not math.isclose(s_sum["eps0_final"], t_sum["eps0_final"], rel_tol=1e-12):
         raise UserError(f"carry: the runs end at different eps0 ({s_sum['eps0_final']} and {t_sum['eps0_final']})")
-    return carry_onto(source_dir, t_cfg, comm, target=str(target_dir))
+    return _carry(source_dir, s_cfg, s_sum, t_cfg, comm, str(target_dir))
