@@ -18,6 +18,9 @@ there, eps0_c bisected there).
     mpiexec -n 2 python benchmarks/parameter_space.py [--out results/parameter_space]
     python benchmarks/parameter_space.py --thickness 1e-3 --ratios 100   # one point
     mpiexec -n 2 python benchmarks/parameter_space.py --thickness 1e-3 --ratios 0.3 100 --level3
+    python benchmarks/parameter_space.py --thickness 1e-3 --ratios 100 --set membrane=regge --out OUT
+
+--set KEY=VALUE (repeatable) changes a leaf option of every point (not the grid's own keys).
 
 A task farm (leafshell.sweep, one rank per leaf), resumable: rerun to continue.
 """
@@ -34,7 +37,7 @@ from mpi4py import MPI
 
 from leafshell.errors import UserError
 from leafshell.io.tables import write_csv
-from leafshell.leaf.config import LeafConfig, from_dict, validate
+from leafshell.leaf.config import LeafConfig, from_dict, parse_value, validate
 from leafshell.leaf.paper import paper_midvein
 from leafshell.sweep import Sweep, run_sweep
 
@@ -55,10 +58,17 @@ def point(h_over_W: float, ratio: float, level: int = 1) -> dict:
     return {k: getattr(c, k) for k in KEYS}
 
 
-def base() -> dict:
+def base(sets=()) -> dict:
+    """The LeafConfig keys every point shares, with the ``--set`` items ``sets`` applied."""
     b = LeafConfig(R=0.25, mesh_grading=0.5, eps0_max=EPS0_MAX).as_dict()
     b = {k: v for k, v in b.items() if k not in KEYS}
     b.update(midvein="strip")
+    for item in sets:
+        k, sep, v = item.partition("=")
+        if not sep or k.strip() in KEYS:
+            raise ValueError(f"--set expects KEY=VALUE with a key other than the grid's {KEYS}, got {item!r}")
+        b[k.strip()] = parse_value(v.strip())
+    from_dict({**b, **point(THICKNESS[0], RATIOS[0])})  # checked before anything runs
     return b
 
 
@@ -215,6 +225,8 @@ def main(argv=None) -> int:
     ap.add_argument("--level3", action="store_true",
                     help="also relax the two levels' end states on a third level (cells halved again) and bisect "
                          "eps0_c there")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a leaf option of every point (repeatable), e.g. --set membrane=regge")
     args = ap.parse_args(argv)
     if args.level3 and args.no_level2:
         ap.error("--level3 needs the second level (drop --no-level2)")
@@ -225,7 +237,11 @@ def main(argv=None) -> int:
     thin = min(args.thickness)
     if not args.no_level2:
         pts += [(thin, b, 2) for b in sorted({min(args.ratios), max(args.ratios)})]
-    sweep = Sweep.from_points(base(), [point(hw, b, lv) for hw, b, lv in pts], out, ranks_per_run=1)
+    try:
+        shared = base(args.set)
+    except ValueError as exc:
+        ap.error(str(exc))
+    sweep = Sweep.from_points(shared, [point(hw, b, lv) for hw, b, lv in pts], out, ranks_per_run=1)
     t0 = time.perf_counter()
     rows = run_sweep(sweep, comm=comm, progress=True)
     wall = time.perf_counter() - t0
@@ -243,7 +259,7 @@ def main(argv=None) -> int:
                 f"{r['dofs']} dofs {r['states']} states, {r['failed_switch_attempts']} failed switches, "
                 f"{r['seconds'] or 0:.0f} s  [{r['status']}]")
     pairs = [] if args.no_level2 else level_pairs(rows, pts, thin)
-    third = (lambda b: from_dict({**base(), **point(thin, b, 3)})) if args.level3 else (lambda b: None)
+    third = (lambda b: from_dict({**shared, **point(thin, b, 3)})) if args.level3 else (lambda b: None)
     checks = [two_levels(b, r1, r2, out, comm, say, third(b)) for b, r1, r2 in pairs]
     ok = ok and all(met for met, _ in checks)
     if comm.rank == 0:

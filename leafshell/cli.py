@@ -13,6 +13,7 @@ import sys
 def _parser():
     from leafshell.errors import EXIT_CODES_HELP
     from leafshell.leaf.option_table import help_text
+    from leafshell.verify import CASE_NAMES
 
     raw = argparse.RawDescriptionHelpFormatter
     p = argparse.ArgumentParser(prog="leafshell", description="Incompatible thin shells and drying leaves (FEniCSx).",
@@ -25,8 +26,8 @@ def _parser():
     speed.add_argument("--full", dest="quick", action="store_false", help="finer meshes")
     v.add_argument("--json", action="store_true", help="print one JSON list instead of a table")
     v.add_argument("--model", action="append", choices=("naghdi", "koiter", "fvk"), help="restrict to a model")
-    v.add_argument("--case", action="append",
-                   help="restrict to a case (patch, consistency, cantilever, semicylinder, convergence, compile)")
+    v.add_argument("--case", action="append", choices=CASE_NAMES, metavar="CASE",
+                   help="restrict to a case (repeatable): " + ", ".join(CASE_NAMES))
     r = sub.add_parser("run", help="run the drying-leaf scenario (default: the paper's Fig. 3 leaf)",
                        description="Run the drying-leaf scenario (default: the paper's Fig. 3 leaf) into one folder.",
                        epilog="options (KEY = default unit  meaning; allowed values), as in docs/options.md:\n"

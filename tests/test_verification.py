@@ -3,7 +3,10 @@
 import numpy as np
 import pytest
 
-from leafshell.verify import cantilever, consistency, convergence, patch, semicylinder
+import leafshell  # noqa: F401  (FEniCSx import order)
+from leafshell.shell.probe import evaluate, interpolate_vector
+from leafshell.solve.load_loop import load_loop
+from leafshell.verify import CASE_NAMES, cantilever, consistency, convergence, patch, scordelis_lo, semicylinder, stretched
 
 
 def assert_all_passed(results):
@@ -44,7 +47,74 @@ def test_cantilever_error_floor_is_the_shells_stretch():
 
 
 def test_semicylinder_naghdi():
-    assert_all_passed(semicylinder.run("naghdi"))
+    results = semicylinder.run("naghdi")
+    assert results[0].case.endswith("negative directions at rest")
+    assert_all_passed(results)
+
+
+@pytest.mark.parametrize("model", ["naghdi", "koiter"])
+def test_scordelis_lo_roof(model):
+    # 0.3024 within 2 % on the 16x16 quarter (measured -0.28 % naghdi, -1.07 % koiter), and
+    # no negative direction at rest on this strongly uneven parameterisation (0.70 x 25)
+    results = scordelis_lo.run(model)
+    assert [r.case for r in results] == ["Scordelis-Lo: negative directions at rest", "Scordelis-Lo w(free edge midpoint)"]
+    assert_all_passed(results)
+
+
+def test_navier_series_matches_the_textbook_coefficient():
+    # Timoshenko & Woinowsky-Krieger, table 8: w = 0.00406 q a^4 / D at the centre (nu = 0.3)
+    D = stretched.E_PLATE * stretched.T_PLATE**3 / (12 * (1 - stretched.NU_PLATE**2))
+    assert stretched.navier_centre() * D / stretched.Q_PLATE == pytest.approx(0.00406, abs=5e-6)
+
+
+def test_naghdi_plate_is_the_same_on_stretched_and_compressed_domains():
+    # naghdi's PSRI share h^2 / h_cell^2 with h_cell measured on the surface: the same cells
+    # mapped affinely give the same plate (with the parameter-domain diameter: +1.3 % at 4x,
+    # +1.5 % at 8x, -0.7 % at 1/4 on 8x8)
+    base = stretched.plate_centre(stretched.plate("naghdi", 6))
+    for s in (4.0, 8.0, 0.25):
+        prob = stretched.plate("naghdi", 6, s)
+        assert at_rest_negative(prob) == 0, s
+        assert stretched.plate_centre(prob, s) == pytest.approx(base, rel=1e-7), s
+
+
+@pytest.mark.parametrize("model", ["naghdi", "koiter"])
+def test_semicylinder_is_the_same_on_a_stretched_angle(model):
+    # the semi-cylinder's angle stretched 8x (domain 25 x 3): the same shell, so at a small
+    # load (linear) the same deflection to solver tolerance, and coercive at rest
+    def deflection(s):
+        prob = semicylinder.problem(model, 8, stretch=s)
+        assert at_rest_negative(prob) == 0, s
+        load_loop(prob, [1e-3])
+        return -evaluate(interpolate_vector(prob.u, prob.mesh), [[0.0, semicylinder.L]])[0][2]
+
+    base = deflection(1.0)
+    assert base > 0
+    assert deflection(8.0) == pytest.approx(base, rel=1e-7)
+
+
+def at_rest_negative(prob):
+    from leafshell.verify.at_rest import at_rest
+
+    return at_rest("case", "model", prob).value
+
+
+def test_stretched_reference_refusals():
+    from leafshell.shell import ReferenceSurface
+
+    with pytest.raises(ValueError, match="positive"):
+        ReferenceSurface.plane().stretched(0.0)
+    with pytest.raises(ValueError, match="axis"):
+        ReferenceSurface.plane().stretched(2.0, axis=2)
+    graph = ReferenceSurface("bump", lambda x: x, smooth=False)
+    with pytest.raises(ValueError, match="graph"):
+        graph.stretched(2.0)
+
+
+def test_verify_case_names_are_the_runners():
+    from leafshell.verify.runner import CASES
+
+    assert tuple(CASES) == CASE_NAMES
 
 
 @pytest.mark.parametrize("model", ["naghdi", "koiter"])

@@ -114,6 +114,8 @@ def validate(c):
         _fail("R", f"midvein half-width R = {c.R} must be below W/2 = {c.W / 2}")
     if c.penalty > 0 and c.model == "naghdi":
         _fail("penalty", "naghdi has no interior penalty (koiter and fvk do)")
+    if c.membrane != "full" and c.model != "koiter":
+        _fail("membrane", f"membrane = {c.membrane} is an option of koiter, not of {c.model}")
     if c.midvein == "strip" and not (c.strip_thickness > 0 and c.strip_modulus > 0):
         _fail("strip_thickness", "an explicit midvein strip needs strip_thickness > 0 and strip_modulus > 0")
     if c.midvein == "rod":

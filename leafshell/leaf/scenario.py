@@ -69,7 +69,10 @@ def mesh_arguments(c: LeafConfig) -> dict:
 
 def model_options(c: LeafConfig) -> dict:
     """The shell model's keyword arguments for ``c`` (ShellProblem's model_options)."""
-    return {"penalty": c.penalty} if c.penalty > 0 else {}
+    out = {"penalty": c.penalty} if c.penalty > 0 else {}
+    if c.membrane != "full":
+        out["membrane"] = c.membrane
+    return out
 
 
 def _mesh(c: LeafConfig, comm):

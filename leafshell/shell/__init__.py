@@ -1,7 +1,7 @@
 """The incompatible thin shell on a 2D parameter domain (models, fields, loads, conditions)."""
 
 from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
-from leafshell.shell.loads import EdgeForce, EdgeMoment, PointForce, Pressure
+from leafshell.shell.loads import EdgeForce, EdgeMoment, PointForce, Pressure, SurfaceForce
 from leafshell.shell.material import Material
 from leafshell.shell.problem import ShellProblem
 from leafshell.shell.reference import ReferenceSurface
@@ -18,5 +18,6 @@ __all__ = [
     "ReferenceSurface",
     "ShellProblem",
     "SimplySupported",
+    "SurfaceForce",
     "Symmetry",
 ]

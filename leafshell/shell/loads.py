@@ -73,6 +73,18 @@ class RodMoment:
 
 
 @dataclass(frozen=True)
+class SurfaceForce:
+    """Dead force (3,) per unit reference surface area (e.g. a self weight).
+
+    Args:
+        force: (3,) force per unit area of the reference surface phi0 (e.g. N/mm^2); on a
+            curved or stretched reference the area is the surface's, not the parameter domain's.
+    """
+
+    force: tuple
+
+
+@dataclass(frozen=True)
 class Pressure:
     """Dead pressure along the reference normal n0, per unit reference area.
 

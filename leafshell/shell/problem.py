@@ -18,7 +18,7 @@ from petsc4py import PETSc
 from leafshell.compat import dolfinx
 from leafshell.compat import jit_options as compat_jit_options
 from leafshell.shell import fields
-from leafshell.shell.loads import EdgeForce, EdgeMoment, PointForce, Pressure, RodMoment
+from leafshell.shell.loads import EdgeForce, EdgeMoment, PointForce, Pressure, RodMoment, SurfaceForce
 from leafshell.shell.material import Material
 from leafshell.shell.models import get_model
 from leafshell.shell.models.base import ShellContext
@@ -98,7 +98,8 @@ class ShellProblem(SupportsMixin):
             h=fields.as_field(material.thickness, mesh, cell_tags, name="thickness"),
             E=fields.as_field(material.young, mesh, cell_tags, name="young"),
             nu=fields.as_field(material.poisson, mesh, cell_tags, name="poisson"),
-            shear_factor=material.shear_factor, flat=self.reference.flat, smooth=self.reference.smooth)
+            shear_factor=material.shear_factor, flat=self.reference.flat, smooth=self.reference.smooth,
+            reference=self.reference)
         if joint is not None:
             self.ctx.joint = self._joint_terms(joint)
 
@@ -216,6 +217,9 @@ class ShellProblem(SupportsMixin):
             elif isinstance(ld, Pressure):
                 J0 = ufl.sqrt(ufl.det(metric(self.ctx.F0)))
                 w = self._constant(ld.value) * ufl.dot(unit_normal(self.ctx.F0), self.u) * J0, self.measure("dx", deg)
+            elif isinstance(ld, SurfaceForce):
+                J0 = ufl.sqrt(ufl.det(metric(self.ctx.F0)))
+                w = ufl.dot(self._constant(ld.force), self.u) * J0, self.measure("dx", deg)
             elif isinstance(ld, EdgeMoment):
                 ref = dolfinx.fem.Constant(self.mesh, dolfinx.default_scalar_type(0.0))
                 angle = self.model.edge_rotation(self.ctx, self.q, ld.axis, ref)

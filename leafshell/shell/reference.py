@@ -73,6 +73,40 @@ class ReferenceSurface:
         """
         return ReferenceSurface(name, lambda x: ufl.as_vector([x[0], x[1], w]), smooth=False)
 
+    def stretched(self, factor, axis: int = 0) -> "ReferenceSurface":
+        """The same surface on a parameter domain stretched ``factor`` times along ``axis``:
+        phi0'(x) = phi0(x with x[axis] / factor). A mesh of the stretched domain (its
+        coordinate ``axis`` multiplied by factor) then describes the same shell; the answer
+        must not change beyond the mesh error (how the verify suite checks that a model's
+        numerics are measured on the surface, not in the parameter domain).
+
+        Args:
+            factor: stretch, a positive number (below 1 compresses), or a dolfinx Constant
+                holding one (then one compiled form serves every value).
+            axis: 0 or 1, the parameter direction stretched.
+
+        Returns:
+            A ReferenceSurface, never flat (phi0' = (x / s, y, 0) is not the identity).
+
+        Raises:
+            ValueError: factor not positive, axis not 0 or 1, or a graph reference (its
+                height is a Function of the mesh, not of x, so it cannot be re-evaluated).
+        """
+        if not self.smooth:
+            raise ValueError(f"{self.name}: a graph reference cannot be stretched (its height is a mesh Function)")
+        value = float(factor.value) if hasattr(factor, "value") else float(factor)
+        if not value > 0:
+            raise ValueError(f"stretch factor must be positive, got {value}")
+        if axis not in (0, 1):
+            raise ValueError(f"stretch axis must be 0 or 1, got {axis}")
+        s = factor if hasattr(factor, "value") else value
+        base = self.phi0
+
+        def phi0(x):
+            return base(ufl.as_vector([x[0] / s, x[1]] if axis == 0 else [x[0], x[1] / s]))
+
+        return ReferenceSurface(f"{self.name} stretched {value:g}x along {axis}", phi0)
+
     @staticmethod
     def sphere(radius: float) -> "ReferenceSurface":
         """Spherical cap as a graph over the plane: phi0 = (x, y, sqrt(r^2 - x^2 - y^2) - r).

@@ -6,6 +6,7 @@ All tensors are components in the parameter coordinates xi = (xi_1, xi_2) of the
 from __future__ import annotations
 
 import ufl
+import ufl.geometry
 
 
 def metric(F):
@@ -42,3 +43,13 @@ def surface_frame(F0):
     n0 = unit_normal(F0)
     t2 = ufl.cross(n0, t1)
     return t1, t2, n0
+
+
+def surface_cell_diameter(mesh, F0):
+    """Longest edge of each triangle measured on the reference surface, sqrt(e . a0 e) with
+    a0 = F0^T F0 at the evaluation point (the cell's diameter on a flat, unstretched reference;
+    the same for any affine reparameterisation of a curved one)."""
+    edges = ufl.geometry.CellEdgeVectors(mesh)
+    a0 = metric(F0)
+    lengths = [ufl.sqrt(ufl.dot(edges[i, :], a0 * edges[i, :])) for i in range(3)]
+    return ufl.max_value(lengths[0], ufl.max_value(lengths[1], lengths[2]))

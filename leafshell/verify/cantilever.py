@@ -15,6 +15,7 @@ from leafshell.meshing.rectangle import LEFT, RIGHT, rectangle
 from leafshell.shell import Clamped, EdgeMoment, Material, ShellProblem
 from leafshell.shell.probe import evaluate, interpolate_vector
 from leafshell.solve.load_loop import load_loop
+from leafshell.verify.at_rest import at_rest
 from leafshell.verify.result import compare
 
 L, B, T, E = 12.0, 1.0, 0.1, 1.2e6
@@ -57,6 +58,7 @@ def tip_errors(model, nx, ny, lams, steps_per_unit=20, thickness=T, **model_opti
 def run(model, quick=True):
     nx, ny = ((48, 2) if model == "koiter" else (24, 2)) if quick else (96, 4)
     lams = (0.25, 0.5, 1.0)
+    rest = at_rest("cantilever", model, problem(model, nx, ny))
     errs, secs = tip_errors(model, nx, ny, lams)
-    return [compare(f"cantilever tip |err|/L at M/Mmax={lam:g}", model, e, 0.0, 0.01, secs / len(lams), scale=1.0,
+    return [rest] + [compare(f"cantilever tip |err|/L at M/Mmax={lam:g}", model, e, 0.0, 0.01, secs / len(lams), scale=1.0,
                     note=f"{nx}x{ny} mesh") for lam, e in zip(lams, errs)]

@@ -6,14 +6,17 @@ import json
 import sys
 import time
 
-from leafshell.verify import cantilever, compile_time, consistency, convergence, patch, semicylinder
+from leafshell.verify import (cantilever, compile_time, consistency, convergence, patch, scordelis_lo, semicylinder,
+                              stretched)
 
 # case name -> (module, models it applies to)
 CASES = {
     "patch": (patch, ("naghdi", "koiter", "fvk")),
     "consistency": (consistency, ("naghdi", "koiter", "fvk")),
     "cantilever": (cantilever, ("naghdi", "koiter")),
-    "semicylinder": (semicylinder, ("naghdi",)),
+    "semicylinder": (semicylinder, ("naghdi", "koiter")),
+    "scordelis_lo": (scordelis_lo, ("naghdi", "koiter")),
+    "stretched": (stretched, ("naghdi", "koiter")),
     "convergence": (convergence, ("naghdi", "koiter")),
     "compile": (compile_time, ("naghdi", "koiter", "fvk")),
 }

@@ -13,10 +13,12 @@ from pathlib import Path
 
 import numpy as np
 
+from leafshell.compat import dolfinx
 from leafshell.meshing.rectangle import BOTTOM, LEFT, RIGHT, rectangle
 from leafshell.shell import Clamped, Material, PointForce, ReferenceSurface, ShellProblem, Symmetry
 from leafshell.shell.probe import evaluate, interpolate_vector
 from leafshell.solve.load_loop import load_loop
+from leafshell.verify.at_rest import at_rest
 from leafshell.verify.result import compare
 
 R, L, T, E, NU, P_MAX = 1.016, 3.048, 0.03, 2.0685e7, 0.3, 2000.0
@@ -31,12 +33,18 @@ def reference_curve():
     return arr[:, 0], arr[:, 1]
 
 
-def problem(model, n=20, **model_options):
+def problem(model, n=20, stretch=1.0, **model_options):
+    """The semi-cylinder on an n x n mesh of [-s pi/2, s pi/2] x [0, L] (s = stretch: the angle
+    is x / s), at unit load factor P_MAX."""
     if n % 2:
         raise ValueError("the semi-cylinder mesh needs an even number of cells around (load at the crown)")
-    mesh, ft = rectangle((-np.pi / 2, 0.0), (np.pi / 2, L), n, n, diagonal="right")
+    s = float(stretch)
+    mesh, ft = rectangle((-s * np.pi / 2, 0.0), (s * np.pi / 2, L), n, n, diagonal="right")
+    reference = ReferenceSurface.cylinder(R)
+    if s != 1.0:  # a Constant: every stretch shares one compiled form
+        reference = reference.stretched(dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(s)))
     return ShellProblem(mesh, material=Material(T, E, NU), model=model, model_options=model_options,
-                        reference=ReferenceSurface.cylinder(R), facet_tags=ft,
+                        reference=reference, facet_tags=ft,
                         conditions=[Clamped(BOTTOM), Symmetry(LEFT, (0, 0, 1)), Symmetry(RIGHT, (0, 0, 1))],
                         loads=[PointForce((0.0, L), (0.0, 0.0, -P_MAX))])
 
@@ -60,6 +68,7 @@ def load_deflection(model, n=20, steps=10, **model_options):
 
 def run(model, quick=True):
     n = 20 if quick else 32
+    rest = at_rest("semi-cylinder", model, problem(model, n))
     P, w, its, secs = load_deflection(model, n)
     P_ref, w_ref = reference_curve()
     w_ref_at = np.interp(P, P_ref, w_ref)
@@ -67,4 +76,4 @@ def run(model, quick=True):
     curve_err = float(np.max(np.abs(w - w_ref_at)) / np.max(w_ref))
     curve = compare("semi-cylinder max curve error / w_max", model, curve_err, 0.0, 0.02, secs, scale=1.0,
                     note=f"{len(P)} reference loads")
-    return [end, curve]
+    return [rest, end, curve]

@@ -17,6 +17,7 @@ class ShellContext:
     phi0: reference surface (3-vector of x); F0 = grad phi0; abar, bbar: targets (2x2);
     h, E, nu: thickness, Young's modulus, Poisson ratio (scalars); J = sqrt(det abar);
     smooth: whether phi0 has continuous slopes (else facet models measure slope jumps from its own);
+    reference: the ReferenceSurface (models that evaluate phi0 off the quadrature points);
     joint: None, or (a dS indicator of the joint's facets, its rotational stiffness) set by
     ShellProblem (leafshell.shell.joint).
     """
@@ -34,6 +35,7 @@ class ShellContext:
     flat: bool
     smooth: bool = True  # False: phi0 is only C0 (a Lagrange field), its slope jumps across facets
     joint: object = None
+    reference: object = None  # the ReferenceSurface phi0 came from (a callable of x)
 
     def __post_init__(self):
         self.abar_inv = ufl.inv(self.abar)

@@ -20,11 +20,25 @@ class KoiterModel(ip.DisplacementModel):
     """Nonlinear Koiter shell with C0 interior penalty bending.
 
     Options as DisplacementModel: degree (2 or 3), penalty, quadrature (cells and boundary
-    edges, default 2*degree), facet_quadrature (interior facets, default 2*degree - 1).
+    edges, default 2*degree), facet_quadrature (interior facets, default 2*degree - 1);
+    membrane: "full" (the membrane strain of the displacement, default) or "regge" (the
+    strain interpolated into the Regge space, against membrane locking on curved states;
+    degree 2 only: leafshell.shell.models.regge).
     """
 
     name = "koiter"
     has_shear = False
+    MEMBRANES = ("full", "regge")
+
+    def __init__(self, degree: int = 2, penalty: float | None = None, quadrature: int | None = None,
+                 facet_quadrature: int | None = None, membrane: str = "full"):
+        super().__init__(degree, penalty, quadrature, facet_quadrature)
+        if membrane not in self.MEMBRANES:
+            raise ValueError(f"koiter: membrane must be one of {self.MEMBRANES}, got {membrane!r}")
+        if membrane == "regge" and degree != 2:
+            raise ValueError("koiter: membrane='regge' is implemented for degree 2 only")
+        self.membrane = membrane
+        self._reference_coordinates = None
 
     def kinematics(self, ctx, q):
         phi = ctx.phi0 + q
@@ -35,7 +49,7 @@ class KoiterModel(ip.DisplacementModel):
     def terms(self, ctx, q, conditions) -> ModelTerms:
         phi, F, n, a, b = self.kinematics(ctx, q)
         deg = self.quadrature
-        out, alpha = self.cell_terms(ctx, a, b)
+        out, alpha = self.cell_terms(ctx, self.membrane_metric(ctx, q, a), b)
         nu_f = ufl.FacetNormal(ctx.mesh)
         navg = ufl.avg(n)
         jump_s = ufl.dot(navg, F("+") * nu_f("+")) + ufl.dot(navg, F("-") * nu_f("-"))
@@ -54,6 +68,18 @@ class KoiterModel(ip.DisplacementModel):
             if slope is not None:
                 out.facets.append(ip.boundary_terms(ctx, M, slope, alpha, deg, c.tag))
         return out
+
+    def membrane_metric(self, ctx, q, a):
+        """The metric whose stretching energy the model integrates: a itself, or (regge)
+        a0 + 2 Pi E(q)."""
+        if self.membrane == "full":
+            return a
+        from leafshell.shell.models.regge import reference_coordinates, regge_metric
+
+        X = self._reference_coordinates
+        if X is None or X.function_space.mesh is not ctx.mesh:
+            X = self._reference_coordinates = reference_coordinates(ctx.mesh)
+        return regge_metric(ctx, q, X, ctx.reference)
 
     def boundary_slope(self, ctx, n, c):
         """Rotation measure to drive to zero on the edge, or None when rotations are free."""

@@ -5,7 +5,8 @@ The director d = cos(b1) sin(b2) t1 - sin(b1) t2 + cos(b1) cos(b2) n0 in the ref
 -t2). Strains: a = F^T F, b = -sym(F^T grad d), gamma = F^T d. Partial selective reduced
 integration (Arnold & Brezzi) against membrane and shear locking: a share
 alpha = min(1, h^2 / h_cell^2) of the membrane and shear energies is integrated fully
-(degree 4), the rest reduced (degree 2). Singular at b1 = +-pi/2.
+(degree 4), the rest reduced (degree 2); h_cell is the cell's diameter on the reference
+surface (the same for any affine reparameterisation). Singular at b1 = +-pi/2.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import ufl
 
 from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
 from leafshell.shell.models.base import CellTerm, ModelTerms
-from leafshell.shell.tensors import metric, surface_frame
+from leafshell.shell.tensors import metric, surface_cell_diameter, surface_frame
 
 
 class NaghdiModel:
@@ -64,7 +65,7 @@ class NaghdiModel:
         mu = ctx.E / (2 * (1 + ctx.nu))
         shear = 0.5 * ctx.shear_factor * mu * ctx.h * ufl.dot(gamma, ctx.abar_inv * gamma) * ctx.J
         stretch = ctx.stretching_density(a)
-        hc = ufl.CellDiameter(ctx.mesh)
+        hc = ufl.CellDiameter(ctx.mesh) if ctx.flat else surface_cell_diameter(ctx.mesh, ctx.F0)
         alpha = ufl.min_value(1.0, ctx.h**2 / hc**2)
         out = ModelTerms()
         out.cells.append(CellTerm("bending", ctx.bending_density(b), self.full))
