@@ -41,6 +41,8 @@ DOCS = Path(__file__).resolve().parents[1] / "docs" / "options.md"
     ("newton_divergence=inf", "newton_divergence: must be a finite number, got inf"),
     ("newton_step_limit=-1", "newton_step_limit: must be >= 0"),
     ("penalty=5;model=naghdi", "naghdi has no interior penalty"),
+    ("membrane=regge;model=fvk", "membrane = regge is an option of koiter, not of fvk"),
+    ("membrane=reduced", "unknown value 'reduced'; choose one of full, regge"),
     ("mesh_grading=0", "mesh_grading: must be > 0"),
     ("bisect_rtol=-1e-3", "bisect_rtol: must be > 0"),
     ("eps0_stations=[0.05, 0.2]", "eps0_stations: each must lie in (0, eps0_max = 0.1]"),

@@ -22,6 +22,7 @@ from leafshell.verify.at_rest import at_rest
 from leafshell.verify.result import compare
 
 R, L, T, E, NU, P_MAX = 1.016, 3.048, 0.03, 2.0685e7, 0.3, 2000.0
+W_REFERENCE = 1.71505  # w at P = P_MAX
 REFERENCE_CSV = Path(__file__).with_name("data") / "sze2004_clamped_semicylinder.csv"
 
 
@@ -72,7 +73,7 @@ def run(model, quick=True):
     P, w, its, secs = load_deflection(model, n)
     P_ref, w_ref = reference_curve()
     w_ref_at = np.interp(P, P_ref, w_ref)
-    end = compare("semi-cylinder w(P=2000)", model, w[-1], 1.71505, 0.005, secs, note=f"{n}x{n} mesh, {its} Newton its")
+    end = compare("semi-cylinder w(P=2000)", model, w[-1], W_REFERENCE, 0.005, secs, note=f"{n}x{n} mesh, {its} Newton its")
     curve_err = float(np.max(np.abs(w - w_ref_at)) / np.max(w_ref))
     curve = compare("semi-cylinder max curve error / w_max", model, curve_err, 0.0, 0.02, secs, scale=1.0,
                     note=f"{len(P)} reference loads")

@@ -87,7 +87,7 @@ def penalty_constant(mesh, value: float):
 
 
 def default_penalty(degree: int) -> float:
-    """Interior-penalty parameter: 10 (P2) / 20 (P3), scaled like k(k-1) for higher degrees."""
+    """Interior-penalty parameter 5 k (k - 1): 10 (P2), 30 (P3)."""
     return 5.0 * degree * (degree - 1)
 
 

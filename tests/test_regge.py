@@ -1,0 +1,119 @@
+"""koiter's Regge-interpolated membrane strain (leafshell.shell.models.regge).
+
+The interpolant Pi E of the membrane strain E = (a - a0) / 2 of a P2 displacement must be the
+canonical Regge_1 interpolant: it keeps each cell's mean of E and the tangential-tangential
+moments of E along every edge (so t.Pi E.t is continuous across facets, as t.E.t is), and it
+reproduces a strain that already lies in Regge_1 (a constant one). These are checked on a
+random P2 displacement of a flat and of a curved (cylinder) reference, with energies that
+would be far from zero if any of the nine points, the pull-back or the 9x9 inverse were off.
+"""
+
+import numpy as np
+import pytest
+import ufl
+
+import leafshell  # noqa: F401  (FEniCSx import order)
+from leafshell.compat import dolfinx
+from leafshell.meshing.rectangle import rectangle
+from leafshell.shell import Material, ReferenceSurface, ShellProblem
+from leafshell.shell.models.regge import reference_coordinates, regge_metric
+from leafshell.shell.state_fields import random_state
+from leafshell.shell.tensors import metric
+
+
+def _problem(reference, n=3):
+    mesh, ft = rectangle((0.0, 0.0), (1.0, 0.8), n, n, diagonal="crossed")
+    return ShellProblem(mesh, material=Material(0.01, 1.0, 0.3), model="koiter", reference=reference, facet_tags=ft,
+                        model_options={"membrane": "full"})  # the strain forms below use regge_metric itself
+
+
+def _strains(p):
+    """(Pi E, E) at the quadrature points of p's state (2x2 UFL)."""
+    ctx = p.ctx
+    a_h = regge_metric(ctx, p.u, reference_coordinates(p.mesh), ctx.reference)
+    a0 = metric(ctx.F0)
+    return (a_h - a0) / 2, (metric(ctx.F0 + ufl.grad(p.u)) - a0) / 2
+
+
+def _integral(expr, measure):
+    return dolfinx.fem.assemble_scalar(dolfinx.fem.form(expr * measure))
+
+
+def _deformed(reference):
+    p = _problem(reference)
+    random_state(p, 0.05)
+    return p
+
+
+@pytest.fixture(scope="module")
+def deformed():
+    return _deformed(ReferenceSurface.plane())
+
+
+def test_cell_means_are_kept(deformed):
+    PiE, E = _strains(deformed)
+    V0 = dolfinx.fem.functionspace(deformed.mesh, ("DG", 0))
+    v = ufl.TestFunction(V0)
+    dx = ufl.dx(metadata={"quadrature_degree": 6})
+    for i, j in ((0, 0), (0, 1), (1, 1)):
+        diff = dolfinx.fem.assemble_vector(dolfinx.fem.form((PiE[i, j] - E[i, j]) * v * dx)).array
+        size = dolfinx.fem.assemble_vector(dolfinx.fem.form(abs(E[i, j]) * v * dx)).array
+        assert np.max(size) > 1e-4  # a strain worth checking
+        # exact: on the plane E is quadratic on each cell, the rule of degree 2 integrates it
+        assert np.max(np.abs(diff)) <= 1e-12 * np.max(size), (i, j)
+
+
+def test_tangential_components_are_continuous_and_edge_moments_kept(deformed):
+    PiE, E = _strains(deformed)
+    nu = ufl.FacetNormal(deformed.mesh)
+    t = ufl.as_vector([-nu[1], nu[0]])
+    dS = ufl.dS(metadata={"quadrature_degree": 6})
+    ds = ufl.ds(metadata={"quadrature_degree": 6})
+
+    def tt(T, side):
+        return ufl.dot(t(side), T(side) * t(side))
+
+    jump = _integral((tt(PiE, "+") - tt(PiE, "-")) ** 2, dS)
+    scale = _integral(tt(E, "+") ** 2, dS)
+    assert scale > 1e-8
+    assert jump <= 1e-20 * scale
+    # the edge moments against P1 (the mean and the first moment along each edge), summed
+    # as squares over interior and boundary edges
+    moment = _integral((tt(PiE, "+") - tt(E, "+")) ** 2, dS) + _integral(
+        (ufl.dot(t, PiE * t) - ufl.dot(t, E * t)) ** 2, ds)
+    assert moment > 0  # Pi E is not E pointwise (E is quadratic along an edge, Pi E linear)
+    mean = _integral(tt(PiE, "+") - tt(E, "+"), dS) + _integral(ufl.dot(t, PiE * t) - ufl.dot(t, E * t), ds)
+    assert abs(mean) <= 1e-12 * np.sqrt(scale)
+
+
+def test_tangential_components_are_continuous_on_a_cylinder():
+    # the reference's slope at the nine points comes from phi0 itself: t.Pi E.t still agrees
+    # across facets (t.E.t does, for a C0 displacement on any smooth reference)
+    p = _deformed(ReferenceSurface.cylinder(1.5))
+    PiE, E = _strains(p)
+    nu = ufl.FacetNormal(p.mesh)
+    t = ufl.as_vector([-nu[1], nu[0]])
+    dS = ufl.dS(metadata={"quadrature_degree": 6})
+    tt = [ufl.dot(t(s), T(s) * t(s)) for T, s in ((PiE, "+"), (PiE, "-"), (E, "+"))]
+    assert _integral(tt[2] ** 2, dS) > 1e-8
+    assert _integral((tt[0] - tt[1]) ** 2, dS) <= 1e-20 * _integral(tt[2] ** 2, dS)
+
+
+def test_constant_strain_is_reproduced():
+    p = _problem(ReferenceSurface.plane())
+    A = np.array([[0.02, -0.01], [0.015, 0.03], [0.01, -0.02]])  # u = A x: grad u constant
+    p.u.interpolate(lambda x: A @ x[:2])
+    PiE, E = _strains(p)
+    dx = ufl.dx(metadata={"quadrature_degree": 4})
+    err = _integral(ufl.inner(PiE - E, PiE - E), dx)
+    assert _integral(ufl.inner(E, E), dx) > 1e-5
+    assert err <= 1e-26
+
+
+def test_refusals():
+    from leafshell.shell.models.koiter import KoiterModel
+
+    with pytest.raises(ValueError, match="degree 2"):
+        KoiterModel(degree=3, membrane="regge")
+    with pytest.raises(ValueError, match="membrane"):
+        KoiterModel(membrane="reduced")
