@@ -5,8 +5,9 @@ Each row: the deflection under the load at P = 2000 against the reference 1.7150
 S4R, Sze et al. 2004), reached by ten equal load steps from the undeformed state; the number
 of negative Hessian directions of the unloaded shell (0 expected: coercive); the wall time
 from building the problem to the end state (warm form cache: the first row of each kind also
-compiles its forms, the "s" column of a second run is the cost). Appends every finished row to
-OUT/koiter_membrane.csv at once (rerun to continue: rows already there are skipped) and draws
+compiles its forms, the "s" column of a second run is the cost). A path that does not
+converge (ten load steps, each cut back at most six times) is a row with converged False.
+Writes every finished row to OUT/koiter_membrane.csv at once (rerun to continue: rows already there are skipped) and draws
 OUT/koiter_membrane.png (relative error against unknowns).
 
     python benchmarks/koiter_membrane.py [--out results/koiter_membrane] [--quick]
@@ -25,10 +26,12 @@ import numpy as np
 from leafshell.shell.models.interior_penalty import default_penalty
 from leafshell.shell.probe import evaluate, interpolate_vector
 from leafshell.solve.load_loop import load_loop
+from leafshell.solve.newton import NotConverged
 from leafshell.verify import semicylinder
 from leafshell.verify.at_rest import at_rest
 
-FIELDS = ("model", "degree", "membrane", "penalty", "n", "dofs", "negative_at_rest", "w", "rel_error", "seconds")
+FIELDS = ("model", "degree", "membrane", "penalty", "n", "dofs", "negative_at_rest", "converged", "w", "rel_error",
+          "seconds")
 
 
 def cases(quick: bool):
@@ -36,7 +39,7 @@ def cases(quick: bool):
     meshes = (12, 20) if quick else (12, 20, 28)
     out = [("koiter", 2, membrane, penalty, n) for membrane in ("full", "regge") for penalty in (10.0, 1.5)
            for n in meshes]
-    out += [("koiter", 3, "full", None, n) for n in ((20,) if quick else (20, 30))]
+    out += [("koiter", 3, "full", None, n) for n in ((20,) if quick else (20, 30, 40))]  # the Kirchhoff-Love limit
     out += [("naghdi", 2, "-", None, n) for n in ((20,) if quick else (20, 30))]
     return out
 
@@ -48,18 +51,33 @@ def measure(model, degree, membrane, penalty, n) -> dict:
         opts = {"degree": degree, "membrane": membrane} | ({} if penalty is None else {"penalty": penalty})
     prob = semicylinder.problem(model, n, **opts)
     negative = at_rest("semi-cylinder", model, prob).value
-    load_loop(prob, list(np.linspace(0.1, 1.0, 10)))
-    w = float(-evaluate(interpolate_vector(prob.u, prob.mesh), [[0.0, semicylinder.L]])[0][2])
+    try:
+        load_loop(prob, list(np.linspace(0.1, 1.0, 10)))
+    except NotConverged:  # recorded, not a result: the row says so
+        converged, w = False, float("nan")
+    else:
+        converged, w = True, float(-evaluate(interpolate_vector(prob.u, prob.mesh), [[0.0, semicylinder.L]])[0][2])
     imap = prob.V.dofmap.index_map
     used = prob.model.penalty if model == "koiter" else ""
     return {"model": model, "degree": degree, "membrane": membrane, "penalty": used, "n": n,
-            "dofs": imap.size_global * prob.V.dofmap.index_map_bs, "negative_at_rest": int(negative), "w": w,
+            "dofs": imap.size_global * prob.V.dofmap.index_map_bs, "negative_at_rest": int(negative),
+            "converged": converged, "w": w,
             "rel_error": w / semicylinder.W_REFERENCE - 1.0, "seconds": time.perf_counter() - t0}
 
 
 def key(row) -> tuple:
     penalty = "" if row["penalty"] in ("", None) else float(row["penalty"])
     return (row["model"], int(row["degree"]), row["membrane"], penalty, int(row["n"]))
+
+
+def write_rows(path: Path, rows):
+    """The whole table, written to a temporary file and renamed (never half-written)."""
+    tmp = path.with_suffix(".tmp")
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS)
+        w.writeheader()
+        w.writerows({k: r[k] for k in FIELDS} for r in rows)
+    tmp.replace(path)
 
 
 def plot(rows, png: Path):
@@ -71,6 +89,8 @@ def plot(rows, png: Path):
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     groups = {}
     for r in rows:
+        if str(r["converged"]) != "True":
+            continue
         label = r["model"] if r["model"] == "naghdi" else (
             f"koiter P{r['degree']} {r['membrane']}, penalty {float(r['penalty']):g}")
         groups.setdefault(label, []).append((int(r["dofs"]), abs(float(r["rel_error"]))))
@@ -95,6 +115,9 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     path = out / "koiter_membrane.csv"
     rows = list(csv.DictReader(open(path))) if path.exists() else []
+    if rows and tuple(rows[0]) != FIELDS:  # a file from before the converged column: every row converged
+        rows = [{**{"converged": True}, **r} for r in rows]
+        write_rows(path, rows)
     done = {key(r) for r in rows}
     for case in cases(args.quick):
         model, degree, membrane, penalty, n = case
@@ -104,15 +127,10 @@ def main(argv=None) -> int:
             continue
         row = measure(*case)
         rows.append(row)
-        new = not path.exists()
-        with open(path, "a", newline="") as f:  # each row kept as it comes
-            w = csv.DictWriter(f, fieldnames=FIELDS)
-            if new:
-                w.writeheader()
-            w.writerow(row)
+        write_rows(path, rows)  # each row kept as it comes
+        result = f"w {row['w']:.6f} ({row['rel_error']:+.3%})" if row["converged"] else "NOT CONVERGED"
         print(f"{model} P{degree} {membrane:<5} penalty {row['penalty']!s:<5} {n}x{n} {row['dofs']:>6} dofs: "
-              f"w {row['w']:.6f} ({row['rel_error']:+.3%}), {row['negative_at_rest']} negative at rest, "
-              f"{row['seconds']:.1f} s", flush=True)
+              f"{result}, {row['negative_at_rest']} negative at rest, {row['seconds']:.1f} s", flush=True)
     plot(rows, out / "koiter_membrane.png")
     print(f"wrote {path}, {out / 'koiter_membrane.png'}")
     return 0

@@ -20,6 +20,7 @@ edge waves counting as one) followed another path: it is listed, without errors.
 OUT/leaf_precision.csv and .png.
 
     python benchmarks/leaf_precision.py [--out results/benchmarks] [--levels ...] [--reference NAME]
+    python benchmarks/leaf_precision.py --set membrane=regge --levels stretched4 isotropic --out OUT
 """
 
 from __future__ import annotations
@@ -97,10 +98,15 @@ def main(argv=None) -> int:
     ap.add_argument("--levels", nargs="+", choices=list(LEVELS), default=[k for k in LEVELS if k != "fine"])
     ap.add_argument("--reference", choices=list(LEVELS), default="isotropic")
     ap.add_argument("--no-compare", action="store_true", help="only run the levels")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a leaf option of every level (repeatable), e.g. --set membrane=regge")
     args = ap.parse_args(argv)
     out = Path(args.out)
     names = list(dict.fromkeys(args.levels + [args.reference]))
-    cases = {name: lc.load(None, LEVELS[name]) for name in names}
+    try:
+        cases = {name: lc.load(None, LEVELS[name] + args.set) for name in names}
+    except ValueError as exc:
+        ap.error(str(exc))
     summaries = run_leaves(cases, out / "leaf_precision")
     if args.no_compare:
         return 0

@@ -117,3 +117,22 @@ def test_refusals():
         KoiterModel(degree=3, membrane="regge")
     with pytest.raises(ValueError, match="membrane"):
         KoiterModel(membrane="reduced")
+
+
+def test_regge_membrane_unlocks_the_semicylinder():
+    # the clamped semi-cylinder (R/t = 34) at P = 2000 on 12x12, default penalty: the full
+    # membrane strain locks (measured -24.5 % against 1.71505), the Regge-interpolated one
+    # is -6.4 % (benchmarks/koiter_membrane.py: -2.8 % on 20x20, -1.7 % on 28x28)
+    from leafshell.shell.probe import evaluate, interpolate_vector
+    from leafshell.solve.load_loop import load_loop
+    from leafshell.verify import semicylinder
+
+    def error(membrane):
+        prob = semicylinder.problem("koiter", 12, membrane=membrane)
+        load_loop(prob, list(np.linspace(0.1, 1.0, 10)))
+        w = -evaluate(interpolate_vector(prob.u, prob.mesh), [[0.0, semicylinder.L]])[0][2]
+        return abs(w / semicylinder.W_REFERENCE - 1)
+
+    regge, full = error("regge"), error("full")
+    assert regge < 0.07
+    assert full > 3 * regge
