@@ -136,3 +136,23 @@ def test_regge_membrane_unlocks_the_semicylinder():
     regge, full = error("regge"), error("full")
     assert regge < 0.07
     assert full > 3 * regge
+
+
+@pytest.mark.parametrize("membrane", ["full", "regge"])
+def test_leaf_meshes_have_no_negative_direction_at_rest(membrane):
+    # the default Fig. 3 leaf and the thinnest corner of the paper's grid (h/W = 1e-3,
+    # B_v/B_l = 100), unseeded, at eps0 = 0: coercive with either membrane strain, the six
+    # rigid modes removed by the 3-2-1 pins (no zero pivot either)
+    from leafshell.leaf import config as lc
+    from leafshell.leaf.scenario import build_leaf
+    from leafshell.solve.stability import Hessian
+
+    thin = ["h=0.01", "midvein=\"strip\"", "strip_thickness=0.07315990943445948", "strip_modulus=153.2257560110617",
+            "R=0.25", "mesh_grading=0.5"]
+    for sets in ([], thin):
+        leaf = build_leaf(lc.load(None, sets + ["seed=\"none\"", f"membrane=\"{membrane}\""]))
+        hessian = Hessian(leaf.problem)
+        inertia = hessian.inertia()
+        hessian.destroy()
+        assert (inertia.negative, inertia.zero) == (0, 0), (sets, inertia)
+        assert inertia.positive > 6000
