@@ -8,6 +8,8 @@
     by one on the n x n mesh from its interpolated state ("naghdi 2 meshes", m the even
     number nearest n/2);
 (b) the end-moment cantilever at M = M_max (a closed circle) against the exact tip.
+koiter is run with the full membrane strain (P2, P3) and, on the semi-cylinder, with the
+Regge-interpolated one (P2, "koiter regge": docs/models.md).
 fvk is not run: it needs a flat reference (a) and small slopes (b).
 Times are wall seconds from building the problem (warm form cache) to the converged end
 state, measured one after another in this run. Writes OUT/work_precision.csv and .png.
@@ -105,7 +107,8 @@ def main():
 
     def add(row):
         rows.append(row)
-        extra = f" degree {row['degree']}" if "degree" in row else ""
+        extra = (f" degree {row['degree']}" if "degree" in row else "") + (
+            f" {row['membrane']}" if "membrane" in row else "")
         print(f"{row['case']:12s} {row['model']:7s}{extra:9s} {row['mesh']:>6s} dofs={row['dofs']:6d} "
               f"steps={row['steps']:3d} its={row['newton_its']:4d} {row['seconds']:7.2f} s  error={row['error']:.3e}",
               flush=True)
@@ -122,13 +125,16 @@ def main():
     semicylinder_case("koiter", 10, degree=3)
     for n in semi["koiter"][:2]:
         add(semicylinder_case("koiter", n, degree=3))
+    semicylinder_case("koiter", 10, membrane="regge")
+    for n in semi["koiter"]:
+        add(semicylinder_case("koiter", n, membrane="regge"))
     for model, meshes in cant.items():
         cantilever_case(model, *meshes[0])
         for nx, ny in meshes:
             add(cantilever_case(model, nx, ny))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    fields = ["case", "model", "degree", "mesh", "dofs", "steps", "newton_its", "seconds", "value", "error"]
+    fields = ["case", "model", "degree", "membrane", "mesh", "dofs", "steps", "newton_its", "seconds", "value", "error"]
     with open(out / "work_precision.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
         w.writeheader()
@@ -143,7 +149,8 @@ def main():
         lines = {}
         for r in rows:
             if r["case"] == case:
-                label = r["model"] + (f" P{r['degree']}" if "degree" in r else "")
+                label = r["model"] + (f" P{r['degree']}" if "degree" in r else "") + (
+                    f" {r['membrane']}" if "membrane" in r else "")
                 lines.setdefault(label, []).append((r["seconds"], max(r["error"], 1e-16)))
         for label, pts in lines.items():
             t, e = np.array(sorted(pts)).T
