@@ -120,3 +120,28 @@ def test_verify_case_names_are_the_runners():
 @pytest.mark.parametrize("model", ["naghdi", "koiter"])
 def test_mesh_convergence(model):
     assert_all_passed(convergence.run(model))
+
+
+def test_at_rest_check_of_a_free_body_sees_real_negative_directions():
+    # a free plate whose target metric is 1.1^2 I is compressed at phi = phi0 (a < abar) and
+    # buckles: the shifted count must see it; the same plate with its own metric has none
+    import ufl
+
+    from leafshell.meshing.rectangle import rectangle
+    from leafshell.shell import Material, ReferenceSurface, ShellProblem
+    from leafshell.verify.at_rest import at_rest
+
+    from leafshell.compat import dolfinx
+
+    mesh, _ = rectangle((-0.5, 0.0), (0.5, 1.0), 4, 4)
+    zero = ufl.as_matrix([[0.0, 0.0], [0.0, 0.0]])
+    s = dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(1.0))  # one compiled form for both
+
+    def negatives(stretch):
+        s.value = stretch
+        prob = ShellProblem(mesh, material=Material(0.01, 1.0e3, 0.3), model="koiter",
+                            reference=ReferenceSurface.plane(), abar=s**2 * ufl.Identity(2), bbar=zero)
+        return at_rest("free plate", "koiter", prob, free=True).value
+
+    assert negatives(1.0) == 0
+    assert negatives(1.1) > 0

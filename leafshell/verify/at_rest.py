@@ -13,14 +13,23 @@ from leafshell.solve.stability import Hessian
 from leafshell.verify.result import compare
 
 
-def at_rest(case: str, model: str, problem):
+FREE_SHIFT = 1e-8  # of the Hessian's diagonal: lifts a free body's rigid modes, not a real negative direction
+
+
+def at_rest(case: str, model: str, problem, *, free=False):
     """CaseResult: the number of negative directions of ``problem``'s Hessian at its current
     state, which the caller keeps at rest (q = 0; dead loads do not change the Hessian there).
-    Passes at 0. Collective."""
+    Passes at 0. free: a body without supports, whose rigid modes are exact null pivots with
+    any sign in LDL^T; then H + FREE_SHIFT diag(H) is counted instead. Collective."""
     t0 = time.perf_counter()
     hessian = Hessian(problem)
     try:
-        inertia = hessian.inertia()
+        if free:
+            d = hessian.assemble().getDiagonal()
+            inertia = hessian.shifted_inertia(FREE_SHIFT, d)
+            d.destroy()
+        else:
+            inertia = hessian.inertia()
     finally:
         hessian.destroy()
     return compare(f"{case}: negative directions at rest", model, inertia.negative, 0, 0, time.perf_counter() - t0,

@@ -13,6 +13,7 @@ from leafshell.compat import dolfinx, petsc_matrix
 from leafshell.meshing.rectangle import LEFT, rectangle
 from leafshell.shell import Clamped, Material, ReferenceSurface, ShellProblem
 from leafshell.shell.state_fields import random_state
+from leafshell.verify.at_rest import at_rest
 from leafshell.verify.result import CaseResult
 
 
@@ -22,6 +23,7 @@ def run(model, quick=True):
     ref = ReferenceSurface.plane() if model == "fvk" else ReferenceSurface.cylinder(1.5)
     prob = ShellProblem(mesh, material=Material(0.05, 1.0e3, 0.3), model=model, reference=ref, facet_tags=ft,
                         conditions=[Clamped(LEFT)])
+    rest = at_rest("consistency", model, prob)
     random_state(prob, 1.0, seed=11)  # the direction (zero on Dirichlet dofs)
     v = prob.q.x.array.copy()
     random_state(prob, 0.05, seed=3)  # the state
@@ -63,5 +65,6 @@ def run(model, quick=True):
     for obj in (R, A, vv, Jv, fd_J, diff, *residuals.values()):
         obj.destroy()
     tol = 1e-6
-    return [CaseResult("consistency: residual vs FD of energy", model, err_grad, 0.0, err_grad, err_grad < tol, secs / 2, tol),
+    return [rest,
+            CaseResult("consistency: residual vs FD of energy", model, err_grad, 0.0, err_grad, err_grad < tol, secs / 2, tol),
             CaseResult("consistency: Jacobian vs FD of residual", model, err_J, 0.0, err_J, err_J < tol, secs / 2, tol)]

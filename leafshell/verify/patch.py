@@ -14,6 +14,7 @@ import ufl
 from leafshell.meshing.rectangle import rectangle
 from leafshell.shell import Material, ReferenceSurface, ShellProblem
 from leafshell.shell.state_fields import random_state
+from leafshell.verify.at_rest import at_rest
 from leafshell.verify.result import CaseResult
 
 
@@ -36,6 +37,7 @@ def run(model, quick=True):
         if name == "flat":
             kwargs = dict(abar=ufl.Identity(2), bbar=ufl.as_matrix([[0.0, 0.0], [0.0, 0.0]]))
         prob = ShellProblem(mesh, material=Material(0.01, 1.0e3, 0.3), model=model, reference=ref, **kwargs)
+        out.append(at_rest(f"patch {name} (free, shifted)", model, prob, free=True))
         energy0, r0 = prob.energy(), residual_norm(prob)
         random_state(prob, 1e-3)
         energy1, r1 = prob.energy(), residual_norm(prob)
