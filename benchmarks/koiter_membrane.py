@@ -22,6 +22,7 @@ from pathlib import Path
 
 import leafshell  # noqa: F401  (FEniCSx import order)
 import numpy as np
+from mpi4py import MPI
 
 from leafshell.shell.models.interior_penalty import default_penalty
 from leafshell.shell.probe import evaluate, interpolate_vector
@@ -111,6 +112,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="results/koiter_membrane")
     ap.add_argument("--quick", action="store_true", help="two meshes, one P3 and one naghdi row")
     args = ap.parse_args(argv)
+    if MPI.COMM_WORLD.size > 1:
+        ap.error("a serial benchmark: run it without mpiexec")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     path = out / "koiter_membrane.csv"
@@ -127,7 +130,7 @@ def main(argv=None) -> int:
             continue
         row = measure(*case)
         rows.append(row)
-        write_rows(path, rows)  # each row kept as it comes
+        write_rows(path, rows)  # each row kept as it comes (a serial benchmark: one process writes)
         result = f"w {row['w']:.6f} ({row['rel_error']:+.3%})" if row["converged"] else "NOT CONVERGED"
         print(f"{model} P{degree} {membrane:<5} penalty {row['penalty']!s:<5} {n}x{n} {row['dofs']:>6} dofs: "
               f"{result}, {row['negative_at_rest']} negative at rest, {row['seconds']:.1f} s", flush=True)

@@ -67,7 +67,10 @@ def base(sets=()) -> dict:
         k, sep, v = item.partition("=")
         if not sep or k.strip() in KEYS:
             raise ValueError(f"--set expects KEY=VALUE with a key other than the grid's {KEYS}, got {item!r}")
-        b[k.strip()] = parse_value(v.strip())
+        try:
+            b[k.strip()] = parse_value(v.strip())
+        except ValueError as exc:
+            raise ValueError(f"--set {k.strip()}: {exc}") from None
     from_dict({**b, **point(THICKNESS[0], RATIOS[0])})  # checked before anything runs
     return b
 

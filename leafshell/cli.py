@@ -85,10 +85,6 @@ def main(argv=None) -> int:
     if args.command == "verify":
         from leafshell.verify import runner
 
-        if args.case:
-            unknown = set(args.case) - set(runner.CASES)
-            if unknown:
-                _parser().error(f"unknown case(s) {sorted(unknown)}; choose from {', '.join(runner.CASES)}")
         return runner.main(quick=args.quick, as_json=args.json, models=args.model, cases=args.case)
     if args.command == "run":
         return _guarded("leafshell run", _run, args)

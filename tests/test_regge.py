@@ -81,9 +81,15 @@ def test_tangential_components_are_continuous_and_edge_moments_kept(deformed):
     # as squares over interior and boundary edges
     moment = _integral((tt(PiE, "+") - tt(E, "+")) ** 2, dS) + _integral(
         (ufl.dot(t, PiE * t) - ufl.dot(t, E * t)) ** 2, ds)
-    assert moment > 0  # Pi E is not E pointwise (E is quadratic along an edge, Pi E linear)
-    mean = _integral(tt(PiE, "+") - tt(E, "+"), dS) + _integral(ufl.dot(t, PiE * t) - ufl.dot(t, E * t), ds)
-    assert abs(mean) <= 1e-12 * np.sqrt(scale)
+    assert moment > 1e-12 * scale  # Pi E is not E pointwise (E is quadratic along an edge, Pi E linear)
+    # the moments against P1 along the edges: tested with every vertex's hat function (each
+    # edge's two moments enter the two vertices' rows), on interior and boundary edges
+    v = ufl.TestFunction(dolfinx.fem.functionspace(deformed.mesh, ("Lagrange", 1)))
+    rows = dolfinx.fem.assemble_vector(dolfinx.fem.form(
+        (tt(PiE, "+") - tt(E, "+")) * v("+") * dS + (ufl.dot(t, PiE * t) - ufl.dot(t, E * t)) * v * ds)).array
+    size = dolfinx.fem.assemble_vector(dolfinx.fem.form(abs(tt(E, "+")) * v("+") * dS)).array
+    assert np.max(size) > 1e-4
+    assert np.max(np.abs(rows)) <= 1e-12 * np.max(size)
 
 
 def test_tangential_components_are_continuous_on_a_cylinder():
@@ -111,12 +117,28 @@ def test_constant_strain_is_reproduced():
 
 
 def test_refusals():
+    from mpi4py import MPI
+
+    from leafshell.leaf import config as lc
+    from leafshell.shell import SurfaceForce
     from leafshell.shell.models.koiter import KoiterModel
+    from leafshell.shell.models.regge import reference_coordinates
 
     with pytest.raises(ValueError, match="degree 2"):
         KoiterModel(degree=3, membrane="regge")
     with pytest.raises(ValueError, match="membrane"):
         KoiterModel(membrane="reduced")
+    quads = dolfinx.mesh.create_unit_square(MPI.COMM_WORLD, 2, 2, dolfinx.mesh.CellType.quadrilateral)
+    with pytest.raises(ValueError, match="affine"):
+        reference_coordinates(quads)
+    for sets, what in ((["profile=\"tanh\"", "zeta0=0.1"], "tanh"),
+                       (["seed=\"C\"", "seed_as=\"geometry\"", "seed_amplitude=0.01"], "geometry")):
+        with pytest.raises(ValueError, match=what):
+            lc.load(None, sets + ["membrane=\"regge\""])
+    with pytest.raises(ValueError, match="three finite"):
+        SurfaceForce((0.0, -1.0))
+    with pytest.raises(ValueError, match="finite"):
+        ReferenceSurface.plane().stretched(float("inf"))
 
 
 def test_regge_membrane_unlocks_the_semicylinder():

@@ -48,7 +48,7 @@ def test_cantilever_error_floor_is_the_shells_stretch():
 
 def test_semicylinder_naghdi():
     results = semicylinder.run("naghdi")
-    assert results[0].case.endswith("negative directions at rest")
+    assert results[0].case.endswith("negative or zero directions at rest")
     assert_all_passed(results)
 
 
@@ -57,7 +57,8 @@ def test_scordelis_lo_roof(model):
     # 0.3024 within 2 % on the 16x16 quarter (measured -0.28 % naghdi, -1.07 % koiter), and
     # no negative direction at rest on this strongly uneven parameterisation (0.70 x 25)
     results = scordelis_lo.run(model)
-    assert [r.case for r in results] == ["Scordelis-Lo: negative directions at rest", "Scordelis-Lo w(free edge midpoint)"]
+    assert [r.case for r in results] == ["Scordelis-Lo: negative or zero directions at rest",
+                                        "Scordelis-Lo w(free edge midpoint)"]
     assert_all_passed(results)
 
 
@@ -145,3 +146,16 @@ def test_at_rest_check_of_a_free_body_sees_real_negative_directions():
 
     assert negatives(1.0) == 0
     assert negatives(1.1) > 0
+
+
+def test_known_failures_are_reported_but_do_not_fail_the_run(capsys):
+    from leafshell.verify import runner
+    from leafshell.verify.result import compare
+
+    ok = compare("a", "m", 1.0, 1.0, 0.01, 0.0)
+    known = compare("b", "m", 2.0, 1.0, 0.01, 0.0, known="docs/models.md")
+    regression = compare("c", "m", 2.0, 1.0, 0.01, 0.0)
+    assert not known.passed and not known.regressed and regression.regressed and not ok.regressed
+    table = runner.format_table([ok, known, regression])
+    assert "NO*" in table and "1 of them known" in table
+    assert table.splitlines()[-1].startswith("1 passed, 2 failed")

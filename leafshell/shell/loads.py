@@ -1,11 +1,12 @@
 """External loads, all dead (conservative) and all scaled by the problem's load factor.
 
 Units: forces in force units, distributed edge forces and edge moments per unit length of
-the parameter edge, pressure per unit reference area.
+the parameter edge, pressure and surface forces per unit reference area.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 
@@ -82,6 +83,11 @@ class SurfaceForce:
     """
 
     force: tuple
+
+    def __post_init__(self):
+        f = tuple(self.force)
+        if len(f) != 3 or not all(math.isfinite(float(v)) for v in f):
+            raise ValueError(f"SurfaceForce needs three finite components, got {self.force!r}")
 
 
 @dataclass(frozen=True)

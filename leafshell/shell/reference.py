@@ -7,6 +7,7 @@ it has zero energy at phi = phi0.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -95,8 +96,8 @@ class ReferenceSurface:
         if not self.smooth:
             raise ValueError(f"{self.name}: a graph reference cannot be stretched (its height is a mesh Function)")
         value = float(factor.value) if hasattr(factor, "value") else float(factor)
-        if not value > 0:
-            raise ValueError(f"stretch factor must be positive, got {value}")
+        if not (value > 0 and math.isfinite(value)):
+            raise ValueError(f"stretch factor must be positive and finite, got {value}")
         if axis not in (0, 1):
             raise ValueError(f"stretch axis must be 0 or 1, got {axis}")
         s = factor if hasattr(factor, "value") else value

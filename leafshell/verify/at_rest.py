@@ -1,4 +1,5 @@
-"""Every verification case's unloaded, undeformed state must have no negative Hessian direction.
+"""Every verification case's unloaded, undeformed state must have no negative (and, when
+supported, no zero) Hessian direction.
 
 A negative direction at rest means the discretisation is not coercive there (e.g. an
 under-penalised interior penalty on a compressed parameterisation): every answer of such
@@ -17,8 +18,8 @@ FREE_SHIFT = 1e-8  # of the Hessian's diagonal: lifts a free body's rigid modes,
 
 
 def at_rest(case: str, model: str, problem, *, free=False):
-    """CaseResult: the number of negative directions of ``problem``'s Hessian at its current
-    state, which the caller keeps at rest (q = 0; dead loads do not change the Hessian there).
+    """CaseResult: the number of negative and zero directions of ``problem``'s Hessian at its
+    current state, which the caller keeps at rest (q = 0 at load factor 0).
     Passes at 0. free: a body without supports, whose rigid modes are exact null pivots with
     any sign in LDL^T; then H + FREE_SHIFT diag(H) is counted instead. Collective."""
     t0 = time.perf_counter()
@@ -32,5 +33,7 @@ def at_rest(case: str, model: str, problem, *, free=False):
             inertia = hessian.inertia()
     finally:
         hessian.destroy()
-    return compare(f"{case}: negative directions at rest", model, inertia.negative, 0, 0, time.perf_counter() - t0,
-                   scale=1.0, note=f"{inertia.zero} zero, {inertia.positive} positive pivots")
+    # a supported shell has no zero direction either (a mechanism); a free one's are lifted
+    count = inertia.negative + (0 if free else inertia.zero)
+    return compare(f"{case}: negative or zero directions at rest", model, count, 0, 0, time.perf_counter() - t0,
+                   scale=1.0, note=f"{inertia.negative} negative, {inertia.zero} zero, {inertia.positive} positive pivots")

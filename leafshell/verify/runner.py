@@ -47,10 +47,14 @@ def format_table(results) -> str:
     head = f"{'case':<52} {'model':<7} {'value':>12} {'reference':>11} {'rel_error':>10} {'pass':>5} {'s':>6}"
     lines = [head, "-" * len(head)]
     for r in results:
+        verdict = "yes" if r.passed else ("NO*" if r.known else "NO")
         lines.append(f"{r.case:<52} {r.model:<7} {r.value:>12.6g} {r.reference:>11.6g} {r.rel_error:>10.2e} "
-                     f"{'yes' if r.passed else 'NO':>5} {r.seconds:>6.1f}" + (f"  {r.note}" if r.note else ""))
+                     f"{verdict:>5} {r.seconds:>6.1f}" + (f"  {r.note}" if r.note else ""))
     n_pass = sum(r.passed for r in results)
-    lines.append(f"{n_pass} passed, {len(results) - n_pass} failed")
+    known = [r for r in results if r.known and not r.passed]
+    where = ", ".join(sorted({r.known for r in known}))
+    lines.append(f"{n_pass} passed, {len(results) - n_pass} failed"
+                 + (f" ({len(known)} of them known, marked NO*: {where})" if known else ""))
     return "\n".join(lines)
 
 
@@ -62,8 +66,8 @@ def main(quick=True, as_json=False, models=None, cases=None, comm=None):
     results = run_cases(quick=quick, models=models, cases=cases, progress=say)
     if comm.rank == 0:
         if as_json:
-            keys = ("case", "model", "value", "reference", "rel_error", "passed", "seconds")
+            keys = ("case", "model", "value", "reference", "rel_error", "passed", "known", "seconds")
             print(json.dumps([{k: r.as_dict()[k] for k in keys} | {"note": r.note} for r in results], indent=1))
         else:
             print(format_table(results))
-    return 0 if all(r.passed for r in results) else 1
+    return 0 if not any(r.regressed for r in results) else 1

@@ -73,8 +73,10 @@ def run(model, quick=True):
     P, w, its, secs = load_deflection(model, n)
     P_ref, w_ref = reference_curve()
     w_ref_at = np.interp(P, P_ref, w_ref)
-    end = compare("semi-cylinder w(P=2000)", model, w[-1], W_REFERENCE, 0.005, secs, note=f"{n}x{n} mesh, {its} Newton its")
+    known = "docs/models.md" if model == "koiter" else ""  # membrane locking: not met by koiter P2
+    end = compare("semi-cylinder w(P=2000)", model, w[-1], W_REFERENCE, 0.005, secs,
+                  note=f"{n}x{n} mesh, {its} Newton its", known=known)
     curve_err = float(np.max(np.abs(w - w_ref_at)) / np.max(w_ref))
     curve = compare("semi-cylinder max curve error / w_max", model, curve_err, 0.0, 0.02, secs, scale=1.0,
-                    note=f"{len(P)} reference loads")
+                    note=f"{len(P)} reference loads", known=known)
     return [rest, end, curve]

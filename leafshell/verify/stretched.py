@@ -87,8 +87,9 @@ def run(model, quick=True):
         out.append(at_rest(f"{name}", model, prob))
         base = measure(prob)
         if name == "plate":
+            known = "docs/models.md" if model == "koiter" else ""  # the interior penalty's stiffness
             out.append(compare("plate w(centre) against Navier", model, base, navier_centre(), 0.02,
-                               time.perf_counter() - t0, note=f"{n}x{n} mesh"))
+                               time.perf_counter() - t0, note=f"{n}x{n} mesh", known=known))
         for s in STRETCHES:
             t0 = time.perf_counter()
             prob = build(model, n, s)

@@ -9,7 +9,8 @@ relaxes exactly the constraints that lock while keeping the energy consistent.
 The canonical Regge_1 interpolant is defined cell by cell by
 - the tangential-tangential moments of E against P1 on each edge (2 per edge), here the
   values t.E.t at the edge's two Gauss points (the same numbers while t.E.t is at most
-  cubic along the edge, as it is for P2 on affine cells), and
+  quadratic along the edge, as it is for P2 on a flat reference and affine cells; on curved
+  references E is not polynomial and the values approximate the moments), and
 - the cell mean of E (3 components), by the three-point rule of degree 2.
 E at those nine points of the cell comes from its value at the quadrature point: on an
 affine cell grad u of a P2 field is linear, so grad u(p) = grad u(x) + grad grad u (p - x)
@@ -19,7 +20,13 @@ point on the reference cell and X the quadrature point's reference coordinate, h
 discontinuous P1 field (UFL's CellCoordinate is not compiled by FFCx).
 
 The interpolant is formed on the reference cell (covariant components J^T E J) and mapped
-back; its stretching energy is exact at quadrature degree 2 on flat cells.
+back. Only the displacement's strain (a - a0) / 2 is interpolated; the target's own part
+a0 - abar is kept as it is. That is consistent (a state with a = abar has no stretching
+energy) when abar - a0 is linear on every cell: compatible shells (abar = a0) and the leaf's
+step shrinkage of a flat reference (constant per cell). For other targets (a smooth
+shrinkage profile, an imperfect reference shrunk) a stress-free state would keep the
+residual strain (I - Pi)(abar - a0); the leaf refuses those combinations.
+Triangles with affine geometry only (checked).
 """
 
 from __future__ import annotations
@@ -70,6 +77,7 @@ def reference_coordinates(mesh):
     """Discontinuous P1 2-vector field equal to the reference-cell coordinate X in every cell."""
     from leafshell.compat import dolfinx
 
+    check_mesh(mesh)
     V = dolfinx.fem.functionspace(mesh, ("Discontinuous Lagrange", 1, (2,)))
     X = dolfinx.fem.Function(V, name="reference_coordinate")
     dofs = V.dofmap.list
@@ -90,6 +98,15 @@ def _reference_slope(ctx, reference, d):
         return ufl.diff(reference(p), p)
     G0 = ufl.grad(ctx.F0)
     return ctx.F0 + ufl.as_tensor([[sum(G0[i, a, b] * d[b] for b in range(2)) for a in range(2)] for i in range(3)])
+
+
+def check_mesh(mesh):
+    """ValueError unless ``mesh`` is of affine triangles (the exact Taylor step needs both)."""
+    from leafshell.compat import dolfinx
+
+    if mesh.topology.cell_type != dolfinx.mesh.CellType.triangle or mesh.geometry.cmap.degree != 1:
+        raise ValueError("koiter membrane='regge' needs a mesh of affine (straight-sided) triangles, got "
+                         f"{mesh.topology.cell_type.name} cells of geometry degree {mesh.geometry.cmap.degree}")
 
 
 def regge_metric(ctx, u, X, reference=None):
