@@ -102,11 +102,12 @@ def _reference_slope(ctx, reference, d):
 
 def check_mesh(mesh):
     """ValueError unless ``mesh`` is of affine triangles (the exact Taylor step needs both)."""
-    from leafshell.compat import dolfinx
+    from leafshell.compat import dolfinx, geometry_degree
 
-    if mesh.topology.cell_type != dolfinx.mesh.CellType.triangle or mesh.geometry.cmap.degree != 1:
+    degree = geometry_degree(mesh)
+    if mesh.topology.cell_type != dolfinx.mesh.CellType.triangle or degree != 1:
         raise ValueError("koiter membrane='regge' needs a mesh of affine (straight-sided) triangles, got "
-                         f"{mesh.topology.cell_type.name} cells of geometry degree {mesh.geometry.cmap.degree}")
+                         f"{mesh.topology.cell_type.name} cells of geometry degree {degree}")
 
 
 def regge_metric(ctx, u, X, reference=None):
