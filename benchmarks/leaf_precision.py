@@ -103,8 +103,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     out = Path(args.out)
     names = list(dict.fromkeys(args.levels + [args.reference]))
-    level_keys = {item.split("=")[0] for sets in LEVELS.values() for item in sets}
-    if clash := sorted({item.partition("=")[0].strip() for item in args.set} & level_keys):
+    level_keys = set().union(*(lc.override_keys(sets) for sets in LEVELS.values()))
+    if clash := sorted(lc.override_keys(args.set) & level_keys):
         ap.error(f"--set cannot change what defines a level: {', '.join(clash)}")
     try:
         cases = {name: lc.load(None, LEVELS[name] + args.set) for name in names}

@@ -37,7 +37,7 @@ from mpi4py import MPI
 
 from leafshell.errors import UserError
 from leafshell.io.tables import write_csv
-from leafshell.leaf.config import LeafConfig, from_dict, parse_value, validate
+from leafshell.leaf.config import LeafConfig, apply_overrides, from_dict, override_keys, validate
 from leafshell.leaf.paper import paper_midvein
 from leafshell.sweep import Sweep, run_sweep
 
@@ -63,14 +63,9 @@ def base(sets=()) -> dict:
     b = LeafConfig(R=0.25, mesh_grading=0.5, eps0_max=EPS0_MAX).as_dict()
     b = {k: v for k, v in b.items() if k not in KEYS}
     b.update(midvein="strip")
-    for item in sets:
-        k, sep, v = item.partition("=")
-        if not sep or k.strip() in KEYS:
-            raise ValueError(f"--set expects KEY=VALUE with a key other than the grid's {KEYS}, got {item!r}")
-        try:
-            b[k.strip()] = parse_value(v.strip())
-        except ValueError as exc:
-            raise ValueError(f"--set {k.strip()}: {exc}") from None
+    if clash := sorted(override_keys(sets) & set(KEYS)):
+        raise ValueError(f"--set cannot change the grid's own keys: {', '.join(clash)}")
+    apply_overrides(b, sets)
     from_dict({**b, **point(THICKNESS[0], RATIOS[0])})  # checked before anything runs
     return b
 

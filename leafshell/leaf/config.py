@@ -228,6 +228,18 @@ def load(path=None, overrides=()):
             override without '=', an unknown key or a bad value (naming the key).
     """
     d = read_toml(path) if path is not None else {}
+    return from_dict(apply_overrides(d, overrides))
+
+
+def override_keys(overrides) -> set:
+    """The keys named by 'key=value' override strings."""
+    return {item.partition("=")[0].strip() for item in overrides}
+
+
+def apply_overrides(d: dict, overrides=()) -> dict:
+    """``d`` with each 'key=value' of ``overrides`` set in it (values read by parse_value);
+    ValueError for an item without '=' or a value that cannot be read (naming the key).
+    The keys are not checked here (from_dict does)."""
     for item in overrides:
         if "=" not in item:
             raise ValueError(f"--set expects KEY=VALUE, got {item!r}")
@@ -237,7 +249,7 @@ def load(path=None, overrides=()):
             d[k] = parse_value(v.strip())
         except ValueError as exc:
             raise ValueError(f"config: {k}: {exc}") from None
-    return from_dict(d)
+    return d
 
 
 def same_result(a, b) -> bool:

@@ -210,16 +210,15 @@ class ShellProblem(SupportsMixin):
         """(integrand, measure) of the distributed loads' work at unit load factor (point forces
         are added to vectors instead)."""
         deg = getattr(self.model, "quadrature", 4)
+        area = ufl.sqrt(ufl.det(metric(self.ctx.F0)))  # reference surface area per parameter area
         work = []
         for ld in self.loads:
             if isinstance(ld, EdgeForce):
                 w = ufl.dot(self._constant(ld.force), self.u), self.measure("ds", deg, ld.tag)
             elif isinstance(ld, Pressure):
-                J0 = ufl.sqrt(ufl.det(metric(self.ctx.F0)))
-                w = self._constant(ld.value) * ufl.dot(unit_normal(self.ctx.F0), self.u) * J0, self.measure("dx", deg)
+                w = self._constant(ld.value) * ufl.dot(unit_normal(self.ctx.F0), self.u) * area, self.measure("dx", deg)
             elif isinstance(ld, SurfaceForce):
-                J0 = ufl.sqrt(ufl.det(metric(self.ctx.F0)))
-                w = ufl.dot(self._constant(ld.force), self.u) * J0, self.measure("dx", deg)
+                w = ufl.dot(self._constant(ld.force), self.u) * area, self.measure("dx", deg)
             elif isinstance(ld, EdgeMoment):
                 ref = dolfinx.fem.Constant(self.mesh, dolfinx.default_scalar_type(0.0))
                 angle = self.model.edge_rotation(self.ctx, self.q, ld.axis, ref)

@@ -95,12 +95,13 @@ class ReferenceSurface:
         """
         if not self.smooth:
             raise ValueError(f"{self.name}: a graph reference cannot be stretched (its height is a mesh Function)")
-        value = float(factor.value) if hasattr(factor, "value") else float(factor)
+        is_constant = hasattr(factor, "value")
+        value = float(factor.value) if is_constant else float(factor)
         if not (value > 0 and math.isfinite(value)):
             raise ValueError(f"stretch factor must be positive and finite, got {value}")
         if axis not in (0, 1):
             raise ValueError(f"stretch axis must be 0 or 1, got {axis}")
-        s = factor if hasattr(factor, "value") else value
+        s = factor if is_constant else value
         base = self.phi0
 
         def phi0(x):

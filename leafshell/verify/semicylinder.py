@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from leafshell.compat import dolfinx
 from leafshell.meshing.rectangle import BOTTOM, LEFT, RIGHT, rectangle
 from leafshell.shell import Clamped, Material, PointForce, ReferenceSurface, ShellProblem, Symmetry
+from leafshell.shell.fields import as_field
 from leafshell.shell.probe import evaluate, interpolate_vector
 from leafshell.solve.load_loop import load_loop
 from leafshell.verify.at_rest import at_rest
@@ -43,7 +43,7 @@ def problem(model, n=20, stretch=1.0, **model_options):
     mesh, ft = rectangle((-s * np.pi / 2, 0.0), (s * np.pi / 2, L), n, n, diagonal="right")
     reference = ReferenceSurface.cylinder(R)
     if s != 1.0:  # a Constant: every stretch shares one compiled form
-        reference = reference.stretched(dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(s)))
+        reference = reference.stretched(as_field(s, mesh))
     return ShellProblem(mesh, material=Material(T, E, NU), model=model, model_options=model_options,
                         reference=reference, facet_tags=ft,
                         conditions=[Clamped(BOTTOM), Symmetry(LEFT, (0, 0, 1)), Symmetry(RIGHT, (0, 0, 1))],

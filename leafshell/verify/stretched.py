@@ -23,6 +23,7 @@ import numpy as np
 
 from leafshell.meshing.rectangle import BOTTOM, LEFT, RIGHT, TOP, rectangle
 from leafshell.shell import Material, Pressure, ReferenceSurface, ShellProblem, SimplySupported
+from leafshell.shell.fields import as_field
 from leafshell.shell.probe import evaluate, interpolate_vector
 from leafshell.solve.load_loop import load_loop
 from leafshell.verify import semicylinder
@@ -44,17 +45,10 @@ def navier_centre(a=A, t=T_PLATE, E=E_PLATE, nu=NU_PLATE, q=Q_PLATE, terms=201) 
     return float(16 * q / (math.pi**6 * D) * np.sum(signs / (M * N * ((M / a) ** 2 + (N / a) ** 2) ** 2)))
 
 
-def stretch_constant(mesh, s):
-    """s as a Constant of the mesh: every stretch shares one compiled form."""
-    from leafshell.compat import dolfinx
-
-    return dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(s))
-
-
 def plate(model, n, s=1.0, **model_options):
     """The plate meshed n x n on [0, s a] x [0, a] (phi0 = (x / s, y, 0) unless s = 1)."""
     mesh, ft = rectangle((0.0, 0.0), (s * A, A), n, n, diagonal="right")
-    ref = ReferenceSurface.plane() if s == 1.0 else ReferenceSurface.plane().stretched(stretch_constant(mesh, s))
+    ref = ReferenceSurface.plane() if s == 1.0 else ReferenceSurface.plane().stretched(as_field(s, mesh))  # one form for all s
     return ShellProblem(mesh, material=Material(T_PLATE, E_PLATE, NU_PLATE), model=model, model_options=model_options,
                         reference=ref, facet_tags=ft, conditions=[SimplySupported(t) for t in (LEFT, RIGHT, BOTTOM, TOP)],
                         loads=[Pressure(-Q_PLATE)])

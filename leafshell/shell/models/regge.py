@@ -89,6 +89,12 @@ def reference_coordinates(mesh):
     return X
 
 
+def _taylor(G, d):
+    """G + grad G . d for a 3x2 UFL field G: its value at the offset d (exact for G linear)."""
+    H = ufl.grad(G)
+    return G + ufl.as_tensor([[sum(H[i, a, b] * d[b] for b in range(2)) for a in range(2)] for i in range(3)])
+
+
 def _reference_slope(ctx, reference, d):
     """F0 at the point x + d (d a 2-vector UFL offset in the parameter plane)."""
     if ctx.flat:
@@ -96,8 +102,7 @@ def _reference_slope(ctx, reference, d):
     if ctx.smooth and reference is not None:
         p = ufl.variable(ctx.x + d)
         return ufl.diff(reference(p), p)
-    G0 = ufl.grad(ctx.F0)
-    return ctx.F0 + ufl.as_tensor([[sum(G0[i, a, b] * d[b] for b in range(2)) for a in range(2)] for i in range(3)])
+    return _taylor(ctx.F0, d)
 
 
 def check_mesh(mesh):
@@ -116,11 +121,10 @@ def regge_metric(ctx, u, X, reference=None):
     J = ufl.Jacobian(ctx.mesh)
     K = ufl.JacobianInverse(ctx.mesh)
     Gu = ufl.grad(u)
-    Hu = ufl.grad(Gu)
 
     def strain_ref(P):
         d = J * (ufl.as_vector(list(P)) - X)
-        du = Gu + ufl.as_tensor([[sum(Hu[i, a, b] * d[b] for b in range(2)) for a in range(2)] for i in range(3)])
+        du = _taylor(Gu, d)
         F0 = _reference_slope(ctx, reference, d)
         E = 0.5 * (F0.T * du + du.T * F0) + 0.5 * du.T * du
         return J.T * E * J
