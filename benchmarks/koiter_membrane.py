@@ -24,6 +24,8 @@ import leafshell  # noqa: F401  (FEniCSx import order)
 import numpy as np
 from mpi4py import MPI
 
+from leafshell.io.tables import write_csv
+from leafshell.plot.curves import save_figure
 from leafshell.shell.models.interior_penalty import default_penalty
 from leafshell.shell.probe import evaluate, interpolate_vector
 from leafshell.solve.load_loop import load_loop
@@ -71,16 +73,6 @@ def key(row) -> tuple:
     return (row["model"], int(row["degree"]), row["membrane"], penalty, int(row["n"]))
 
 
-def write_rows(path: Path, rows):
-    """The whole table, written to a temporary file and renamed (never half-written)."""
-    tmp = path.with_suffix(".tmp")
-    with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=FIELDS)
-        w.writeheader()
-        w.writerows({k: r[k] for k in FIELDS} for r in rows)
-    tmp.replace(path)
-
-
 def plot(rows, png: Path):
     import matplotlib
 
@@ -103,7 +95,7 @@ def plot(rows, png: Path):
            title="semi-cylinder: koiter's membrane strain")
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(png, dpi=120)
+    save_figure(fig, png)
     plt.close(fig)
 
 
@@ -120,7 +112,7 @@ def main(argv=None) -> int:
     rows = list(csv.DictReader(open(path))) if path.exists() else []
     if rows and tuple(rows[0]) != FIELDS:  # a file from before the converged column: every row converged
         rows = [{**{"converged": True}, **r} for r in rows]
-        write_rows(path, rows)
+        write_csv(rows, path, FIELDS)
     done = {key(r) for r in rows}
     for case in cases(args.quick):
         model, degree, membrane, penalty, n = case
@@ -130,7 +122,7 @@ def main(argv=None) -> int:
             continue
         row = measure(*case)
         rows.append(row)
-        write_rows(path, rows)  # each row kept as it comes (a serial benchmark: one process writes)
+        write_csv(rows, path, FIELDS)  # each row kept as it comes (a serial benchmark: one process writes)
         result = f"w {row['w']:.6f} ({row['rel_error']:+.3%})" if row["converged"] else "NOT CONVERGED"
         print(f"{model} P{degree} {membrane:<5} penalty {row['penalty']!s:<5} {n}x{n} {row['dofs']:>6} dofs: "
               f"{result}, {row['negative_at_rest']} negative at rest, {row['seconds']:.1f} s", flush=True)
