@@ -130,34 +130,41 @@ def interpolation_points(V):
     return pts() if callable(pts) else pts
 
 
-def jit_options(**overrides) -> dict:
+def jit_options(comm=None, **overrides) -> dict:
     """Options for compiling forms: kernels optimised for this machine's CPU (-O3
     -march=native: koiter's Jacobian assembles 1.4 times as fast as with dolfinx's -O2, see
     docs/performance.md), cached per CPU model (a cache shared by machines of other CPUs, e.g.
     a cluster's home directory, never hands one their kernels); LEAFSHELL_PORTABLE_KERNELS=1
     keeps dolfinx's portable defaults. A long timeout: another process compiling the same form
-    (a sweep's other group) holds its lock while it does."""
+    (a sweep's other group) holds its lock while it does; the locks a killed compile left
+    behind are cleared first (leafshell.jit_cache), by rank 0 of ``comm`` (the rank that
+    compiles) or, without a comm, by every caller."""
     import hashlib
     import os
     import platform
     from pathlib import Path
 
+    from leafshell.jit_cache import clear_stale_locks
+
     opts = {"timeout": 1800}
-    if os.environ.get("LEAFSHELL_PORTABLE_KERNELS", "") not in ("", "0"):
-        return {**opts, **overrides}
-    try:
-        cpu = next((line for line in open("/proc/cpuinfo") if line.startswith(("flags", "Features"))), "")
-    except OSError:
-        cpu = ""
-    tag = hashlib.sha1(f"{platform.machine()} {platform.processor()} {cpu}".encode()).hexdigest()[:12]
-    base = Path(os.getenv("XDG_CACHE_HOME", Path.home() / ".cache")) / "fenics"
-    opts.update(cffi_extra_compile_args=["-O3", "-g0", "-march=native"], cache_dir=str(base / f"native-{tag}"))
-    return {**opts, **overrides}
+    if os.environ.get("LEAFSHELL_PORTABLE_KERNELS", "") in ("", "0"):
+        try:
+            with open("/proc/cpuinfo") as f:
+                cpu = next((line for line in f if line.startswith(("flags", "Features"))), "")
+        except OSError:
+            cpu = ""
+        tag = hashlib.sha1(f"{platform.machine()} {platform.processor()} {cpu}".encode()).hexdigest()[:12]
+        base = Path(os.getenv("XDG_CACHE_HOME", Path.home() / ".cache")) / "fenics"
+        opts.update(cffi_extra_compile_args=["-O3", "-g0", "-march=native"], cache_dir=str(base / f"native-{tag}"))
+    opts = {**opts, **overrides}
+    if comm is None or comm.rank == 0:
+        clear_stale_locks(opts.get("cache_dir", dolfinx.jit.get_options()["cache_dir"]))
+    return opts
 
 
 def expression(expr, V):
     """A dolfinx Expression of ``expr`` at V's interpolation points."""
-    return dolfinx.fem.Expression(expr, interpolation_points(V))
+    return dolfinx.fem.Expression(expr, interpolation_points(V), jit_options=jit_options(comm=V.mesh.comm))
 
 
 def apply_dirichlet(array, bcs):

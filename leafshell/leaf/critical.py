@@ -40,8 +40,8 @@ def critical_strain(config: LeafConfig, *, comm=None, step=None, rtol=1e-3, prog
     step = step or config.step
     opts = continuation_options(config, step=step, max_step=max(step, config.max_step), bisect_rtol=rtol,
                                 stations=(), switch=False, stop_at_instability=True, progress=progress)
-    cont = Continuation(leaf.problem, leaf.eps0, options=opts, name="eps0")
-    path = cont.run(config.eps0_max)
+    with Continuation(leaf.problem, leaf.eps0, options=opts, name="eps0") as cont:
+        path = cont.run(config.eps0_max)
     crit = path.critical[0] if path.critical else None
     return CriticalStrain(crit["parameter"] if crit else None, tuple(crit["bracket"]) if crit else None,
                           leaf.problem.num_dofs, time.perf_counter() - t0, leaf.stiffness_ratio)

@@ -165,6 +165,7 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
              "edge_wavelength_estimate": res.edge_wavelength, "edge_cell_size": res.edge_cell, **cont.counts(),
              "work_by_kind": path.work_by_kind()}  # the continuation's counts, before the re-check's solve
     check = final_check(cont)
+    cont.destroy()
     if not check["converged"]:
         raise ComputationFailed(f"the final state at eps0 = {rec.parameter:.6g} fails its re-check: Newton from it "
                                 f"{check['reason']} after {check['iterations']} iterations, changing it by "

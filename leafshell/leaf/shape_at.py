@@ -51,6 +51,7 @@ def shape_at(config: LeafConfig, stations, *, sample_R=None, comm=None, rod_opti
         return {}
 
     opts = continuation_options(replace(config, eps0_stations=list(stations)), progress=False)
-    path = Continuation(leaf.problem, leaf.eps0, options=opts, on_state=on_state, name="eps0").run(stations[-1])
+    with Continuation(leaf.problem, leaf.eps0, options=opts, on_state=on_state, name="eps0") as cont:
+        path = cont.run(stations[-1])
     crit = path.critical[0]["parameter"] if path.critical else None
     return ShapeAt(crit, found, leaf.problem.num_dofs)

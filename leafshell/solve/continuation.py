@@ -149,6 +149,27 @@ class Continuation:
         self._last = None  # (parameter, state) of the last accepted state
         self._work_mark = None  # counts() at the last accepted state
 
+    def destroy(self):
+        """Free the PETSc objects of the Newton solver and the Hessian (collective); the path's
+        records stay. Under MPI call it when done with the continuation (or use it as a context
+        manager): objects on a communicator of more than one rank wait in PETSc's garbage, and
+        with them the problem, its mesh and their MPI communicators."""
+        from petsc4py import PETSc
+
+        arclength = getattr(self.stepper, "solver", None)
+        if arclength is not None:
+            arclength.destroy()
+        self.solver.destroy()
+        self.hessian.destroy()
+        PETSc.garbage_cleanup(self.problem.comm)  # what else waits there (collective)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.destroy()
+        return False
+
     # --------------------------------------------------------------- state
     def counts(self) -> dict:
         """Work done so far: accepted states, Hessian assemblies and LDL^T factorisations (those
