@@ -8,6 +8,7 @@ Prints a table, writes OUT/critical_strain.csv and OUT/critical_strain.png.
 --quick: the scaling on the coarse mesh (h_lamina = 2) only, for a smoke run.
 --fixed-ratio: hold B_v/B_l at its Fig. 3 value (R varies with h) instead of R/h, to separate
 the lamina's (h/W)^2 from the midvein's stiffening (B_v/B_l grows like h/W at fixed R/h).
+--set KEY=VALUE (repeatable): a leaf option of every run (e.g. bending=hhj, membrane=blend).
 --rod: the paper's Fig. 5D, R/h = 0.5 with the midvein as a rod (midvein = rod: the mesh does
 not depend on R), h/W from 1e-3 to 1e-2, on mesh levels h_lamina = 1 and 0.5 mm; rows are
 appended to OUT/critical_strain_rod.csv as they come and a rerun skips the rows it holds.
@@ -24,7 +25,7 @@ import leafshell  # noqa: F401  (FEniCSx import order)
 import numpy as np
 from mpi4py import MPI
 
-from leafshell.leaf.config import LeafConfig, validate
+from leafshell.leaf.config import LeafConfig, apply_overrides, from_dict, validate
 from leafshell.io.tables import write_csv
 from leafshell.leaf.critical import critical_strain
 
@@ -43,21 +44,26 @@ def radius(h_over_W, fixed_ratio):
 ROD_R_OVER_H = 0.5  # the paper's Fig. 5C-D
 
 
-def rod_config(h_over_W, h_lamina):
+def with_sets(config: LeafConfig, sets=()) -> LeafConfig:
+    """``config`` with the --set items applied, checked."""
+    return from_dict(apply_overrides(config.as_dict(), sets)) if sets else config
+
+
+def rod_config(h_over_W, h_lamina, sets=()):
     """The Fig. 3 leaf at h/W with a rod midvein of R/h = 0.5; the first step from eps0_c ~
     0.12 h/W (measured at h/W = 1e-3 and 2e-3), the path to 10 times that."""
     h = h_over_W * FIG3["W"]
     guess = 0.12 * h_over_W
-    return validate(LeafConfig(**{**FIG3, "h": h, "R": ROD_R_OVER_H * h}, midvein="rod", h_lamina=h_lamina,
-                               eps0_max=10 * guess, step=guess / 4, max_step=guess / 2))
+    return with_sets(validate(LeafConfig(**{**FIG3, "h": h, "R": ROD_R_OVER_H * h}, midvein="rod", h_lamina=h_lamina,
+                                         eps0_max=10 * guess, step=guess / 4, max_step=guess / 2)), sets)
 
 
-def leaf_config(h_over_W, h_lamina, cells_across_vein=4, fixed_ratio=False):
+def leaf_config(h_over_W, h_lamina, cells_across_vein=4, fixed_ratio=False, sets=()):
     h = h_over_W * FIG3["W"]
     guess = 80.0 * h_over_W**2  # eq. CritStrainScaling with the prefactor seen at Fig. 3
-    return validate(LeafConfig(**{**FIG3, "h": h, "R": radius(h_over_W, fixed_ratio)}, h_lamina=h_lamina,
-                               cells_across_vein=cells_across_vein, vein_cell_aspect=1.0, eps0_max=10 * guess,
-                               step=guess / 4, max_step=guess / 2))
+    return with_sets(validate(LeafConfig(**{**FIG3, "h": h, "R": radius(h_over_W, fixed_ratio)}, h_lamina=h_lamina,
+                                         cells_across_vein=cells_across_vein, vein_cell_aspect=1.0,
+                                         eps0_max=10 * guess, step=guess / 4, max_step=guess / 2)), sets)
 
 
 ROD_HW = (1e-3, 2e-3, 5e-3, 1e-2)
@@ -65,7 +71,7 @@ ROD_LEVELS = (1.0, 0.5)
 ROD_FIELDS = ["h_over_W", "R_over_h", "h_lamina", "dofs", "eps0_c", "lo", "hi", "B_v_over_B_l", "seconds"]
 
 
-def rod_study(out: Path, comm, say) -> int:
+def rod_study(out: Path, comm, say, sets=()) -> int:
     """eps0_c against h/W at R/h = 0.5 (rod midvein) on two mesh levels; resumable (CSV rows)."""
     table = out / "critical_strain_rod.csv"
     rows = list(csv.DictReader(open(table))) if table.exists() else []
@@ -74,7 +80,7 @@ def rod_study(out: Path, comm, say) -> int:
         for hw in ROD_HW:
             if (hw, hl) in done:
                 continue
-            r = critical_strain(rod_config(hw, hl), comm=comm)
+            r = critical_strain(rod_config(hw, hl, sets), comm=comm)
             if r.eps0_c is None:
                 raise RuntimeError(f"no instability found (h/W = {hw:g}, h_lamina = {hl:g})")
             row = dict(h_over_W=hw, R_over_h=ROD_R_OVER_H, h_lamina=hl, dofs=r.dofs, eps0_c=r.eps0_c,
@@ -119,16 +125,18 @@ def main():
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--fixed-ratio", action="store_true")
     ap.add_argument("--rod", action="store_true", help="R/h = 0.5 with a rod midvein (Fig. 5D)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a leaf option of every run (repeatable), e.g. --set bending=hhj --set membrane=blend")
     args = ap.parse_args()
     comm = MPI.COMM_WORLD
     say = print if comm.rank == 0 else (lambda *a, **k: None)
     out = Path(args.out)
     if args.rod:
-        return rod_study(out, comm, say)
+        return rod_study(out, comm, say, args.set)
     rows = []
 
     def measure(study, h_over_W, h_lamina, cells):
-        cfg = leaf_config(h_over_W, h_lamina, cells, args.fixed_ratio)
+        cfg = leaf_config(h_over_W, h_lamina, cells, args.fixed_ratio, args.set)
         r = critical_strain(cfg, comm=comm)
         if r.eps0_c is None:
             raise RuntimeError(f"no instability found up to eps0 = {cfg.eps0_max:g} (h/W = {h_over_W:g})")

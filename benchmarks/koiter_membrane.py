@@ -1,5 +1,6 @@
 """koiter's membrane locking on the clamped semi-cylinder: full against Regge-interpolated
-membrane strain, by interior penalty and mesh, beside koiter P3 and naghdi.
+membrane strain, by interior penalty and mesh, beside koiter P3, naghdi and koiter-hhj (HHJ
+bending without penalty, blended Regge membrane; its unknowns include the moment's).
 
 Each row: the deflection under the load at P = 2000 against the reference 1.71505 (Abaqus
 S4R, Sze et al. 2004), reached by ten equal load steps from the undeformed state; the number
@@ -44,6 +45,7 @@ def cases(quick: bool):
            for n in meshes]
     out += [("koiter", 3, "full", None, n) for n in ((20,) if quick else (20, 30, 40))]  # the Kirchhoff-Love limit
     out += [("naghdi", 2, "-", None, n) for n in ((20,) if quick else (20, 30))]
+    out += [("koiter-hhj", 2, "blend", None, n) for n in meshes]  # HHJ bending: no penalty
     return out
 
 
@@ -61,7 +63,7 @@ def measure(model, degree, membrane, penalty, n) -> dict:
     else:
         converged, w = True, float(-evaluate(interpolate_vector(prob.u, prob.mesh), [[0.0, semicylinder.L]])[0][2])
     imap = prob.V.dofmap.index_map
-    used = prob.model.penalty if model == "koiter" else ""
+    used = prob.model.penalty if model == "koiter" else ""  # naghdi and koiter-hhj have no penalty
     return {"model": model, "degree": degree, "membrane": membrane, "penalty": used, "n": n,
             "dofs": imap.size_global * prob.V.dofmap.index_map_bs, "negative_at_rest": int(negative),
             "converged": converged, "w": w,
@@ -84,7 +86,8 @@ def plot(rows, png: Path):
     for r in rows:
         if str(r["converged"]) != "True":
             continue
-        label = r["model"] if r["model"] == "naghdi" else (
+        names = {"naghdi": "naghdi", "koiter-hhj": "koiter-hhj (HHJ bending, blend membrane)"}
+        label = names[r["model"]] if r["model"] in names else (
             f"koiter P{r['degree']} {r['membrane']}, penalty {float(r['penalty']):g}")
         groups.setdefault(label, []).append((int(r["dofs"]), abs(float(r["rel_error"]))))
     for label, pts in groups.items():
@@ -117,7 +120,7 @@ def main(argv=None) -> int:
     for case in cases(args.quick):
         model, degree, membrane, penalty, n = case
         probe = {"model": model, "degree": degree, "membrane": membrane, "n": n,
-                 "penalty": "" if model == "naghdi" else (penalty if penalty is not None else default_penalty(degree))}
+                 "penalty": "" if model != "koiter" else (penalty if penalty is not None else default_penalty(degree))}
         if key(probe) in done:
             continue
         row = measure(*case)

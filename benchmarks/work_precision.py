@@ -8,8 +8,9 @@
     by one on the n x n mesh from its interpolated state ("naghdi 2 meshes", m the even
     number nearest n/2);
 (b) the end-moment cantilever at M = M_max (a closed circle) against the exact tip.
-koiter is run with the full membrane strain (P2, P3) and, on the semi-cylinder, with the
-Regge-interpolated one (P2, "koiter regge": docs/models.md).
+koiter is run with the full membrane strain (P2, P3), on the semi-cylinder with the
+Regge-interpolated one (P2, "koiter regge": docs/models.md), and as koiter-hhj (HHJ bending,
+blended Regge membrane; P2) on both cases.
 fvk is not run: it needs a flat reference (a) and small slopes (b).
 Times are wall seconds from building the problem (warm form cache) to the converged end
 state, measured one after another in this run. Writes OUT/work_precision.csv and .png.
@@ -98,8 +99,9 @@ def main():
     ap.add_argument("--out", default="results/benchmarks")
     ap.add_argument("--quick", action="store_true", help="two meshes per line")
     args = ap.parse_args()
-    semi = {"naghdi": [10, 16, 20, 30], "koiter": [10, 20, 30]}
-    cant = {"naghdi": [(12, 2), (24, 2), (48, 2)], "koiter": [(24, 2), (48, 2), (96, 2)]}
+    semi = {"naghdi": [10, 16, 20, 30], "koiter": [10, 20, 30], "koiter-hhj": [10, 16, 20]}
+    cant = {"naghdi": [(12, 2), (24, 2), (48, 2)], "koiter": [(24, 2), (48, 2), (96, 2)],
+            "koiter-hhj": [(24, 2), (48, 2), (96, 2)]}
     if args.quick:
         semi = {k: v[:2] for k, v in semi.items()}
         cant = {k: v[:2] for k, v in cant.items()}
@@ -109,7 +111,7 @@ def main():
         rows.append(row)
         extra = (f" degree {row['degree']}" if "degree" in row else "") + (
             f" {row['membrane']}" if "membrane" in row else "")
-        print(f"{row['case']:12s} {row['model']:7s}{extra:9s} {row['mesh']:>6s} dofs={row['dofs']:6d} "
+        print(f"{row['case']:12s} {row['model']:10s}{extra:9s} {row['mesh']:>6s} dofs={row['dofs']:6d} "
               f"steps={row['steps']:3d} its={row['newton_its']:4d} {row['seconds']:7.2f} s  error={row['error']:.3e}",
               flush=True)
 

@@ -25,7 +25,8 @@ def _parser():
     speed.add_argument("--quick", action="store_true", default=True, help="coarse meshes (default)")
     speed.add_argument("--full", dest="quick", action="store_false", help="finer meshes")
     v.add_argument("--json", action="store_true", help="print one JSON list instead of a table")
-    v.add_argument("--model", action="append", choices=("naghdi", "koiter", "fvk"), help="restrict to a model")
+    v.add_argument("--model", action="append", choices=("naghdi", "koiter", "fvk", "koiter-hhj"),
+                   help="restrict to a model (koiter-hhj: koiter with HHJ bending and the blended Regge membrane)")
     v.add_argument("--case", action="append", choices=CASE_NAMES, metavar="CASE",
                    help="restrict to a case (repeatable): " + ", ".join(CASE_NAMES))
     r = sub.add_parser("run", help="run the drying-leaf scenario (default: the paper's Fig. 3 leaf)",

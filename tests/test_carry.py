@@ -67,25 +67,35 @@ def test_unfinished_runs_and_different_strains_are_refused(runs, tmp_path):
 
 
 @pytest.mark.mpi
-def test_the_alignment_is_a_rigid_motion_onto_the_pins():
+@pytest.mark.parametrize("sets", [{}, {"bending": "hhj", "membrane": "blend"}], ids=["koiter", "koiter-hhj"])
+def test_the_alignment_is_a_rigid_motion_onto_the_pins(sets):
     from leafshell.leaf.carry import align_to_pins
     from leafshell.leaf.scenario import build_leaf
+    from leafshell.shell.transfer import collapsed
+    from leafshell.solve.stability import Hessian
 
-    leaf = build_leaf(coarse_leaf(eps0_max=EPS0_MAX))
+    leaf = build_leaf(coarse_leaf(eps0_max=EPS0_MAX, **sets))
     p, W = leaf.problem, leaf.config.W
     leaf.eps0.value = EPS0_MAX
-    X = p.V.tabulate_dof_coordinates()
+    C, dofs = collapsed(p.q, p.model.state_layout(p.V)[0][0])  # the displacement (hhj: beside the moments)
+    X = C.tabulate_dof_coordinates()
     x, y = X[:, 0] / W, X[:, 1] / W
     c, s = np.cos(0.7), np.sin(0.7)  # a bent state, turned by 0.7 rad about (1, 1, 1)/sqrt(3) and moved
     k = np.array([1.0, 1.0, 1.0]) / np.sqrt(3)
     K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
     R = np.eye(3) + s * K + (1 - c) * K @ K
     bent = X + W * 0.05 * np.column_stack([x * y, y**2, x**2 + np.sin(3 * y)])
-    u = p.q.x.array.reshape(-1, 3)
-    u[:] = bent @ R.T + W * np.array([0.3, -0.2, 0.5]) - X
+    p.q.x.array[dofs] = (bent @ R.T + W * np.array([0.3, -0.2, 0.5]) - X).ravel()
     p.q.x.scatter_forward()
-    e_moved = p.energy()
+    hessian = Hessian(p)
+
+    def energy():  # of the displacement (hhj: the moments at their optimum)
+        hessian.relax_multipliers()
+        return p.energy()
+
+    e_moved = energy()
     align_to_pins(p)
+    u = p.q.x.array[dofs].reshape(-1, 3)
     aligned = X + u
     # the pins hold: u = 0 at the origin vertex, u_y = u_z = 0 at the axis one, u_z = 0 at the side one
     for pin, comps in zip(p.support_points, ((0, 1, 2), (1, 2), (2,))):
@@ -96,8 +106,9 @@ def test_the_alignment_is_a_rigid_motion_onto_the_pins():
     # a rigid motion of the bent state: distances kept, the energy the same (koiter is invariant)
     i, j = 0, len(X) - 1
     assert np.linalg.norm(aligned[i] - aligned[j]) == pytest.approx(np.linalg.norm(bent[i] - bent[j]), rel=1e-12)
-    assert p.energy() == pytest.approx(e_moved, rel=1e-10)
+    assert energy() == pytest.approx(e_moved, rel=1e-10)
     # a state on its pins already stays as it is
     before = p.q.x.array.copy()
     align_to_pins(p)
     assert np.abs(p.q.x.array - before).max() <= 1e-12 * W
+    hessian.destroy()

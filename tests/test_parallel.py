@@ -9,7 +9,7 @@ import pytest
 SCRIPT = str(Path(__file__).with_name("scripts") / "cantilever_numbers.py")
 
 
-@pytest.mark.parametrize("model", ["naghdi", "koiter", "koiter-regge"])
+@pytest.mark.parametrize("model", ["naghdi", "koiter", "koiter-regge", "koiter-hhj"])
 def test_serial_equals_two_ranks(mpirun, model):
     serial = json.loads(mpirun(1, SCRIPT, model).strip().splitlines()[-1])
     parallel = json.loads(mpirun(2, SCRIPT, model).strip().splitlines()[-1])

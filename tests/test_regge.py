@@ -160,11 +160,13 @@ def test_regge_membrane_unlocks_the_semicylinder():
     assert full > 3 * regge
 
 
-@pytest.mark.parametrize("membrane", ["full", "regge"])
-def test_leaf_meshes_have_no_negative_direction_at_rest(membrane):
+@pytest.mark.parametrize("discretisation", [["membrane=\"full\""], ["membrane=\"regge\""],
+                                            ["membrane=\"blend\"", "bending=\"hhj\""]], ids=["full", "regge", "hhj"])
+def test_leaf_meshes_have_no_negative_direction_at_rest(discretisation):
     # the default Fig. 3 leaf and the thinnest corner of the paper's grid (h/W = 1e-3,
     # B_v/B_l = 100), unseeded, at eps0 = 0: coercive with either membrane strain, the six
-    # rigid modes removed by the 3-2-1 pins (no zero pivot either)
+    # rigid modes removed by the 3-2-1 pins (no zero pivot either); koiter-hhj's count is its
+    # energy's (the moment multipliers taken off)
     from leafshell.leaf import config as lc
     from leafshell.leaf.scenario import build_leaf
     from leafshell.solve.stability import Hessian
@@ -172,7 +174,7 @@ def test_leaf_meshes_have_no_negative_direction_at_rest(membrane):
     thin = ["h=0.01", "midvein=\"strip\"", "strip_thickness=0.07315990943445948", "strip_modulus=153.2257560110617",
             "R=0.25", "mesh_grading=0.5"]
     for sets in ([], thin):
-        leaf = build_leaf(lc.load(None, sets + ["seed=\"none\"", f"membrane=\"{membrane}\""]))
+        leaf = build_leaf(lc.load(None, sets + ["seed=\"none\""] + discretisation))
         hessian = Hessian(leaf.problem)
         inertia = hessian.inertia()
         hessian.destroy()

@@ -79,6 +79,6 @@ def test_negative_elastic_energy_and_non_finite_states_are_never_recorded():
 
 
 def test_a_non_finite_energy_along_a_mode_is_never_the_best_amplitude(monkeypatch):
-    monkeypatch.setattr(branch_switch, "energy_along", lambda p, q, v, amps: np.array([1.0, np.nan, 0.5, -np.inf]))
+    monkeypatch.setattr(branch_switch, "energy_along", lambda p, q, v, amps, relax=None: np.array([1.0, np.nan, 0.5, -np.inf]))
     a, e = branch_switch.best_amplitude(None, None, None, 1.0, 8.0)
     assert (a, e) == (4.0, 0.5)

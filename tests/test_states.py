@@ -51,7 +51,7 @@ def test_a_file_of_the_per_rank_layout_is_still_read(tmp_path):
     assert np.array_equal(states.load(tmp_path / "old.npz", prob)["state"], a)
 
 
-@pytest.mark.parametrize("model", ["naghdi", "koiter"])
+@pytest.mark.parametrize("model", ["naghdi", "koiter", "koiter-hhj"])
 def test_a_state_written_on_one_partition_is_read_on_another(mpirun, tmp_path, model):
     """Saved serially and read on two ranks (and the reverse), the state has the energy it
     was saved with: the file does not depend on the partition (only on the mesh)."""

@@ -23,38 +23,44 @@ def test_patch(model):
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("model", ["naghdi", "koiter", "fvk"])
+@pytest.mark.parametrize("model", ["naghdi", "koiter", "fvk", "koiter-hhj"])
 def test_consistency(model):
     assert_all_passed(consistency.run(model))
 
 
-@pytest.mark.parametrize("model", ["naghdi", "koiter"])
+@pytest.mark.parametrize("model", ["naghdi", "koiter", "koiter-hhj"])
 def test_cantilever_rolls_into_circle(model):
     results = cantilever.run(model)
     assert [r.case for r in results][-1].endswith("M/Mmax=1")
     assert_all_passed(results)
 
 
-def test_cantilever_error_floor_is_the_shells_stretch():
+@pytest.mark.parametrize("model", ["naghdi", "koiter-hhj"])
+def test_cantilever_error_floor_is_the_shells_stretch(model):
     # the exact arc is an inextensible rod's; the shell's centre line shortens as it bends, so
     # M_max turns the end a little past 2 pi and the tip lands (t^2/6)(2 pi/L)^2 L from the
     # clamp (docs/performance.md); halving t at the same E t^3 cuts that by four. 10 %: the
     # leading-order term, the mesh's own error beside it (measured 4.51e-4 and 1.08e-4
-    # against 4.57e-4 and 1.14e-4)
+    # against 4.57e-4 and 1.14e-4; koiter-hhj 4.52e-4 at t, its moment on the loaded edge free:
+    # m_nn = M is the natural condition there)
     for t in (cantilever.T, cantilever.T / 2):
-        (err,), _ = cantilever.tip_errors("naghdi", 96, 2, (1.0,), thickness=t)
+        (err,), _ = cantilever.tip_errors(model, 96, 2, (1.0,), thickness=t)
         assert err == pytest.approx(t**2 / 6 * (2 * np.pi / cantilever.L) ** 2, rel=0.1), t
 
 
-def test_semicylinder_naghdi():
-    results = semicylinder.run("naghdi")
+@pytest.mark.parametrize("model", ["naghdi", "koiter-hhj"])
+def test_semicylinder(model):
+    # 1.71505 within 0.5 % on 20x20 (naghdi -0.36 %, koiter-hhj +0.20 %: 9923 unknowns against
+    # naghdi's 10805), the curve within 2 %, no negative or zero direction at rest
+    results = semicylinder.run(model)
     assert results[0].case.endswith("negative or zero directions at rest")
     assert_all_passed(results)
 
 
-@pytest.mark.parametrize("model", ["naghdi", "koiter"])
+@pytest.mark.parametrize("model", ["naghdi", "koiter", "koiter-hhj"])
 def test_scordelis_lo_roof(model):
-    # 0.3024 within 2 % on the 16x16 quarter (measured -0.28 % naghdi, -1.07 % koiter), and
+    # 0.3024 within 2 % on the 16x16 quarter (measured -0.28 % naghdi, -1.07 % koiter, -0.61 %
+    # koiter-hhj), and
     # no negative direction at rest on this strongly uneven parameterisation (0.70 x 25)
     results = scordelis_lo.run(model)
     assert [r.case for r in results] == ["Scordelis-Lo: negative or zero directions at rest",
@@ -79,7 +85,7 @@ def test_naghdi_plate_is_the_same_on_stretched_and_compressed_domains():
         assert stretched.plate_centre(prob, s) == pytest.approx(base, rel=1e-7), s
 
 
-@pytest.mark.parametrize("model", ["naghdi", "koiter"])
+@pytest.mark.parametrize("model", ["naghdi", "koiter", "koiter-hhj"])
 def test_semicylinder_is_the_same_on_a_stretched_angle(model):
     # the semi-cylinder's angle stretched 8x (domain 25 x 3): the same shell, so at a small
     # load (linear) the same deflection to solver tolerance, and coercive at rest

@@ -2,7 +2,8 @@
 
 A file holds each array as its values on every cell of the mesh: ``<name>`` of shape
 (cells, dofs per cell), row c for the cell with original (input) index c, and ``midpoints``
-(cells, 3), which identify the mesh. Any partition of the same mesh (any number of ranks,
+(cells, 3), which identify the mesh. Dofs whose meaning follows the orientation of the
+cell's edges (HHJ moments) are stored in the reference cell's basis. Any partition of the same mesh (any number of ranks,
 any partitioner) reads it back; a file of another mesh or discretisation is refused. Files
 are replaced atomically (leafshell.io.atomic). ``STATES_DIR``/<row>.npz holds row <row> of
 a run's path.h5 (the state vector), so the ParaView output can be rebuilt after a restart.
@@ -47,6 +48,31 @@ def _cells(problem, ghosts: bool):
     return original, dofs, midpoints
 
 
+def _reference(problem, values, dofs, inverse: bool = False):
+    """Cell values (cells, dofs per cell; dofs: their indices into q.x.array) with the
+    orientation-dependent parts in the reference basis of each cell (inverse: back). The HHJ
+    moments' two dofs on an edge swap with the edge's direction, which follows the global
+    vertex numbering and so the partition; in the reference cell's basis they are the same on
+    any partition. Parts without such dofs (Lagrange) are left as they are."""
+    V = problem.V
+    if not V.element.needs_dof_transformations or V.num_sub_spaces == 0:
+        return values
+    mesh = V.mesh
+    mesh.topology.create_entity_permutations()
+    info = np.asarray(mesh.topology.get_cell_permutation_info())[: len(values)]
+    out = np.array(values, dtype=np.float64, copy=True)
+    for i in range(V.num_sub_spaces):
+        S = V.sub(i)
+        if not S.element.needs_dof_transformations:
+            continue
+        sub = np.asarray(S.dofmap.list)[: len(values)]  # indices into q.x.array (bs 1 in a mixed space)
+        pos = np.argmax(dofs[:, None, :] == sub[:, :, None], axis=2)  # where each sub dof sits in the cell's row
+        x = np.ascontiguousarray(out[np.arange(len(values))[:, None], pos]).reshape(-1)
+        (S.element.Tt_apply if inverse else S.element.Tt_inv_apply)(x, info, 1)
+        out[np.arange(len(values))[:, None], pos] = x.reshape(len(values), -1)
+    return out
+
+
 def _with_ghosts(problem, array):
     """A copy of full dof array ``array`` whose ghost entries are its owners' values."""
     n = owned_size(problem)
@@ -60,7 +86,7 @@ def save(path, problem, arrays: dict, header: bytes | None = None) -> None:
     """Write {name: full dof array} to ``path`` (collective; rank 0 writes). Only the owned
     entries of each array are used. ``header``: bytes stored as the array "header" (e.g. JSON)."""
     original, dofs, midpoints = _cells(problem, ghosts=False)
-    local = {name: _with_ghosts(problem, a)[dofs] for name, a in arrays.items()}
+    local = {name: _reference(problem, _with_ghosts(problem, a)[dofs], dofs) for name, a in arrays.items()}
     parts = problem.comm.gather((original, midpoints, local), root=0)
     if problem.comm.rank == 0:
         n_cells = sum(len(p[0]) for p in parts)
@@ -105,7 +131,7 @@ def _read_cells(path, problem) -> dict:
                 raise ValueError(f"{path} holds {values.shape[1]} dofs per cell; this run's "
                                  f"discretisation has {dofs.shape[1]}")
             full = np.zeros_like(problem.q.x.array)
-            full[dofs] = values[original]
+            full[dofs] = _reference(problem, values[original], dofs, inverse=True)
             out[name] = full
     return out
 

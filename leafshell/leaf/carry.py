@@ -67,20 +67,18 @@ def finished_run(run_dir) -> tuple:
 
 
 def _leaf_at(config, eps0, comm):
-    """(leaf, continuation) of ``config`` with eps0 set."""
-    from leafshell.leaf.options import continuation_options
+    """The leaf of ``config`` with eps0 set."""
     from leafshell.leaf.scenario import build_leaf
-    from leafshell.solve.continuation import Continuation
 
     leaf = build_leaf(config, comm)
     leaf.eps0.value = eps0
-    return leaf, Continuation(leaf.problem, leaf.eps0, options=continuation_options(config, progress=False))
+    return leaf
 
 
 def _final_leaf(run_dir, config, summary, comm):
     """The leaf of the finished run in ``run_dir`` (its config and summary) with its final state
     loaded at its final eps0."""
-    leaf, _ = _leaf_at(config, summary["eps0_final"], comm)
+    leaf = _leaf_at(config, summary["eps0_final"], comm)
     last = states.rows_present(run_dir) - 1 if comm.rank == 0 else 0
     last = comm.bcast(last, root=0)
     if last < 0:
@@ -101,11 +99,16 @@ def align_to_pins(problem) -> None:
     """Move problem.q (koiter: q = u, the flat reference phi0 = (x, y, 0)) by the rigid motion
     after which it meets the problem's free-floating pins (leafshell.shell.conditions.FreeFloating):
     u = 0 at the origin vertex, u_y = u_z = 0 at the axis vertex, u_z = 0 at the side vertex.
+    Only the displacement moves (koiter-hhj's moments are left for the caller's relaxation).
     Collective."""
+    from leafshell.shell.transfer import collapsed
+
     comm = problem.comm
     pins = [np.array([p[0], p[1], 0.0]) for p in problem.support_points]
-    X = problem.V.tabulate_dof_coordinates()
-    u = problem.q.x.array.reshape(-1, 3)
+    S, _ = problem.model.state_layout(problem.V)[0]  # the displacement's sub-space
+    C, dofs = collapsed(problem.q, S)
+    X = C.tabulate_dof_coordinates()
+    u = problem.q.x.array[dofs].reshape(-1, 3)
     tol = 1e-9 * problem._size()
 
     def deformed(p):  # phi = x + u at the pin vertex (a P2 node), from the rank that has it
@@ -127,7 +130,7 @@ def align_to_pins(problem) -> None:
         G[:, 1:] *= -1
     R = F @ G.T
     phi = X + u
-    u[:] = o + (phi - po) @ R.T - X
+    problem.q.x.array[dofs] = (o + (phi - po) @ R.T - X).ravel()
     problem.q.x.scatter_forward()
 
 
@@ -143,9 +146,11 @@ def _carry(source_dir, s_cfg, s_sum, config, comm, target) -> CarriedState:
     from mpi4py import MPI
 
     from leafshell.analysis import classify, measure_all
+    from leafshell.leaf.options import continuation_options
     from leafshell.leaf.run import SurfaceSampler
     from leafshell.shell.transfer import transfer_state
     from leafshell.solve.branch_switch import descend_and_polish
+    from leafshell.solve.continuation import Continuation
 
     comm = comm or MPI.COMM_WORLD
     for name, c in (("source", s_cfg), ("target", config)):
@@ -162,17 +167,19 @@ def _carry(source_dir, s_cfg, s_sum, config, comm, target) -> CarriedState:
             if getattr(config, k) != getattr(s_cfg, k)) + ")")
     src = _final_leaf(source_dir, s_cfg, s_sum, comm)
     eps0 = float(s_sum["eps0_final"])
-    dst, cont = _leaf_at(config, eps0, comm)
+    dst = _leaf_at(config, eps0, comm)
     transfer_state(src.problem, dst.problem)
     align_to_pins(dst.problem)
-    res, converged = descend_and_polish(dst.problem, cont.solver, cont.hessian, math.inf)
     prob = dst.problem
-    energy, elastic = prob.energy(), prob.elastic_energy()
     negative, stable, mode, kx, wr = -1, False, None, None, None
+    with Continuation(prob, dst.eps0, options=continuation_options(config, progress=False)) as cont:
+        res, converged = descend_and_polish(prob, cont.solver, cont.hessian, math.inf)
+        energy, elastic = prob.energy(), prob.elastic_energy()
+        if converged:
+            inertia = cont.hessian.inertia()
+            negative = inertia.negative
+            stable = bool(inertia.stable and math.isfinite(energy) and elastic >= 0.0)
     if converged:
-        inertia = cont.hessian.inertia()
-        negative = inertia.negative
-        stable = bool(inertia.stable and math.isfinite(energy) and elastic >= 0.0)
         sample = SurfaceSampler(dst, config.sample_nx, config.sample_ny).sample()
         m = measure_all(sample)
         mode, kx, wr = classify(m, sample), float(m["kappa_x"]), float(m["w_max_over_W"])

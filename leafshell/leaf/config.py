@@ -116,11 +116,20 @@ def validate(c):
         _fail("penalty", "naghdi has no interior penalty (koiter and fvk do)")
     if c.membrane != "full" and c.model != "koiter":
         _fail("membrane", f"membrane = {c.membrane} is an option of koiter, not of {c.model}")
-    if c.membrane == "regge" and c.profile == "tanh":
-        _fail("membrane", "membrane = regge interpolates the displacement's strain only: with the tanh profile a "
+    if c.bending != "penalty" and c.model != "koiter":
+        _fail("bending", f"bending = {c.bending} is an option of koiter, not of {c.model}")
+    if c.bending == "hhj" and c.penalty > 0:
+        _fail("penalty", "bending = hhj has no interior penalty (leave penalty = 0)")
+    if c.bending == "hhj" and c.membrane == "regge":
+        _fail("membrane", "bending = hhj with the pure Regge membrane has spurious soft modes under load (a false "
+              "limit point on the semi-cylinder, docs/models.md): use membrane = blend")
+    if c.bending == "hhj" and c.midvein_joint != "rigid":
+        _fail("bending", "bending = hhj does not support a midvein joint")
+    if c.membrane != "full" and c.profile == "tanh":
+        _fail("membrane", f"membrane = {c.membrane} interpolates the displacement's strain only: with the tanh profile a "
               "stress-free state would keep a residual strain (use profile = step)")
-    if c.membrane == "regge" and c.seed != "none" and c.seed_as == "geometry":
-        _fail("membrane", "membrane = regge with an imperfect reference (seed_as = geometry) would keep a residual "
+    if c.membrane != "full" and c.seed != "none" and c.seed_as == "geometry":
+        _fail("membrane", f"membrane = {c.membrane} with an imperfect reference (seed_as = geometry) would keep a residual "
               "strain in the shrunk stress-free state (seed as state instead)")
     if c.midvein == "strip" and not (c.strip_thickness > 0 and c.strip_modulus > 0):
         _fail("strip_thickness", "an explicit midvein strip needs strip_thickness > 0 and strip_modulus > 0")

@@ -72,6 +72,8 @@ def model_options(c: LeafConfig) -> dict:
     out = {"penalty": c.penalty} if c.penalty > 0 else {}
     if c.membrane != "full":
         out["membrane"] = c.membrane
+    if c.bending != "penalty":
+        out["bending"] = c.bending
     return out
 
 
@@ -160,11 +162,13 @@ def seed_field(leaf: Leaf, kind: str, eps0: float):
     w = dolfinx.fem.Function(S, name="seed")
     if kind == "eigenmode":
         from leafshell.solve.newton import NewtonSolver
-        from leafshell.solve.stability import Hessian
 
         leaf.eps0.value = eps0
-        NewtonSolver(prob).solve()
-        value, mode = Hessian(prob).lowest_modes(1)[0]
+        solver = NewtonSolver(prob)
+        solver.solve()
+        value, mode = solver.hessian.lowest_modes(1)[0]
+        solver.destroy()
+        solver.hessian.destroy()
         prob.q.x.array[:] = mode
         prob.q.x.scatter_forward()
         w.interpolate(expression(prob.u[2], S))

@@ -37,7 +37,9 @@ class ShellProblem(SupportsMixin):
     the caller's, consistent: lengths in any unit (e.g. mm), moduli in force / length^2 (e.g.
     MPa); energies are then in force x length. Attributes for the caller: ``q`` (the state, a
     Function of ``V``), ``u`` (its displacement part, UFL), ``load_factor`` (a Constant, 0 at
-    first, that scales every load), ``bcs`` (the Dirichlet conditions) and ``comm``.
+    first, that scales every load), ``bcs`` (the Dirichlet conditions), ``multipliers`` (the
+    number of Lagrange-multiplier dofs in q: 0 but for koiter with bending='hhj', whose
+    Hessian has that many negative directions more than its energy) and ``comm``.
 
     Args:
         mesh: dolfinx mesh of the 2D parameter domain (for koiter/fvk interior facets in
@@ -78,13 +80,15 @@ class ShellProblem(SupportsMixin):
         self.conditions = tuple(conditions)
         self.loads = tuple(loads)
         self._check_tags()
+        if getattr(self.model, "saddle_point", False) and joint is not None:
+            raise ValueError(f"{self.model.name} with a moment unknown (bending='hhj') supports no joint")
         self.rod, self.rod_line = rod, None
         if rod is not None:
             from leafshell.shell.rod_line import find_rod_line
 
             self.rod_line = find_rod_line(mesh, facet_tags, rod.y0)
             self.facet_tags = self.rod_line.facet_tags
-        jit_options = compat_jit_options(**(jit_options or {}))
+        jit_options = compat_jit_options(comm=mesh.comm, **(jit_options or {}))
         self.jit_options = jit_options
 
         x = ufl.SpatialCoordinate(mesh)
@@ -134,6 +138,11 @@ class ShellProblem(SupportsMixin):
         self._action_forms = {}
         self._scale_form = compile_(self.ctx.E * self.ctx.h * self.ctx.J * self.measure("dx", 2))
         self.bcs = self._dirichlet()
+        extra = getattr(self.model, "extra_dirichlet", None)
+        extra = extra(self.V, mesh, self.facet_tags, self.conditions, self.loads) if extra is not None else []
+        self.bcs += extra
+        counts = getattr(self.model, "multipliers", None)
+        self.multipliers = counts(self.V, extra, self.comm) if counts is not None else 0
         self._point_dofs = self._locate_point_forces()
 
     # ---------------------------------------------------------------- construction
@@ -191,14 +200,17 @@ class ShellProblem(SupportsMixin):
         for t in terms.cells:
             k = KINDS.index(t.kind)
             total += t.density * self.measure("dx", t.degree)
-            split += w[k] * chi * t.density * self.measure("dx", t.degree)
+            shown = t.density if t.report is None else t.report
+            split += w[k] * chi * shown * self.measure("dx", t.degree)
         for t in terms.facets:
             k = KINDS.index(t.kind)
             m = self.measure(t.measure, t.degree, t.tag, t.scheme)
             total += t.integrand * m
             where = self._term_regions[t.region] if t.region is not None else \
                 (ufl.avg(chi) if t.measure == "dS" else chi)
-            split += w[k] * where * t.integrand * m
+            shown = t.integrand if t.report is None else t.report
+            if not (isinstance(shown, (int, float)) and shown == 0):
+                split += w[k] * where * shown * m
         k = KINDS.index("external")
         for integrand, m in self._load_work():
             total -= self.load_factor * integrand * m
@@ -268,6 +280,14 @@ class ShellProblem(SupportsMixin):
         return self._mean(self._edge_mean_forms(expr, tag, degree))
 
     # ---------------------------------------------------------------- evaluation
+    def constants_key(self) -> bytes:
+        """Digest of the values of the forms' Constants (load factor, shrinkage, ...): what
+        changes the state-independent blocks of the Hessian (a saddle point's multiplier block)."""
+        h = hashlib.blake2b(digest_size=16)
+        for c in self._constants:
+            h.update(np.asarray(c.value).tobytes())
+        return h.digest()
+
     def state_key(self) -> bytes:
         """Digest of what the Jacobian depends on and a solve changes.
 

@@ -197,6 +197,7 @@ def _stiffness(mesh, value):
 def rod_terms(model, ctx, q, line: RodLine, rod: Rod) -> list:
     """The rod's FacetTerms (line energy on ROD_LINE; vertex terms on ROD_FAN, vertex quadrature)."""
     kin = kinematics(model)
+    q = model.displacement(q)  # the rod follows the displacement (a state may hold multipliers too)
     deg = getattr(model, "quadrature", 4)
     EA, *K = (_stiffness(ctx.mesh, v) for v in (rod.EA, rod.EI_out, rod.EI_in, rod.GJ))
     field = lambda f, side: f if isinstance(f, ufl.constant.Constant) else f(side)  # noqa: E731
@@ -243,5 +244,5 @@ def end_moment_work(model, ctx, q, line: RodLine, point, axis):
                          f"got {tuple(point)}")
     sign = 1.0 if abs(point[0] - x_hi) < abs(point[0] - x_lo) else -1.0
     psi = line.vertex_indicator(ctx.mesh, point)
-    theta = kinematics(model).end_angle(ctx, q, ufl.as_vector(axis))
+    theta = kinematics(model).end_angle(ctx, model.displacement(q), ufl.as_vector(axis))
     return sign * ufl.avg(ufl.grad(psi * theta)[0]), 8

@@ -11,12 +11,12 @@ import numpy as np
 from leafshell.compat import dolfinx
 
 
-def interpolate_state(problem, values):
+def interpolate_state(problem, values, layout=None):
     """Set problem.q to ``values(x, k, n)`` where x: (3, m) points, k: index of the sub-space
-    in model.state_layout, n its number of components; values returns an (n, m) array.
-    Dirichlet dofs are then set to their values."""
+    in ``layout`` (default model.state_layout), n its number of components; values returns an
+    (n, m) array. The rest of q is untouched; Dirichlet dofs are then set to their values."""
     q = problem.q
-    for k, (S, n) in enumerate(problem.model.state_layout(problem.V)):
+    for k, (S, n) in enumerate(problem.model.state_layout(problem.V) if layout is None else layout):
         if S is problem.V:
             q.interpolate(lambda x, n=n: values(x, 0, n))
             continue
@@ -27,6 +27,20 @@ def interpolate_state(problem, values):
     for bc in problem.bcs:
         bc.set(q.x.array)
     q.x.scatter_forward()
+
+
+def random_multipliers(problem, amplitude, seed=1):
+    """The multipliers of problem.q (model.multiplier_layout; e.g. koiter-hhj's moment tau,
+    dimensionless m / (E h) in mm) = amplitude * symmetric coordinate noise, the same for
+    any number of ranks; the displacement is untouched, Dirichlet dofs set to their values.
+    A no-op for a model without multipliers."""
+    layout = getattr(problem.model, "multiplier_layout", None)
+
+    def values(x, k, n):  # n = 4: a symmetric 2x2 tensor, row-major
+        a, b, c = amplitude * coordinate_noise(x, 3, seed + 101 * k)
+        return np.vstack([a, b, b, c])
+
+    interpolate_state(problem, values, layout(problem.V) if layout else [])
 
 
 def coordinate_noise(x, n_components, seed, quantum=1e-9):

@@ -26,7 +26,7 @@ def transfer_state(source, target) -> None:
     target.q.x.scatter_forward()
 
 
-def _collapsed(q, S):
+def collapsed(q, S):
     """(collapsed space, parent dofs) of the sub-space S of q's space (q's own for the whole)."""
     if S is q.function_space:
         return S, np.arange(len(q.x.array), dtype=np.int32)
@@ -35,8 +35,8 @@ def _collapsed(q, S):
 
 
 def _transfer_part(q_from, S_from, q_to, S_to):
-    C_from, map_from = _collapsed(q_from, S_from)
-    C_to, map_to = _collapsed(q_to, S_to)
+    C_from, map_from = collapsed(q_from, S_from)
+    C_to, map_to = collapsed(q_to, S_to)
     f_from = dolfinx.fem.Function(C_from)
     f_from.x.array[:] = q_from.x.array[map_from]
     f_from.x.scatter_forward()

@@ -30,24 +30,27 @@ class SwitchAttempt:
     reason: str
 
 
-def energy_along(problem, q_u, v, amplitudes):
-    """Energies at q_u + a v for each a (state left at q_u)."""
+def energy_along(problem, q_u, v, amplitudes, relax=None):
+    """Energies at q_u + a v for each a (state left at q_u); relax(): called at each before its
+    energy (a saddle point's Hessian.relax_multipliers)."""
     out = []
     for a in amplitudes:
         problem.q.x.array[:] = q_u + a * v
+        if relax is not None:
+            relax()
         out.append(problem.energy())
     problem.q.x.array[:] = q_u
     return np.array(out)
 
 
-def best_amplitude(problem, q_u, v, a_min, a_max):
+def best_amplitude(problem, q_u, v, a_min, a_max, relax=None):
     """The amplitude a in [a_min, a_max] (doubling) with the lowest finite energy along
     q_u + a v (a non-finite energy, e.g. of a degenerate surface, is never chosen; a_min if
     none is finite)."""
     amps = [a_min]
     while amps[-1] * 2 <= a_max:
         amps.append(amps[-1] * 2)
-    energies = energy_along(problem, q_u, v, amps)
+    energies = energy_along(problem, q_u, v, amps, relax)
     finite = np.where(np.isfinite(energies), energies, np.inf)
     i = int(np.argmin(finite))
     return amps[i], float(energies[i])
@@ -94,7 +97,7 @@ def switch_branch(problem, solver, hessian, modes, *, a_min, a_max, energy_tol=0
         if lam_k >= 0:
             continue
         for sign in (1, -1):
-            a, _ = best_amplitude(problem, q_u, sign * v, a_min, a_max)
+            a, _ = best_amplitude(problem, q_u, sign * v, a_min, a_max, hessian.relax_multipliers)
             problem.q.x.array[:] = q_u + sign * a * v
             res, converged = descend_and_polish(problem, solver, hessian, e_u)
             if converged:

@@ -9,8 +9,9 @@ energy, gradient or Hessian that is not finite ends the descent (never a step ta
 step factors its own state's shifted Hessian: reusing an earlier state's factor as the model
 (any positive-definite one gives a descent direction) saved a quarter of the factorisations
 on a coarse leaf's branch switch but crept, and on the thin Fig. 6 leaf never left the
-saddle's basin. The result is only a starting point: the caller must polish it with Newton
-and check it.
+saddle's basin. With multipliers (leafshell.solve.saddle) they are set to their optimum before
+every energy, so the descent is that of the displacement's energy. The result is only a
+starting point: the caller must polish it with Newton and check it.
 """
 
 from __future__ import annotations
@@ -77,6 +78,7 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=S
     b = x.duplicate()
     dx = x.duplicate()
     sigma = sigma0
+    hessian.relax_multipliers()  # (a saddle point) the energy of the displacement, not a Lagrangian
     energy = problem.energy()
     g0 = _gradient(problem, b).norm()
     gnorm = g0
@@ -100,6 +102,7 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=S
             q.x.array[:] = q0
             x.axpy(alpha, dx)
             q.x.scatter_forward()
+            hessian.relax_multipliers()
             e_new = problem.energy()
             if np.isfinite(e_new) and e_new <= energy + 1e-4 * alpha * slope:
                 accepted = True

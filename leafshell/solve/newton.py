@@ -13,6 +13,7 @@ defaults set here; the factorisation's options are the Hessian's (``-leafshell_h
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,6 +59,24 @@ def mesh_size(mesh) -> float:
     mesh.comm.Allreduce(MPI.IN_PLACE, lo, op=MPI.MIN)
     mesh.comm.Allreduce(MPI.IN_PLACE, hi, op=MPI.MAX)
     return float(np.linalg.norm(hi - lo))
+
+
+def _weak(method):
+    """``method`` (a bound method) as a callback that holds its object weakly.
+
+    A SNES keeps its callbacks in PETSc's C object, out of Python's garbage collector's
+    sight: a strong bound method there makes solver -> SNES -> callback -> solver a cycle
+    that is never freed, and with it the problem, its mesh and the MPI communicators dolfinx
+    holds for them (enough solvers in one process exhaust MPI's communicators)."""
+    ref = weakref.WeakMethod(method)
+
+    def call(*args, **kwargs):
+        target = ref()
+        if target is None:
+            raise RuntimeError("a SNES callback outlived its NewtonSolver")
+        return target(*args, **kwargs)
+
+    return call
 
 
 class NotConverged(RuntimeError):
@@ -161,10 +180,13 @@ class NewtonSolver:
         self.snes = PETSc.SNES().create(problem.comm)
         self.snes.setOptionsPrefix(prefix)
         opts = {**DEFAULTS, **(options or {})}
+        if getattr(problem, "multipliers", 0) and opts.get("snes_linesearch_type") not in ("basic", None):
+            raise ValueError(f"snes_linesearch_type {opts['snes_linesearch_type']!r} sees the objective, which for a "
+                             "state with multipliers is a Lagrangian (a saddle), not an energy: use basic")
         if "snes_atol" not in opts:
             opts["snes_atol"] = ATOL_REL * problem.force_scale()
         ours = place_defaults(prefix, opts)
-        self.snes.setFunction(self._residual, self.b)
+        self.snes.setFunction(_weak(self._residual), self.b)
         if reuse:
             self.action = _JacobianAction(problem, self.hessian)
             n = self.action.n
@@ -172,14 +194,14 @@ class NewtonSolver:
             self.J.setUp()
         else:
             self.action, self.J = None, self.hessian.A
-        self.snes.setJacobian(self._jacobian, self.J, self.J)
-        self.snes.setObjective(self._objective)
+        self.snes.setJacobian(_weak(self._jacobian), self.J, self.J)
+        self.snes.setObjective(_weak(self._objective))
         self.roundoff_step = ROUNDOFF_STEP * mesh_size(problem.mesh)
-        self.snes.setConvergenceTest(self._converged)
+        self.snes.setConvergenceTest(_weak(self._converged))
         if max_update is not None:
             if not max_update > 0:
                 raise ValueError(f"max_update must be positive, got {max_update!r}")
-            self.snes.setLineSearchPreCheck(self._limit_update)
+            self.snes.setLineSearchPreCheck(_weak(self._limit_update))
         ksp = self.snes.getKSP()
         if reuse:
             ksp.setType("gmres")
@@ -314,3 +336,4 @@ class NewtonSolver:
             obj.destroy()
         if self.action is not None:
             self.J.destroy()
+            self.action.b.destroy()

@@ -59,6 +59,8 @@ class Hessian:
         self._inertia = None
         self._shifted = self._shift_ksp = None
         self.dirichlet_rows = _dirichlet_rows(problem)
+        self.multipliers = int(getattr(problem, "multipliers", 0))  # a saddle point's own negative pivots
+        self._mask = self._mask_matrix = self._relax = None  # (multipliers) leafshell.solve.saddle
 
     # ------------------------------------------------------------------ state bookkeeping
     def _is_current(self, key) -> bool:
@@ -108,7 +110,7 @@ class Hessian:
         if self._is_current(self._factored):
             return self._inertia
         self.assemble()
-        self._inertia = factor_inertia(self.ksp, self.A)
+        self._inertia = factor_inertia(self.ksp, self.A, self.multipliers)
         self._factored = self._assembled
         self.factorisations += 1
         return self._inertia
@@ -126,8 +128,13 @@ class Hessian:
 
     def shifted_inertia(self, sigma: float, d) -> Inertia:
         """Factor H + sigma diag(d) (H at the current state) in a second factorisation that keeps
-        its symbolic analysis across calls; returns its inertia. Solve with solve_shifted."""
+        its symbolic analysis across calls; returns its inertia. Solve with solve_shifted.
+        With multipliers the shift is zero on them (d masked): the inertia and the solve are
+        then those of the energy's Hessian S + sigma diag(d) (leafshell.solve.saddle)."""
         A = self.assemble()
+        if self.multipliers:
+            d = d.copy()
+            d.pointwiseMult(d, self.multiplier_mask())
         if self._shifted is None:
             self._shifted = A.copy()
             self._shift_ksp = mumps_ksp(self.comm, "cholesky", defaults=FACTOR_DEFAULTS)
@@ -137,8 +144,30 @@ class Hessian:
         diag.axpy(sigma, d)
         self._shifted.setDiagonal(diag, addv=PETSc.InsertMode.INSERT_VALUES)
         diag.destroy()
+        if self.multipliers:
+            d.destroy()
         self.shifted_factorisations += 1
-        return factor_inertia(self._shift_ksp, self._shifted)
+        return factor_inertia(self._shift_ksp, self._shifted, self.multipliers)
+
+    def multiplier_mask(self):
+        """(multipliers only) 1 on the displacement dofs, 0 on the multipliers (PETSc Vec)."""
+        from leafshell.solve import saddle
+
+        if self._mask is None:
+            self._mask = saddle.mask(self.problem, self.A)
+        return self._mask
+
+    def relax_multipliers(self):
+        """Set the state's multipliers to their optimum for its displacement, so that
+        problem.energy() is the energy of the displacement (no-op without multipliers).
+        Call before comparing energies of states that are not equilibria. Collective."""
+        if not self.multipliers:
+            return
+        from leafshell.solve.saddle import MultiplierRelaxation
+
+        if self._relax is None:
+            self._relax = MultiplierRelaxation(self.problem, self)
+        self._relax()
 
     def solve_shifted(self, b, x):
         self._shift_ksp.solve(b, x)
@@ -153,7 +182,9 @@ class Hessian:
         most negative ones); sorted ascending. Vectors are dof arrays (owned + ghost entries) normalised to
         max |v| = 1 with a positive largest entry, zero on Dirichlet dofs. The caller must
         check how many negative pairs came back. assemble=False: the caller has just factored
-        this state."""
+        this state. With multipliers the pairs are the energy's (the pencil (H, diag(mask)),
+        leafshell.solve.saddle): eigenvalues of the Schur complement, vectors that carry the
+        multipliers' response."""
         if assemble:
             self.factor()
         want = n_negative or 0
@@ -191,8 +222,16 @@ class Hessian:
         from slepc4py import SLEPc
 
         eps = SLEPc.EPS().create(self.comm)
-        eps.setOperators(self.A)
-        eps.setProblemType(SLEPc.EPS.ProblemType.HEP)
+        if self.multipliers:  # S x = lambda x as the pencil (H, diag(mask))
+            if self._mask_matrix is None:
+                from leafshell.solve.saddle import mask_matrix
+
+                self._mask_matrix = mask_matrix(self.A, self.multiplier_mask())
+            eps.setOperators(self.A, self._mask_matrix)
+            eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
+        else:
+            eps.setOperators(self.A)
+            eps.setProblemType(SLEPc.EPS.ProblemType.HEP)
         eps.setDimensions(nev, max(2 * nev + 1, nev + 8))
         eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
         eps.setTarget(target)
@@ -208,28 +247,28 @@ class Hessian:
         shared = self.reuse_for_modes and eps.getTarget() == 0.0
         if shared:
             st.setKSP(self.ksp)  # shift 0: the operator is H itself, already factored
+        modes = []
+        vr = self.A.createVecRight()
         try:
             eps.setUp()  # factors H - target I
             if not shared:
                 _checked_factor(st.getKSP())
             eps.solve()
+            for i in range(eps.getConverged()):  # (a pencil's vectors are purified with the ST's solver)
+                val = eps.getEigenpair(i, vr)
+                modes.append((float(np.real(val)), _to_dof_array(self.problem, vr)))
         finally:
             if shared:  # give the EPS a KSP of its own again, or destroying it resets ours
                 own = PETSc.KSP().create(self.comm)
                 st.setKSP(own)
                 own.destroy()
-        modes = []
-        vr = self.A.createVecRight()
-        for i in range(eps.getConverged()):
-            val = eps.getEigenpair(i, vr)
-            modes.append((float(np.real(val)), _to_dof_array(self.problem, vr)))
-        vr.destroy()
+            vr.destroy()
         eps.destroy()
         modes.sort(key=lambda m: m[0])
         return modes
 
     def destroy(self):
-        for obj in (self.ksp, self.A, self._shifted, self._shift_ksp):
+        for obj in (self.ksp, self.A, self._shifted, self._shift_ksp, self._mask, self._mask_matrix, self._relax):
             if obj is not None:
                 obj.destroy()
 
@@ -245,17 +284,22 @@ class FactorisationFailed(RuntimeError):
     """MUMPS could not factor the matrix (its INFOG(1) error code in the message)."""
 
 
-def factor_inertia(ksp, A) -> Inertia:
+def factor_inertia(ksp, A, multipliers: int = 0) -> Inertia:
     """Factor A with the KSP's MUMPS Cholesky (LDL^T) PC and return its inertia (collective).
     A second call with the same matrix object and nonzero pattern reuses the analysis. The
     factor matrix reads the MUMPS options under the KSP's prefix (e.g. PREFIX_mat_mumps_icntl_7).
     A factorisation that runs out of workspace is redone (analysis included: PETSc does not
     refactor after a failure) with the margin ICNTL(14) doubled, up to WORKSPACE_RETRIES
     times; any other MUMPS failure raises FactorisationFailed: never an inertia of a failed
-    factorisation."""
+    factorisation. multipliers: the number of Lagrange-multiplier dofs of a saddle point whose
+    multiplier block is negative definite; they are taken off the negative count, which is then
+    the inertia of the reduced energy's Hessian (Haynsworth); fewer negative pivots than that
+    raise FactorisationFailed (the block cannot have been negative definite)."""
     F = _succeeded(ksp, A, _factor(ksp, A))
-    neg, zero, pos = F.getInertia()
-    return Inertia(int(neg), int(zero), int(pos))
+    neg, zero, pos = (int(v) for v in F.getInertia())
+    if neg < multipliers:
+        raise FactorisationFailed(f"{neg} negative pivots, fewer than the {multipliers} multipliers")
+    return Inertia(neg - multipliers, zero, pos)
 
 
 def _checked_factor(ksp):
@@ -336,14 +380,19 @@ def _free_diagonal_scale(A, dirichlet_rows, comm) -> float:
 
 
 def _to_dof_array(problem, vec):
-    """Copy a PETSc vector into a full (owned + ghost) dof array, normalised to max |v| = 1."""
+    """Copy a PETSc vector into a full (owned + ghost) dof array, normalised to max |v| = 1 over
+    the displacement dofs (a state's multipliers, if any, are left out of the max and the sign)."""
     f = dolfinx.fem.Function(problem.V)
     f.x.array[: len(vec.array)] = vec.array
     f.x.scatter_forward()
     for bc in problem.bcs:
         bc.set(f.x.array)
     n_owned = len(vec.array)
-    a = f.x.array[:n_owned]
+    a = f.x.array[:n_owned].copy()
+    if getattr(problem, "multipliers", 0):
+        from leafshell.solve.saddle import multiplier_dofs
+
+        a[multiplier_dofs(problem)] = 0.0
     i = int(np.argmax(np.abs(a))) if n_owned else 0
     local = (float(abs(a[i])) if n_owned else 0.0, problem.comm.rank)
     m, owner = problem.comm.allreduce(local, op=MPI.MAXLOC)

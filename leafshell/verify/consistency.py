@@ -1,6 +1,6 @@
 """Consistency: residual and Jacobian agree with central finite differences of the energy.
 
-At a random state q and direction v (both reproducible): R(q).v against the fourth-order
+At a random state q and direction v (both reproducible; multipliers included): R(q).v against the fourth-order
 central difference of E(q + s v) in s, and J(q) v against that of R(q + s v), step e = 1e-5
 (truncation O(e^4), round-off O(1e-16 / e)).
 """
@@ -12,7 +12,7 @@ import time
 from leafshell.compat import dolfinx, petsc_matrix
 from leafshell.meshing.rectangle import LEFT, rectangle
 from leafshell.shell import Clamped, Material, ReferenceSurface, ShellProblem
-from leafshell.shell.state_fields import random_state
+from leafshell.shell.state_fields import random_multipliers, random_state
 from leafshell.verify.at_rest import at_rest
 from leafshell.verify.result import CaseResult
 
@@ -24,9 +24,14 @@ def run(model, quick=True):
     prob = ShellProblem(mesh, material=Material(0.05, 1.0e3, 0.3), model=model, reference=ref, facet_tags=ft,
                         conditions=[Clamped(LEFT)])
     rest = at_rest("consistency", model, prob)
+    # the multipliers (koiter-hhj's tau = m / (E h)) random too, so that their blocks are
+    # checked: large enough that the complementary energy psi*(m) is comparable with the
+    # membrane energy of the random displacement (the Lagrangian is quadratic in tau)
     random_state(prob, 1.0, seed=11)  # the direction (zero on Dirichlet dofs)
+    random_multipliers(prob, 0.1, seed=13)
     v = prob.q.x.array.copy()
     random_state(prob, 0.05, seed=3)  # the state
+    random_multipliers(prob, 5e-3, seed=5)
     q0 = prob.q.x.array.copy()
     imap, bs = prob.V.dofmap.index_map, prob.V.dofmap.index_map_bs
     eps = 1e-5

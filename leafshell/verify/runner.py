@@ -12,11 +12,11 @@ from leafshell.verify import (cantilever, compile_time, consistency, convergence
 # case name -> (module, models it applies to)
 CASES = {
     "patch": (patch, ("naghdi", "koiter", "fvk")),
-    "consistency": (consistency, ("naghdi", "koiter", "fvk")),
-    "cantilever": (cantilever, ("naghdi", "koiter")),
-    "semicylinder": (semicylinder, ("naghdi", "koiter")),
-    "scordelis_lo": (scordelis_lo, ("naghdi", "koiter")),
-    "stretched": (stretched, ("naghdi", "koiter")),
+    "consistency": (consistency, ("naghdi", "koiter", "fvk", "koiter-hhj")),
+    "cantilever": (cantilever, ("naghdi", "koiter", "koiter-hhj")),
+    "semicylinder": (semicylinder, ("naghdi", "koiter", "koiter-hhj")),
+    "scordelis_lo": (scordelis_lo, ("naghdi", "koiter", "koiter-hhj")),
+    "stretched": (stretched, ("naghdi", "koiter", "koiter-hhj")),
     "convergence": (convergence, ("naghdi", "koiter")),
     "compile": (compile_time, ("naghdi", "koiter", "fvk")),
 }
@@ -44,11 +44,11 @@ def run_cases(*, quick=True, models=None, cases=None, progress=None):
 
 
 def format_table(results) -> str:
-    head = f"{'case':<52} {'model':<7} {'value':>12} {'reference':>11} {'rel_error':>10} {'pass':>5} {'s':>6}"
+    head = f"{'case':<52} {'model':<10} {'value':>12} {'reference':>11} {'rel_error':>10} {'pass':>5} {'s':>6}"
     lines = [head, "-" * len(head)]
     for r in results:
         verdict = "yes" if r.passed else ("NO*" if r.known else "NO")
-        lines.append(f"{r.case:<52} {r.model:<7} {r.value:>12.6g} {r.reference:>11.6g} {r.rel_error:>10.2e} "
+        lines.append(f"{r.case:<52} {r.model:<10} {r.value:>12.6g} {r.reference:>11.6g} {r.rel_error:>10.2e} "
                      f"{verdict:>5} {r.seconds:>6.1f}" + (f"  {r.note}" if r.note else ""))
     n_pass = sum(r.passed for r in results)
     known = [r for r in results if r.known and not r.passed]

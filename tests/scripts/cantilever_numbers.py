@@ -1,5 +1,5 @@
 """Print energy and tip position of the naghdi/koiter cantilever at M = Mmax/2 as JSON
-(model "koiter-regge": koiter with the Regge-interpolated membrane strain)."""
+(model "koiter-regge": koiter with the Regge-interpolated membrane strain; "koiter-hhj" as named)."""
 
 import json
 import sys

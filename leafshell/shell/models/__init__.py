@@ -1,14 +1,19 @@
-"""Shell discretisations, selectable by name: naghdi, koiter, fvk."""
+"""Shell discretisations, selectable by name: naghdi, koiter, fvk, and koiter-hhj (koiter
+with HHJ bending and the blended Regge membrane: leafshell.shell.models.hhj)."""
+
+from functools import partial
 
 from leafshell.shell.models.fvk import FvKModel
 from leafshell.shell.models.koiter import KoiterModel
 from leafshell.shell.models.naghdi import NaghdiModel
 
-MODELS = {"naghdi": NaghdiModel, "koiter": KoiterModel, "fvk": FvKModel}
+MODELS = {"naghdi": NaghdiModel, "koiter": KoiterModel, "fvk": FvKModel,
+          "koiter-hhj": partial(KoiterModel, bending="hhj", membrane="blend")}
 
 
 def get_model(name: str):
-    """The model class called ``name``; ValueError listing the choices otherwise."""
+    """The model class (or class with preset options) called ``name``; ValueError listing the
+    choices otherwise."""
     try:
         return MODELS[name]
     except KeyError:

@@ -50,6 +50,16 @@ class ShellContext:
         """E h^3 / (24 (1 - nu^2)) |b - bbar|^2 per unit parameter area (J included)."""
         return 0.5 * self.D * elastic_norm_sq(b - self.bbar, self.abar_inv, self.nu) * self.J
 
+    def psri_share(self):
+        """min(1, h^2 / h_cell^2), h_cell the cell's diameter (measured on the reference surface
+        unless it is the plane): the share of a membrane energy integrated fully in partial
+        selective reduced integration (Arnold & Brezzi), the same for any affine
+        reparameterisation."""
+        from leafshell.shell.tensors import surface_cell_diameter
+
+        hc = ufl.CellDiameter(self.mesh) if self.flat else surface_cell_diameter(self.mesh, self.F0)
+        return ufl.min_value(1.0, self.h**2 / hc**2)
+
     def moment(self, b):
         """Bending moment tensor dpsi_b/db (contravariant, per unit parameter area)."""
         return self.D * self.J * stress_like(b - self.bbar, self.abar_inv, self.nu)
@@ -57,11 +67,14 @@ class ShellContext:
 
 @dataclass
 class CellTerm:
-    """kind ('stretching', 'bending', 'shear') of an energy density integrated with a degree."""
+    """kind ('stretching', 'bending', 'shear') of an energy density integrated with a degree;
+    report: what the split by kind and region counts instead (a Lagrangian's terms whose sum
+    only at equilibrium is the energy report the energy's own density; 0 for the rest)."""
 
     kind: str
     density: object
     degree: int
+    report: object = None  # the density the energy split reports instead (None: density itself)
 
 
 @dataclass
@@ -78,6 +91,7 @@ class FacetTerm:
     tag: int | None = None
     scheme: str | None = None
     region: str | None = None
+    report: object = None  # the integrand the energy split reports instead (None: integrand itself)
 
 
 @dataclass

@@ -120,13 +120,14 @@ class DisplacementModel:
 
         return basix.ufl.element("Lagrange", mesh.basix_cell(), self.degree, shape=(3,))
 
-    def cell_terms(self, ctx, a, b):
-        """(ModelTerms with the cells' stretching and bending energies of metric a and
-        curvature b, the penalty alpha as a Constant)."""
+    def cell_terms(self, ctx, a, b, stretching=None):
+        """(ModelTerms with the cells' stretching and bending energies of metric a (or the
+        given stretching density) and curvature b, the penalty alpha as a Constant)."""
         from leafshell.shell.models.base import CellTerm, ModelTerms
 
         out = ModelTerms()
-        out.cells.append(CellTerm("stretching", ctx.stretching_density(a), self.quadrature))
+        stretching = ctx.stretching_density(a) if stretching is None else stretching
+        out.cells.append(CellTerm("stretching", stretching, self.quadrature))
         out.cells.append(CellTerm("bending", ctx.bending_density(b), self.quadrature))
         return out, penalty_constant(ctx.mesh, self.penalty)
 

@@ -16,7 +16,7 @@ import ufl
 
 from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
 from leafshell.shell.models.base import CellTerm, ModelTerms
-from leafshell.shell.tensors import metric, surface_cell_diameter, surface_frame
+from leafshell.shell.tensors import metric, surface_frame
 
 
 class NaghdiModel:
@@ -65,8 +65,7 @@ class NaghdiModel:
         mu = ctx.E / (2 * (1 + ctx.nu))
         shear = 0.5 * ctx.shear_factor * mu * ctx.h * ufl.dot(gamma, ctx.abar_inv * gamma) * ctx.J
         stretch = ctx.stretching_density(a)
-        hc = ufl.CellDiameter(ctx.mesh) if ctx.flat else surface_cell_diameter(ctx.mesh, ctx.F0)
-        alpha = ufl.min_value(1.0, ctx.h**2 / hc**2)
+        alpha = ctx.psri_share()
         out = ModelTerms()
         out.cells.append(CellTerm("bending", ctx.bending_density(b), self.full))
         out.cells.append(CellTerm("stretching", alpha * stretch, self.full))
