@@ -247,6 +247,21 @@ def test_rigid_align_canonical_frame():
     assert np.all(s.X[..., 2] >= -1e-12)  # curls towards +Z, the normal side
 
 
+def test_derived_curves_computed_once_per_sample():
+    """The centreline and the aligned sample are cached on the sample: measuring twice gives
+    the same numbers, a new sample (with_positions) its own, and the cached arrays are read-only."""
+    from leafshell.analysis.sample import centreline
+
+    s = moved(c_curl(1.0), 7)
+    first = measure_all(s)
+    assert rigid_align(s) is rigid_align(s)
+    x, C, Cy = centreline(s)
+    assert centreline(s)[1] is C and not C.flags.writeable
+    assert measure_all(s) == first
+    flat = s.with_positions(np.concatenate([s.X[..., :2], 0 * s.X[..., 2:]], axis=-1))
+    assert centreline(flat)[1] is not C and measure_all(flat)["kappa_x"] != first["kappa_x"]
+
+
 def test_edge_profile():
     beta, A, lam = 0.3, 0.03, L / 5
     x, Z = edge_profile(v_fold(beta, A=A, lam=lam), side=-1)

@@ -65,9 +65,13 @@ def rigid_align(sample):
 
     Raises:
         ValueError: phi(0, 0) or its tangents are undefined (see ``canonical_frame``).
+
+    Computed once per sample (the same aligned sample on every call).
     """
-    origin, Q = canonical_frame(sample)
-    return sample.with_positions((sample.X - origin) @ Q.T)
+    if "aligned" not in sample.cache:
+        origin, Q = canonical_frame(sample)
+        sample.cache["aligned"] = sample.with_positions((sample.X - origin) @ Q.T)
+    return sample.cache["aligned"]
 
 
 def centreline_frames(sample):

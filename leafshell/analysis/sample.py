@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.polynomial import polynomial as P
@@ -32,6 +32,8 @@ class SurfaceSample:
     W: float
     L: float
     R: float
+    #: derived curves and frames computed once per sample (the sample is never changed in place)
+    cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         self.x = np.asarray(self.x, dtype=float)
@@ -111,12 +113,18 @@ def centreline(sample):
         sample: SurfaceSample.
 
     Returns:
-        (x (nx,), positions (nx, 3), d phi/dy (nx, 3)); NaN where undefined.
+        (x (nx,), positions (nx, 3), d phi/dy (nx, 3)); NaN where undefined. Computed once
+        per sample: the caller must not change the arrays.
     """
+    if "centreline" in sample.cache:
+        return sample.cache["centreline"]
     C = np.full((sample.x.size, 3), np.nan)
     Cy = np.full_like(C, np.nan)
     for i in range(sample.x.size):
         C[i], Cy[i] = interp_at(sample.y, sample.X[i], 0.0, deriv=True)
+    for a in (C, Cy):
+        a.flags.writeable = False
+    sample.cache["centreline"] = (sample.x, C, Cy)
     return sample.x, C, Cy
 
 
