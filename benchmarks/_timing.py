@@ -5,9 +5,6 @@ from __future__ import annotations
 import statistics
 import time
 
-from petsc4py import PETSc
-
-from leafshell.solve.newton import NewtonSolver
 
 
 def timed(fn, repeat, comm):
@@ -22,31 +19,71 @@ def timed(fn, repeat, comm):
     return statistics.median(out)
 
 
-def newton_pieces(problem, repeat=3, newton=None) -> dict:
-    """Seconds of residual assembly, Jacobian assembly, MUMPS LU and the triangular solves at
-    the problem's current state, and 'iteration' (their sum)."""
+def newton_pieces(problem, repeat=3, hessian=None) -> dict:
+    """Seconds of the pieces of one exact Newton iteration at the problem's current state, as
+    the solver does them: residual assembly, Hessian (Jacobian) assembly, MUMPS LDL^T
+    refactorisation (numeric, the symbolic analysis kept, as every refactorisation of a run)
+    and the triangular solves; 'iteration' is their sum; 'jacobian action' is one Krylov
+    product of Newton on the lagged factor (the action form assembled)."""
+    from leafshell.compat import function_vector
+    from leafshell.solve.newton import _JacobianAction
+    from leafshell.solve.stability import Hessian, _factor
+
     comm = problem.comm
-    newton = newton or NewtonSolver(problem)
-    x, b, A = newton.x, newton.b, newton.A
-    ksp = PETSc.KSP().create(comm)
-    ksp.setType("preonly")
-    dx = x.duplicate()
+    h = hessian or Hessian(problem)
+    h.factor()
+    b = problem.assemble_residual(None)
+    x = function_vector(problem.q).duplicate()
 
-    def factor():
-        ksp.reset()
-        ksp.setType("preonly")
-        ksp.getPC().setType("lu")
-        ksp.getPC().setFactorSolverType("mumps")
-        ksp.setOperators(A)
-        ksp.setUp()
+    def assemble():
+        h.invalidate()
+        h.assemble()
 
-    out = {
-        "residual assembly": timed(lambda: newton._residual(None, x, b), repeat, comm),
-        "jacobian assembly": timed(lambda: newton._jacobian(None, x, A, A), repeat, comm),
-        "LU factorisation (MUMPS)": timed(factor, repeat, comm),
-        "triangular solves": timed(lambda: ksp.solve(b, dx), repeat, comm),
-    }
+    diag = h.A.getDiagonal()
+
+    def refactor():
+        h.A.setDiagonal(diag)  # the same values, a new state for PETSc: a numeric refactorisation
+        _factor(h.ksp, h.A)
+
+    action = _JacobianAction(problem, h)
+    action.point = problem.q.x.array.copy()
+    y = x.duplicate()
+    out = {"residual assembly": timed(lambda: problem.assemble_residual(b), repeat, comm),
+           "jacobian assembly": timed(assemble, repeat, comm)}
+    h.factor()  # (the assemblies forgot the factor's state)
+    out["LDL^T factorisation (MUMPS)"] = timed(refactor, repeat, comm)
+    out["triangular solves"] = timed(lambda: h.solve(b, x), repeat, comm)
     out["iteration"] = sum(out.values())
-    ksp.destroy()
-    dx.destroy()
+    out["jacobian action"] = timed(lambda: action.mult(None, b, y), repeat, comm)
+    for v in (b, x, y, action.b, diag):
+        v.destroy()
+    if hessian is None:
+        h.destroy()
+    return out
+
+
+def jacobian_split(problem, repeat=3) -> dict:
+    """Seconds of assembling the Jacobian's integrals of each kind alone (cells, exterior
+    facets, interior facets, vertices) into the Hessian's matrix, at the current state."""
+    import ufl
+
+    from leafshell.compat import assemble_matrix, dolfinx, jit_options, petsc_matrix
+
+    comm = problem.comm
+    J = problem._jacobian_ufl
+    A = petsc_matrix(problem.jacobian_form)
+    out = {}
+    for kind in ("cell", "exterior_facet", "interior_facet", "vertex"):
+        integrals = J.integrals_by_type(kind)
+        if not integrals:
+            continue
+        form = dolfinx.fem.form(ufl.Form(integrals), jit_options=jit_options(comm=comm))
+
+        def one():
+            A.zeroEntries()
+            assemble_matrix(A, form)
+            A.assemble()
+
+        out[kind.replace("_", " ") + "s"] = timed(one, repeat, comm)
+    A.destroy()
     return out

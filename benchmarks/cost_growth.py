@@ -1,7 +1,7 @@
 """Cost of a Newton iteration from about 1e4 to 1e6 dofs, and 1 rank against 2.
 
 The clamped semi-cylinder (naghdi; or --model koiter) on n x n meshes at P = --load * 2000:
-seconds of residual and Jacobian assembly, MUMPS LU and solves, and the process's peak
+seconds of residual and Jacobian assembly, MUMPS LDL^T and solves, and the process's peak
 memory, with exponents fitted to time ~ dofs^p. --ranks-compare N runs the size N under
 mpiexec -n 1 and -n 2 one after the other and prints the ratio. Writes OUT/cost_growth.csv, .png.
 
@@ -59,14 +59,14 @@ def main():
         rows.append(row)
         if comm.rank == 0:
             print(f"{args.model} {n}x{n}: {row['dofs']:8d} dofs  residual {row['residual assembly']:.3f} s  "
-                  f"jacobian {row['jacobian assembly']:.3f} s  LU {row['LU factorisation (MUMPS)']:.3f} s  "
+                  f"jacobian {row['jacobian assembly']:.3f} s  LDL^T {row['LDL^T factorisation (MUMPS)']:.3f} s  "
                   f"solve {row['triangular solves']:.3f} s  iteration {row['iteration']:.3f} s  "
                   f"peak {row['peak_MB']:.0f} MB", flush=True)
     if comm.rank != 0:
         return
     dofs = np.array([r["dofs"] for r in rows], float)
     fits = {}
-    for key in ("jacobian assembly", "LU factorisation (MUMPS)", "iteration", "peak_MB"):
+    for key in ("jacobian assembly", "LDL^T factorisation (MUMPS)", "iteration", "peak_MB"):
         fits[key] = float(np.polyfit(np.log(dofs), np.log([r[key] for r in rows]), 1)[0])
         print(f"fitted exponent of {key} against dofs: {fits[key]:.2f}")
     if args.ranks_compare:
@@ -78,7 +78,7 @@ def main():
                                               "--sizes", str(args.ranks_compare), "--load", str(args.load)]
             out = subprocess.run(cmd, capture_output=True, text=True, env=mpi_env(), check=True).stdout
             res[n_ranks] = json.loads(out.strip().splitlines()[-1])
-        for key in ("jacobian assembly", "LU factorisation (MUMPS)", "iteration"):
+        for key in ("jacobian assembly", "LDL^T factorisation (MUMPS)", "iteration"):
             print(f"{args.ranks_compare}x{args.ranks_compare} ({res[1]['dofs']} dofs) {key}: -n 1 {res[1][key]:.3f} s, "
                   f"-n 2 {res[2][key]:.3f} s, speed-up {res[1][key] / res[2][key]:.2f}")
     out = Path(args.out)
@@ -93,7 +93,7 @@ def main():
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(5.5, 4))
-    for key in ("residual assembly", "jacobian assembly", "LU factorisation (MUMPS)", "triangular solves",
+    for key in ("residual assembly", "jacobian assembly", "LDL^T factorisation (MUMPS)", "triangular solves",
                 "iteration"):
         label = key + (f" (p = {fits[key]:.2f})" if key in fits else "")
         ax.loglog(dofs, [r[key] for r in rows], "o-", label=label)

@@ -1,9 +1,13 @@
-"""Where a Newton iteration's time goes on the drying leaf: assembly, factorisation, solve, rest.
+"""Where a Newton iteration's time goes on the drying leaf: assembly (by integral kind),
+factorisation, solves, a Jacobian action.
 
-Times (median of --repeat) of each piece of one Newton iteration and of the stability check,
-on the default leaf (or --set key=value overrides) at eps0 = --eps0 on the flat branch (the
-cost of each piece does not depend on the state). Prints a table, the ratio of a Newton
-iteration to its factorisation alone, and writes OUT/newton_split.csv and .png.
+Times (median of --repeat) of each piece of one exact Newton iteration as the solver does it
+(residual, Hessian assembly, MUMPS LDL^T refactorisation with the analysis kept, triangular
+solves), of one Jacobian action (a Krylov product of Newton on the lagged factor), of the
+energy, and of the Jacobian's integrals of each kind assembled alone, on the default leaf (or
+--set key=value overrides) at eps0 = --eps0 on the flat branch (the cost of each piece does
+not depend on the state). Prints a table and the ratios that decide between exact Newton and
+Newton-Krylov on the lagged factor, and writes OUT/newton_split.csv and .png.
 
     python benchmarks/newton_split.py [--set h_lamina=2] [--repeat 5] [--out results/benchmarks]
 """
@@ -16,14 +20,12 @@ from pathlib import Path
 
 import leafshell  # noqa: F401
 from mpi4py import MPI
-from petsc4py import PETSc
 
 from leafshell.leaf import config as lc
 from leafshell.leaf.scenario import build_leaf
 from leafshell.solve.newton import NewtonSolver
-from leafshell.solve.stability import Hessian, factor_inertia
 
-from _timing import newton_pieces, timed  # noqa: E402  (benchmarks/_timing.py)
+from _timing import jacobian_split, newton_pieces, timed  # noqa: E402  (benchmarks/_timing.py)
 
 
 def main():
@@ -40,30 +42,19 @@ def main():
     leaf.eps0.value = args.eps0
     newton = NewtonSolver(prob)
     newton.solve()
-    hess = Hessian(prob)
-    hess.assemble()
-    chol = PETSc.KSP().create(comm)
-    chol.setType("preonly")
-    chol.getPC().setType("cholesky")
-    chol.getPC().setFactorSolverType("mumps")
-
-    def inertia_factor():
-        chol.reset()
-        chol.getPC().setType("cholesky")
-        chol.getPC().setFactorSolverType("mumps")
-        factor_inertia(chol, hess.A)
-
     r = args.repeat
-    rows = newton_pieces(prob, r, newton)
+    rows = newton_pieces(prob, r, newton.hessian)
     newton_it = rows.pop("iteration")
-    rows["energy (objective)"] = timed(prob.energy, r, comm)
-    rows["hessian assembly (stability)"] = timed(hess.assemble, r, comm)
-    rows["LDL^T + inertia (stability)"] = timed(inertia_factor, r, comm)
+    rows["energy (line searches)"] = timed(prob.energy, r, comm)
+    split = jacobian_split(prob, r)
+    rows.update({f"  of it: {k}": v for k, v in split.items()})
     say(f"leaf: {prob.num_dofs} dofs, {comm.size} rank(s), median of {r}")
     for k, v in rows.items():
-        say(f"  {k:32s} {v:8.4f} s")
-    say(f"one Newton iteration (residual + jacobian + LU + solve): {newton_it:.4f} s; "
-        f"ratio to the factorisation alone: {newton_it / rows['LU factorisation (MUMPS)']:.2f}")
+        say(f"  {k:34s} {v:8.4f} s")
+    fac, jac, act = rows["LDL^T factorisation (MUMPS)"], rows["jacobian assembly"], rows["jacobian action"]
+    say(f"one exact Newton iteration (residual + Hessian + LDL^T + solve): {newton_it:.4f} s, "
+        f"{newton_it / fac:.2f} times its factorisation; the Hessian's assembly is {jac / fac:.2f} of it; "
+        f"an assembly and a factorisation cost {(jac + fac) / act:.1f} Jacobian actions")
     if comm.rank == 0:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
