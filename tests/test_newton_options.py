@@ -39,14 +39,14 @@ def test_the_users_option_wins_over_overrides(problem):
 def test_lagged_factor_and_exact_newton_reach_the_same_state(problem):
     # the Jacobian is symmetric (an energy Hessian): both paths solve with its LDL^T
     problem.load_factor.value = 0.05
-    exact = NewtonSolver(problem, reuse=False)
+    exact = NewtonSolver(problem)  # the default
     assert exact.snes.getKSP().getType() == "preonly"
     assert exact.hessian.ksp.getPC().getType() == "cholesky"
     res = exact.solve()
     assert exact.hessian.factorisations == res.iterations  # one LDL^T per Newton iteration
     q_exact = problem.q.x.array.copy()
     problem.q.x.array[:] = 0.0
-    lagged = NewtonSolver(problem)
+    lagged = NewtonSolver(problem, reuse=True)
     assert lagged.snes.getKSP().getType() == "gmres"
     lagged.solve()
     assert lagged.hessian.factorisations < exact.hessian.factorisations

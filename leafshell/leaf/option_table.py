@@ -152,6 +152,10 @@ OPTIONS: tuple[Option, ...] = (
       "first one (0: off)", "0 or > 1"),
     _O("descent_step", "float", 0.0, "-", "0: energy descent on any failed step; > 0: only on failed steps up to this "
       "size in eps0 (longer ones are halved first)", ">= 0"),
+    _O("newton_reuse", "bool", False, "-", "true: Newton preconditions GMRES with the last Hessian factor, refactoring "
+       "when it stalls; false: a factorisation per Newton iteration (measured faster, docs/solver.md)"),
+    _O("mode_search_reuse", "bool", True, "-", "the critical-mode search (SLEPc shift-invert at 0) solves with the "
+       "state's Hessian factor; false: it factors on its own"),
     # seeds
     _O("seed", "str", "none", "-", "initial perturbation; C: an arc along x, S: an S along x, fold: a V across "
       "the midvein, random: noise, eigenmode: the flat leaf's softest Hessian mode",

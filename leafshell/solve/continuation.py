@@ -65,8 +65,8 @@ class ContinuationOptions:
             its first one (None: off).
         newton_max_update: limit on the largest entry of each Newton update (units of the
             unknowns; None: off; see NewtonSolver).
-        newton_reuse: Newton preconditions with the last Hessian factor (False: a
-            factorisation per Newton iteration).
+        newton_reuse: Newton preconditions with the last Hessian factor (False, the default:
+            a factorisation per Newton iteration, measured faster on the leaf and the semi-cylinder).
         mode_search_reuse: SLEPc's shift-invert at 0 uses the Hessian's factor (False: its own).
         predictor: 'tangent' (dq/dparameter from the state's factor, when the stability check
             made it) or 'secant' (through the last two states of the branch).
@@ -98,7 +98,7 @@ class ContinuationOptions:
     newton_max_update: float | None = None
     switch_offset: float = 0.25
     max_step_rel: float | None = None
-    newton_reuse: bool = True
+    newton_reuse: bool = False
     mode_search_reuse: bool = True
     predictor: str = "tangent"
 

@@ -2,10 +2,12 @@
 
 Every linear solve goes through the problem's Hessian (leafshell.solve.stability): its MUMPS
 LDL^T factorisation is both Newton's solver and the stability check of the converged state.
-With ``reuse`` (the default) the factor of an earlier state preconditions GMRES on the exact
-Jacobian action (an assembled action form, no matrix), and the Hessian is refactored only
-when the Krylov solve stalls; without it every Newton iteration assembles and factors (exact
-Newton). Options live under a prefix (default ``leafshell_``): any ``-leafshell_snes_*`` or
+By default every Newton iteration assembles and factors (exact Newton). With ``reuse`` the
+factor of an earlier state preconditions GMRES on the exact Jacobian action (an assembled
+action form, no matrix), and the Hessian is refactored only when the Krylov solve stalls: on
+the default leaf and on the semi-cylinder its Jacobian actions cost more than the
+factorisations they save (docs/performance.md), so it is an option, not the default.
+Options live under a prefix (default ``leafshell_``): any ``-leafshell_snes_*`` or
 ``-leafshell_ksp_*`` option given on the command line or in PETSc.Options() overrides the
 defaults set here; the factorisation's options are the Hessian's (``-leafshell_hessian_*``).
 """
@@ -151,7 +153,7 @@ class NewtonSolver:
 
     options: overrides of DEFAULTS (PETSc names without the prefix); command-line options
     under ``prefix`` win over both. reuse: Krylov with the last factor (see the module
-    docstring); False: a new LDL^T factorisation at every iteration.
+    docstring); False (default): a new LDL^T factorisation at every iteration.
 
     max_update: if given, every Newton update is scaled down so that its largest entry is at
     most max_update (in the units of the unknowns: mm for displacements): a step-length limit
@@ -166,7 +168,7 @@ class NewtonSolver:
     residual ends the solve as DIVERGED_FNORM_NAN."""
 
     def __init__(self, problem, *, hessian=None, prefix: str = "leafshell_", options: dict | None = None,
-                 max_update: float | None = None, reuse: bool = True):
+                 max_update: float | None = None, reuse: bool = False):
         from leafshell.solve.stability import Hessian
 
         self.problem = problem
