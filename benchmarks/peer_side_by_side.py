@@ -9,7 +9,8 @@ missing). Each run is a fresh Python process in a scratch folder (the peer write
 results into the working folder); the clock covers the script's body, after the imports.
 leafshell's rows are benchmarks/work_precision.py's naghdi cases on the same 20x20 mesh
 (one capped Newton solve; that solve on the 10x10 mesh, then one on the 20x20 mesh from its
-interpolated state; the adaptive continuation), each in its own process too.
+interpolated state; the adaptive continuation), each in its own process too, with exact
+Newton (the default) and with Newton-Krylov on the lagged factor (`newton_reuse`).
 
 Warm runs (the form cache filled by an untimed first run of each variant) are repeated
 --repeat times, the variants taking turns, and the median is reported; --cold adds one run
@@ -60,7 +61,7 @@ OURS_RUNNER = """
 import json, sys
 sys.path.insert(0, sys.argv[1])
 import work_precision as wp
-reuse = sys.argv[3:] != ["exact"]  # "exact": newton_reuse off, a factorisation per Newton iteration
+reuse = sys.argv[3:] == ["lagged"]  # "lagged": newton_reuse on (Newton-Krylov on the lagged factor)
 r = (wp.semicylinder_sequenced("naghdi", 20, newton_reuse=reuse) if sys.argv[2] == "2 meshes"
      else wp.semicylinder_case("naghdi", 20, one_step=sys.argv[2] == "1 step", newton_reuse=reuse))
 print(json.dumps(dict(seconds=r["seconds"], w=r["value"], newton_its=r["newton_its"], steps=r["steps"],
@@ -122,7 +123,7 @@ def main():
         path.write_text(peer_variant(source, s))
         variants[f"FEniCSx-Shells, {s} steps"] = ["-c", PEER_RUNNER, str(path)]
     peers = set(variants)
-    for newton, extra in (("", []), (", exact Newton", ["exact"])):
+    for newton, extra in (("", []), (", lagged factor", ["lagged"])):
         for label, kind in (("1 capped Newton solve", "1 step"), ("10x10 then 20x20", "2 meshes"),
                             ("adaptive continuation", "continuation")):
             variants[f"leafshell naghdi, {label}{newton}"] = ["-c", OURS_RUNNER, str(HERE), kind, *extra]
@@ -175,7 +176,7 @@ def plot(table, peers, path):
 
     from leafshell.plot.curves import save_figure
 
-    fig, ax = plt.subplots(figsize=(8, 3.4))
+    fig, ax = plt.subplots(figsize=(10, 3.6))
     names = [t["variant"] for t in table]
     secs = [t["seconds"] for t in table]
     colours = ["tab:grey" if n in peers else "tab:blue" for n in names]
@@ -186,7 +187,7 @@ def plot(table, peers, path):
     ax.invert_yaxis()
     ax.set_xlabel("wall seconds (median of the warm runs, side by side)")
     ax.set_title(f"clamped semi-cylinder 20x20, naghdi, w(P = {P_MAX:g}) against {W_REF}", fontsize=10)
-    ax.set_xlim(0, 1.35 * max(secs))
+    ax.set_xlim(0, 1.45 * max(secs))
     fig.tight_layout()
     save_figure(fig, path)
 

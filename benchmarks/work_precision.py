@@ -49,9 +49,10 @@ def follow(prob, step, max_step, newton_options=None, **options):
 ONE_STEP = dict(newton_max_it=60, descent=False, newton_max_update=0.5 * semicylinder.R, newton_options={})
 
 
-def semicylinder_case(model, n, one_step=False, newton_reuse=True, **opts):
+def semicylinder_case(model, n, one_step=False, newton_reuse=False, **opts):
     """The semi-cylinder to P = 2000: one capped Newton solve (one_step) or the adaptive
-    continuation; newton_reuse False: exact Newton (a factorisation per iteration)."""
+    continuation; newton_reuse True: Newton-Krylov on the lagged factor (default: exact Newton,
+    a factorisation per iteration)."""
     t0 = time.perf_counter()
     prob = semicylinder.problem(model, n, **opts)
     its, steps = (follow(prob, 1.0, 1.0, **ONE_STEP, newton_reuse=newton_reuse) if one_step
@@ -67,7 +68,7 @@ def _semicylinder_row(prob, label, n, steps, its, t0, **opts):
                 seconds=time.perf_counter() - t0, value=w, error=abs(w - W_REF) / W_REF, **opts)
 
 
-def semicylinder_sequenced(model, n, newton_reuse=True):
+def semicylinder_sequenced(model, n, newton_reuse=False):
     """The semi-cylinder by mesh sequencing: one capped Newton solve at the full load on a
     mesh half as fine (m x m, m the even number nearest n/2: the load sits at the crown), its
     state interpolated onto the n x n mesh, one capped Newton solve there."""
