@@ -6,7 +6,6 @@ import statistics
 import time
 
 
-
 def timed(fn, repeat, comm):
     """Median wall seconds of fn() over ``repeat`` calls (ranks synchronised)."""
     out = []
