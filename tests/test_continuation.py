@@ -82,3 +82,41 @@ def test_critical_strain_alone_matches_the_followed_path(followed):
     # the same flat branch, bisected from the same first step: the same critical strain
     assert r.eps0_c == pytest.approx(path.critical[0]["parameter"], rel=1e-3)
     assert r.B_v_over_B_l == pytest.approx(leaf.stiffness_ratio)
+
+
+@pytest.mark.parametrize("method", ["natural", "arclength"])
+def test_a_failed_step_leaves_the_accepted_state(monkeypatch, method):
+    """A step whose Newton solve (and energy descent) fails is halved from the last accepted
+    state: the parameter and the state are that state's, not the failed solve's start or end
+    (which a later bisection would take for a stable state, and a restart would not have)."""
+    from leafshell.meshing.rectangle import LEFT, RIGHT, rectangle
+    from leafshell.shell import Clamped, EdgeMoment, Material, ShellProblem
+    from leafshell.solve.arclength import ArclengthStepper
+    from leafshell.solve.natural import NaturalStepper
+
+    L, b, t, E = 12.0, 1.0, 0.1, 1.2e6  # the README's strip, rolled by an end moment
+    mesh, edges = rectangle((0.0, 0.0), (L, b), 24, 2)
+    m_circle = 2 * np.pi * E * (b * t**3 / 12) / L
+    prob = ShellProblem(mesh, material=Material(t, E, 0.0), model="naghdi", facet_tags=edges,
+                        conditions=[Clamped(LEFT)], loads=[EdgeMoment(RIGHT, axis=(0.0, -1.0, 0.0), moment=m_circle / b)])
+    # three Newton iterations and a two-iteration descent cannot take the first, long step
+    opts = ContinuationOptions(step=0.5, max_step=0.5, newton_max_it=3 if method == "natural" else 5,
+                               descent_max_it=2, stability=False,
+                               progress=False, method=method)
+    cont = Continuation(prob, prob.load_factor, options=opts, name="M")
+    halvings = []
+    stepper = NaturalStepper if method == "natural" else ArclengthStepper
+    advance = stepper.advance
+
+    def checked(self, stop):
+        n = len(self.c.path.records)
+        advance(self, stop)
+        if len(self.c.path.records) == n:  # the step failed and was halved
+            value, state = self.c._last
+            halvings.append((self.c.value - value, float(np.abs(prob.q.x.array - state).max())))
+
+    monkeypatch.setattr(stepper, "advance", checked)
+    path = cont.run(0.5)
+    assert halvings, "no step failed: the test does not test what it says"
+    assert all(dv == 0.0 and dq == 0.0 for dv, dq in halvings)
+    assert path.records[-1].parameter == pytest.approx(0.5)

@@ -225,7 +225,9 @@ class ArclengthStepper:
                 self.finish(res, lam0, t, prev, s, q0)
                 return
             except NotConverged as exc:
-                c.set_value(lam0)
+                c.set_value(lam0)  # back to the accepted state (solve_at left its predictor)
+                c.problem.q.x.array[:] = q0
+                c.problem.q.x.scatter_forward()
                 self.ds = 0.5 * s
                 c.progress.message(f"      final step to {stop:.6g} failed ({exc.result.reason_name}); "
                                    f"arclength step halved")

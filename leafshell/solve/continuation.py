@@ -58,7 +58,8 @@ class ContinuationOptions:
             critical points are recorded, not switched at).
         descent: when Newton fails on a step, try an energy descent from the last state before
             cutting the step (finds the state a fold of the branch snaps to); descent_max_it:
-            its iterations; descent_step: if set, only for steps up to this size.
+            its iterations (crossing a fold of the default leaf took 122); descent_step: if
+            set, only for steps up to this size.
         newton_max_it: Newton iterations per solve before it counts as failed
             (-leafshell_snes_max_it overrides).
         newton_divergence: Newton fails as soon as its residual norm exceeds this multiple of
@@ -90,7 +91,7 @@ class ContinuationOptions:
     method: str = "natural"
     max_steps: int = 1000
     descent: bool = True
-    descent_max_it: int = 60
+    descent_max_it: int = 200
     descent_step: float | None = None
     stations: tuple = ()
     newton_max_it: int = 25
@@ -290,7 +291,12 @@ class Continuation:
         self.set_value(value)
         d = minimize(self.problem, self.hessian, max_it=self.opts.descent_max_it, rtol=1e-6)
         # no divergence test: from the descent's tiny residual any wobble would read as 100-fold growth
-        res = self.solve_at(value, self.problem.q.x.array.copy(), divergence_test=False)
+        try:
+            res = self.solve_at(value, self.problem.q.x.array.copy(), divergence_test=False)
+        except NotConverged:
+            self.problem.q.x.array[:] = q_start  # not the descent's end: it is no state of the path
+            self.problem.q.x.scatter_forward()
+            raise
         res.iterations += d.iterations
         return res
 

@@ -76,7 +76,9 @@ class NaturalStepper:
                 res = c.descend_at(trial, q_lo)  # globalised: energy descent, then Newton
                 note = "reached by energy descent (Newton alone failed)"
         except NotConverged as exc:
-            c.set_value(lam)
+            c.set_value(lam)  # back to the accepted state (a failed solve leaves its own start or end)
+            c.problem.q.x.array[:] = q_lo
+            c.problem.q.x.scatter_forward()
             c.step *= 0.5
             c.progress.message(f"      step to {trial:.6g} failed ({exc.result.reason_name}); "
                                f"step halved to {c.step:.3g}")
