@@ -98,14 +98,19 @@ class NaturalStepper:
             c.accept(c.record("step", res.iterations, inertia, note=note))
 
     def predict(self, trial):
-        """The state Newton starts from at ``trial``: the tangent predictor q + (trial - value)
-        dq/dparameter when the Hessian's factor is of the current state (after its stability
-        check: dq/dparameter costs two residuals and one solve, and gets the membrane stresses
-        right to first order, so the lagged factor stays a good preconditioner); else the secant
-        through the last two accepted states of the current branch; else the current state."""
+        """The state Newton starts from at ``trial``. With predictor 'tangent' (the default):
+        q + (trial - value) dq/dparameter from the Hessian's factor at the current state (the
+        stability check's, or factored here on a branch past its first state: one
+        factorisation, which saved 14 of 112 assemblies on the semi-cylinder; dq/dparameter
+        costs two residuals and one solve, and gets the membrane stresses right to first
+        order). With 'secant': the secant through the last two accepted states of the current
+        branch. At a branch's first state without a factor (the start with the stability check
+        off, where the tangent is the linear response: a one-step solve of the semi-cylinder
+        from it took 63 Newton iterations against 41), the current state."""
         c = self.c
         q = c.problem.q.x.array.copy()
-        if c.opts.predictor == "tangent" and c.hessian.factor_is_current:
+        if c.opts.predictor == "tangent" and (self.previous is not None or c.hessian.factor_is_current):
+            c.hessian.factor()  # at the current state: no work after its stability check
             return q + (trial - c.value) * self.tangent_q()
         if self.previous is None:
             return q
