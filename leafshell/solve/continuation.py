@@ -69,8 +69,9 @@ class ContinuationOptions:
         newton_reuse: Newton preconditions with the last Hessian factor (False, the default:
             a factorisation per Newton iteration, measured faster on the leaf and the semi-cylinder).
         mode_search_reuse: SLEPc's shift-invert at 0 uses the Hessian's factor (False: its own).
-        predictor: 'tangent' (dq/dparameter from the state's factor, when the stability check
-            made it) or 'secant' (through the last two states of the branch).
+        predictor: 'tangent' (dq/dparameter from the state's factor: the stability check's, or
+            factored for it past a branch's first state) or 'secant' (through the last two
+            states of the branch); see NaturalStepper.predict.
         checkpoint_dir: where to write a checkpoint after every accepted state (and before
             every move that is not a regular step from it, see Decision); None: none.
         progress: print a line per state.
