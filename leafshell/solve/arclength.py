@@ -225,9 +225,7 @@ class ArclengthStepper:
                 self.finish(res, lam0, t, prev, s, q0)
                 return
             except NotConverged as exc:
-                c.set_value(lam0)  # back to the accepted state (solve_at left its predictor)
-                c.problem.q.x.array[:] = q0
-                c.problem.q.x.scatter_forward()
+                c.set_state(lam0, q0)  # back to the accepted state (solve_at left its predictor)
                 self.ds = 0.5 * s
                 c.progress.message(f"      final step to {stop:.6g} failed ({exc.result.reason_name}); "
                                    f"arclength step halved")
@@ -269,9 +267,7 @@ class ArclengthStepper:
             else:
                 fa *= 0.5  # Illinois: keep the retained end from stalling
             b, fb = s, f
-        c.problem.q.x.array[:] = q_end
-        c.problem.q.x.scatter_forward()
-        c.set_value(lam_end)
+        c.set_state(lam_end, q_end)
         return best, refined
 
     def finish(self, res, lam0, t, prev, ds, q0):

@@ -191,6 +191,13 @@ class Continuation:
     def set_value(self, v):
         self.parameter.value = v
 
+    def set_state(self, value, state):
+        """Put the problem at parameter ``value`` and state ``state`` (a full local dof array,
+        ghosts included, e.g. a copy of problem.q.x.array)."""
+        self.set_value(value)
+        self.problem.q.x.array[:] = state
+        self.problem.q.x.scatter_forward()
+
     def inertia(self):
         """The Hessian's inertia at the current state (None with options.stability off)."""
         return self.hessian.inertia() if self.opts.stability else None
@@ -252,9 +259,7 @@ class Continuation:
         """Make move ``d``: from its state and parameter (if given), the stepper's
         ``<action>(**args, **arrays)``."""
         if d.state is not None:
-            self.set_value(d.parameter)
-            self.problem.q.x.array[:] = d.state
-            self.problem.q.x.scatter_forward()
+            self.set_state(d.parameter, d.state)
         getattr(self.stepper, d.action)(**d.args, **d.arrays)
 
     def decide(self, d: Decision):
@@ -295,8 +300,7 @@ class Continuation:
         try:
             res = self.solve_at(value, self.problem.q.x.array.copy(), divergence_test=False)
         except NotConverged:
-            self.problem.q.x.array[:] = q_start  # not the descent's end: it is no state of the path
-            self.problem.q.x.scatter_forward()
+            self.set_state(value, q_start)  # not the descent's end: it is no state of the path
             raise
         res.iterations += d.iterations
         return res

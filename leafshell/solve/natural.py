@@ -76,9 +76,7 @@ class NaturalStepper:
                 res = c.descend_at(trial, q_lo)  # globalised: energy descent, then Newton
                 note = "reached by energy descent (Newton alone failed)"
         except NotConverged as exc:
-            c.set_value(lam)  # back to the accepted state (a failed solve leaves its own start or end)
-            c.problem.q.x.array[:] = q_lo
-            c.problem.q.x.scatter_forward()
+            c.set_state(lam, q_lo)  # back to the accepted state (a failed solve leaves its own start or end)
             c.step *= 0.5
             c.progress.message(f"      step to {trial:.6g} failed ({exc.result.reason_name}); "
                                f"step halved to {c.step:.3g}")
@@ -153,8 +151,7 @@ class NaturalStepper:
         q_trial, trial, its_trial = c.problem.q.x.array.copy(), hi, res_hi.iterations
         q_hi = q_trial
         mu_hi = self.nearest_zero_eigenvalue(negative=True)
-        c.set_value(lo)
-        c.problem.q.x.array[:] = q_lo
+        c.set_state(lo, q_lo)
         inertia_lo = c.hessian.inertia()
         bracket = CriticalBracket(lo, hi, o.bisect_rtol, self.nearest_zero_eigenvalue(negative=False), mu_hi)
         while not bracket.done():
@@ -180,9 +177,7 @@ class NaturalStepper:
         c.progress.message(f"      stability lost: critical {c.name} = {critical:.6g} (bracket [{lo:.6g}, {hi:.6g}], "
                            f"{bracket.evaluations} states)")
         # the stable side is a valid state: report it (its inertia is the one computed there)
-        c.set_value(lo)
-        c.problem.q.x.array[:] = q_lo
-        c.problem.q.x.scatter_forward()
+        c.set_state(lo, q_lo)
         then = None if o.stop_at_instability else Decision(
             "switch_past", {"critical": critical, "hi": hi, "trial": trial, "its_trial": its_trial},
             {"q_hi": q_hi, "q_trial": q_trial})
@@ -224,9 +219,7 @@ class NaturalStepper:
                 except NotConverged:
                     lam_s, last = trial, True
             if lam_s >= trial:
-                c.set_value(trial)
-                c.problem.q.x.array[:] = q_trial
-                c.problem.q.x.scatter_forward()
+                c.set_state(trial, q_trial)
             if self.attempt_switch():
                 self.accept_switch(its)
                 return
