@@ -100,3 +100,19 @@ def test_natural_path_passes_the_snap_by_energy_descent():
     assert [r.parameter for r in descended] == pytest.approx([2.7]), [r.note for r in path.records]
     # the state descent finds is a stable equilibrium on the far branch
     assert all(r.negative == 0 and r.stable for r in descended)
+
+
+def test_arclength_corrector_converges_at_the_residual_round_off(arclength_path):
+    # With the residual tolerances at 0 only the update's size can end a corrector, as in
+    # Newton (|dq| <= stol |q|): a corrector that also demanded |R| <= rtol |R_0| never
+    # converged where the residual's round-off exceeds that (the default leaf near its fold:
+    # |R| stalls at 1e-9, rtol |R_0| = 1e-10), and the path ended at its minimum step
+    _, path_a = arclength_path
+    prob = roof.problem()
+    opts = ContinuationOptions(method="arclength", **OPTS)
+    cont = Continuation(prob, prob.load_factor, options=opts, name="load",
+                        newton_options={"snes_rtol": 0.0, "snes_atol": 0.0})
+    path = cont.run(STOP)
+    assert path.records[-1].parameter == pytest.approx(STOP, rel=1e-12)
+    assert [c["kind"] for c in path.critical] == [c["kind"] for c in path_a.critical]
+    assert path.records[-1].energy == pytest.approx(path_a.records[-1].energy, rel=1e-8)

@@ -9,9 +9,10 @@ from a converged point (q0, lam0) with unit tangent t = (t_q, t_l) solves
 by Newton with the bordered system solved by block elimination (two solves, one
 LDL^T factorisation of the Jacobian J = dR/dq, the problem's Hessian): J a = -R, J b = -dR/dlam, then
 dlam = -(g + t_q.a) / (t_q.b + c2 t_l), dq = a + dlam b. dR/dlam is a central difference of
-the residual. Converged when |R| <= max(atol, rtol |R_0|) and |dq| <= stol |q| (the
-Newton solver's tolerances; not its round-off step, meant for states at rest, which an
-arclength step never starts from). The tangent at a converged point is (z, 1) normalised with
+the residual. Converged when |R| <= max(atol, rtol |R_0|) or |dq| <= stol |q|, as Newton
+(the Newton solver's tolerances; not its round-off step, meant for states at rest, which an
+arclength step never starts from): the residual's round-off can exceed rtol |R_0| (the
+default leaf near its fold: 1e-9 against 1e-10), and only the update's size ends those. The tangent at a converged point is (z, 1) normalised with
 J z = -dR/dlam, oriented along the previous one; its t_l changes sign at a limit point.
 """
 
@@ -139,7 +140,7 @@ class ArclengthSolver:
             if not math.isfinite(res_norm):
                 break
             g = self.dot(q.x.array - q0, tangent.q) + self.c2 * (lam - lam0) * tangent.lam - ds
-            if it > 0 and res_norm <= max(self.atol, self.rtol * r0) and step_small:
+            if it > 0 and (res_norm <= max(self.atol, self.rtol * r0) or step_small):
                 self.parameter.value = lam
                 return NewtonResult(True, 2, "CONVERGED_ARCLENGTH", it, res_norm, 2 * it)
             if it == self.max_it:
@@ -166,7 +167,7 @@ class ArclengthSolver:
             lam += dlam
             dq_norm = math.sqrt(comm.allreduce(float(np.dot(dq, dq))))
             q_norm = math.sqrt(comm.allreduce(float(np.dot(q.x.array[:n], q.x.array[:n]))))
-            step_small = dq_norm <= self.stol * max(q_norm, 1e-300) or res_norm <= self.atol
+            step_small = dq_norm <= self.stol * max(q_norm, 1e-300)
         q.x.array[:] = q0
         self.parameter.value = lam0
         return NewtonResult(False, -5, "DIVERGED_ARCLENGTH", it, res_norm, 2 * it)
