@@ -47,3 +47,35 @@ def test_an_unloaded_stiff_shell_is_converged_at_rest(monkeypatch, roundoff_step
         assert np.abs(prob.q.x.array).max() <= 1e-12 * semicylinder.L
     else:
         assert (res.converged, res.reason_name) == (False, "DIVERGED_MAX_IT")
+
+
+def _stall_point(history, stall):
+    """The first iteration at which ``stall`` iterations in a row brought no new smallest residual."""
+    for k in range(1, len(history)):
+        if k - int(np.argmin(history[: k + 1])) >= stall:
+            return k
+    return None
+
+
+@pytest.mark.parametrize("load, stall", [(0.3, 3), (0.3, 5), (0.05, 1)])
+def test_the_stall_test_ends_a_solve_where_its_residual_stops_falling(load, stall):
+    # the same solve without the test gives the residual history; with it the solve must end
+    # exactly where the rule says (DIVERGED_STALLED), or run as before if the rule never fires
+    def solve(**kwargs):
+        prob = cantilever.problem("naghdi", 8, 1)
+        prob.load_factor.value = load
+        solver = NewtonSolver(prob, options={"snes_max_it": 30}, **kwargs)
+        solver.snes.setConvergenceHistory()
+        res = solver.solve(check=False)
+        return res, np.array(solver.snes.getConvergenceHistory()[0])
+
+    free, history = solve()
+    stalled, _ = solve(stall=stall)
+    k = _stall_point(history, stall)
+    if k is None:
+        assert (stalled.reason_name, stalled.iterations) == (free.reason_name, free.iterations)
+        assert stalled.converged
+    else:
+        assert (stalled.converged, stalled.reason_name, stalled.iterations) == (False, "DIVERGED_STALLED", k)
+    with pytest.raises(ValueError, match="stall must be"):
+        NewtonSolver(cantilever.problem("naghdi", 8, 1), stall=0)

@@ -150,6 +150,8 @@ OPTIONS: tuple[Option, ...] = (
     _O("newton_max_it", "int", 25, "-", "Newton iterations before a step counts as failed and is cut", ">= 2"),
     _O("newton_divergence", "float", 100.0, "-", "a step fails once Newton's residual exceeds this multiple of its "
       "first one (0: off)", "0 or > 1"),
+    _O("newton_stall", "int", 5, "-", "a step fails once this many Newton iterations in a row brought its residual "
+      "below none before them (0: off)", ">= 0"),
     _O("descent_step", "float", 0.0, "-", "0: energy descent on any failed step; > 0: only on failed steps up to this "
       "size in eps0 (longer ones are halved first)", ">= 0"),
     _O("newton_reuse", "bool", False, "-", "true: Newton preconditions GMRES with the last Hessian factor, refactoring "

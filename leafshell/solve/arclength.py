@@ -12,8 +12,9 @@ dlam = -(g + t_q.a) / (t_q.b + c2 t_l), dq = a + dlam b. dR/dlam is a central di
 the residual. Converged when |R| <= max(atol, rtol |R_0|) or |dq| <= stol |q|, as Newton
 (the Newton solver's tolerances; not its round-off step, meant for states at rest, which an
 arclength step never starts from): the residual's round-off can exceed rtol |R_0| (the
-default leaf near its fold: 1e-9 against 1e-10), and only the update's size ends those. The tangent at a converged point is (z, 1) normalised with
-J z = -dR/dlam, oriented along the previous one; its t_l changes sign at a limit point.
+default leaf near its fold: 1e-9 against 1e-10), and only the update's size ends those.
+The tangent at a converged point is (z, 1) normalised with J z = -dR/dlam, oriented along
+the previous one; its t_l changes sign at a limit point.
 """
 
 from __future__ import annotations

@@ -64,6 +64,8 @@ class ContinuationOptions:
             (-leafshell_snes_max_it overrides).
         newton_divergence: Newton fails as soon as its residual norm exceeds this multiple of
             its first one (None: off).
+        newton_stall: Newton fails once this many iterations in a row lowered its residual norm
+            below none before them (None: off; see NewtonSolver).
         newton_max_update: limit on the largest entry of each Newton update (units of the
             unknowns; None: off; see NewtonSolver).
         newton_reuse: Newton preconditions with the last Hessian factor (False, the default:
@@ -97,6 +99,7 @@ class ContinuationOptions:
     stations: tuple = ()
     newton_max_it: int = 25
     newton_divergence: float | None = None
+    newton_stall: int | None = None
     newton_max_update: float | None = None
     switch_offset: float = 0.25
     max_step_rel: float | None = None
@@ -138,7 +141,8 @@ class Continuation:
             newton["snes_divergence_tolerance"] = self.opts.newton_divergence
         self.hessian = Hessian(problem, reuse_for_modes=self.opts.mode_search_reuse)
         self.solver = NewtonSolver(problem, hessian=self.hessian, options={**newton, **(newton_options or {})},
-                                   max_update=self.opts.newton_max_update, reuse=self.opts.newton_reuse)
+                                   max_update=self.opts.newton_max_update, reuse=self.opts.newton_reuse,
+                                   stall=self.opts.newton_stall)
         scale = problem.force_scale() * mesh_size(problem.mesh)
         self.energy_tol = ENERGY_TOL_REL * scale  # elastic energies below -energy_tol are not coercive
         self.path = Path()

@@ -165,15 +165,24 @@ class NewtonSolver:
     divergence tolerance) with atol = ATOL_REL times the problem's force scale unless
     snes_atol is given, and also when |dx| <= ROUNDOFF_STEP times the mesh's size (an update at
     the round-off of the coordinates; reported as CONVERGED_SNORM_RELATIVE). A non-finite
-    residual ends the solve as DIVERGED_FNORM_NAN."""
+    residual ends the solve as DIVERGED_FNORM_NAN. stall: if given (an int >= 1), the solve
+    fails (DIVERGED_STALLED) once that many iterations in a row brought no residual below the
+    smallest one before them: past a fold of the path there is no equilibrium nearby and the
+    residual bounces at 1e-5..1e-2 until the iteration cap (docs/performance.md); off with
+    divergence_test=False, like the divergence tolerance."""
 
     def __init__(self, problem, *, hessian=None, prefix: str = "leafshell_", options: dict | None = None,
-                 max_update: float | None = None, reuse: bool = False):
+                 max_update: float | None = None, reuse: bool = False, stall: int | None = None):
         from leafshell.solve.stability import Hessian
 
         self.problem = problem
         self.hessian = hessian if hessian is not None else Hessian(problem)
         self.max_update = max_update
+        if stall is not None and not (isinstance(stall, int) and stall >= 1):
+            raise ValueError(f"stall must be a positive number of iterations, got {stall!r}")
+        self.stall = stall
+        self._stall_on = stall is not None
+        self.stalled = False  # the last solve ended by the stall test
         self.limited_updates = 0
         self.prefix = prefix
         self.reuse = reuse
@@ -233,6 +242,8 @@ class NewtonSolver:
         if it == 0 and self._fnorm0 is None:
             self._fnorm0 = fnorm
         it_total = it + self._its_before
+        if self._fmin is None or fnorm < self._fmin:
+            self._fmin, self._it_fmin = fnorm, it_total
         if not math.isfinite(fnorm):
             return reason.DIVERGED_FNORM_NAN
         if fnorm < atol:
@@ -245,6 +256,9 @@ class NewtonSolver:
             dtol = snes.getDivergenceTolerance()
             if 0 < dtol < UNLIMITED_DIVERGENCE and fnorm > dtol * self._fnorm0:
                 return reason.DIVERGED_DTOL
+            if self._stall_on and it_total - self._it_fmin >= self.stall:
+                self.stalled = True
+                return reason.DIVERGED_MAX_IT
         return reason.DIVERGED_MAX_IT if it_total >= max_it else reason.ITERATING
 
     def _update(self, x):
@@ -303,6 +317,9 @@ class NewtonSolver:
         dtol = self.snes.getDivergenceTolerance()
         if not divergence_test:
             self.snes.setDivergenceTolerance(UNLIMITED_DIVERGENCE)
+        self._stall_on = self.stall is not None and divergence_test
+        self.stalled = False
+        self._fmin = self._it_fmin = None
         self._fnorm0, self._its_before, self._solves_done, self._factored_here = None, 0, 0, False
         its = linear = 0
         try:
@@ -324,7 +341,7 @@ class NewtonSolver:
         res = NewtonResult(
             converged=reason > 0,
             reason=int(reason),
-            reason_name=_REASONS.get(reason, str(reason)),
+            reason_name="DIVERGED_STALLED" if self.stalled else _REASONS.get(reason, str(reason)),
             iterations=its,
             residual=float(self.snes.getFunctionNorm()),
             linear_solves=linear,
