@@ -14,14 +14,20 @@ export OMPI_ALLOW_RUN_AS_ROOT ?= 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM ?= 1
 PYTEST_FLAGS ?= -q -p no:cacheprovider
 OUT ?= results/leaf
+# the demo runs on both cores of a 2-core machine (one rank where there is one core); the
+# same states as serially (tests/test_parallel.py); DEMO_RANKS=1 runs it serially
+DEMO_RANKS ?= $(shell n=$$(nproc 2>/dev/null || echo 1); [ $$n -ge 2 ] && echo 2 || echo 1)
 
-.PHONY: setup demo demo-cantilever lint test test-serial test-mpi verify info clean
+.PHONY: setup demo demo-run demo-cantilever lint test test-serial test-mpi verify info clean
 
 setup:
 	@scripts/setup-venv .venv
 
 demo: $(SETUP)
-	$(PY) -m leafshell run --out $(OUT) --overwrite
+	$(MAKE) --no-print-directory demo-run PY=$(PY) SETUP=
+
+demo-run:
+	$(MPIEXEC) -n $(DEMO_RANKS) $(PY) -m leafshell run --out $(OUT) --overwrite
 
 demo-cantilever: $(SETUP)
 	$(PY) demos/cantilever_rollup.py --out results/cantilever
