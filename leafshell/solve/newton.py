@@ -181,8 +181,7 @@ class NewtonSolver:
         if stall is not None and not (isinstance(stall, int) and stall >= 1):
             raise ValueError(f"stall must be a positive number of iterations, got {stall!r}")
         self.stall = stall
-        self._stall_on = stall is not None
-        self.stalled = False  # the last solve ended by the stall test
+        self.stalled = False  # the last solve ended by the stall test (per-solve state: see solve)
         self.limited_updates = 0
         self.prefix = prefix
         self.reuse = reuse
