@@ -57,10 +57,11 @@ def _stall_point(history, stall):
     return None
 
 
-@pytest.mark.parametrize("load, stall", [(0.3, 3), (0.3, 5), (0.05, 1)])
-def test_the_stall_test_ends_a_solve_where_its_residual_stops_falling(load, stall):
+@pytest.mark.parametrize("load, stall, fires", [(0.3, 3, True), (0.3, 5, True), (0.05, 1, True), (0.05, 5, False)])
+def test_the_stall_test_ends_a_solve_where_its_residual_stops_falling(load, stall, fires):
     # the same solve without the test gives the residual history; with it the solve must end
-    # exactly where the rule says (DIVERGED_STALLED), or run as before if the rule never fires
+    # exactly where the rule says (DIVERGED_STALLED), or run as before where the rule never
+    # fires (at load 0.05 the residual rises for two iterations, then falls to convergence)
     def solve(**kwargs):
         prob = cantilever.problem("naghdi", 8, 1)
         prob.load_factor.value = load
@@ -72,6 +73,7 @@ def test_the_stall_test_ends_a_solve_where_its_residual_stops_falling(load, stal
     free, history = solve()
     stalled, _ = solve(stall=stall)
     k = _stall_point(history, stall)
+    assert (k is not None) == fires, history
     if k is None:
         assert (stalled.reason_name, stalled.iterations) == (free.reason_name, free.iterations)
         assert stalled.converged
