@@ -120,3 +120,77 @@ def test_a_failed_step_leaves_the_accepted_state(monkeypatch, method):
     assert halvings, "no step failed: the test does not test what it says"
     assert all(dv == 0.0 and dq == 0.0 for dv, dq in halvings)
     assert path.records[-1].parameter == pytest.approx(0.5)
+
+
+def test_tangent_reuse_solves_the_predictor_with_the_last_newton_factor():
+    """With the stability check off, the tangent predictor solves with the factor of the last
+    Newton iterate (tangent_reuse, the default) instead of factoring the converged state: every
+    factorisation is then a Newton iteration's, none is added per step, and the end state is
+    the same within Newton's tolerance. On this strip the lagged tangent is 0.2 % off, so the
+    steps differ a little (one more, 64 factorisations against 68)."""
+    from leafshell.meshing.rectangle import LEFT, RIGHT, rectangle
+    from leafshell.shell import Clamped, EdgeMoment, Material, ShellProblem
+
+    L, b, t, E = 12.0, 1.0, 0.1, 1.2e6  # the README's strip, rolled by an end moment
+    m_circle = 2 * np.pi * E * (b * t**3 / 12) / L
+    runs = {}
+    for reuse in (True, False):
+        mesh, edges = rectangle((0.0, 0.0), (L, b), 24, 2)
+        prob = ShellProblem(mesh, material=Material(t, E, 0.0), model="naghdi", facet_tags=edges,
+                            conditions=[Clamped(LEFT)],
+                            loads=[EdgeMoment(RIGHT, axis=(0.0, -1.0, 0.0), moment=m_circle / b)])
+        opts = ContinuationOptions(step=0.1, max_step=0.2, target_its=5, stability=False, switch=False,
+                                   progress=False, tangent_reuse=reuse)
+        cont = Continuation(prob, prob.load_factor, options=opts, name="M")
+        path = cont.run(0.5)
+        assert path.records[-1].parameter == pytest.approx(0.5)
+        steps = len(path.records) - 1
+        runs[reuse] = (steps, cont.hessian.factorisations, cont.solver.iterations_total, cont.tangent_reuses,
+                       prob.q.x.array.copy())
+    (s1, f1, i1, r1, q1), (s0, f0, i0, r0, q0) = runs[True], runs[False]
+    assert r1 == s1 - 1 and r0 == 0  # a tangent at every step past the first (which starts from q)
+    assert f1 == i1  # every factorisation a Newton iteration's
+    assert f0 == i0 + s0 - 1  # without the reuse one more per tangent
+    assert f1 < f0
+    # Newton converged at 1e-9 of the first residual: both ends the same equilibrium
+    assert np.abs(q1 - q0).max() <= 1e-7 * np.abs(q0).max()
+
+
+def test_tangent_reuse_survives_a_restart(tmp_path, monkeypatch):
+    """A run with tangent_reuse stopped after the checkpoint of record 2 and resumed takes the same steps as
+    the uninterrupted run: the checkpoint holds the last Newton iterate, and the resumed run
+    factors there (the converged state's own factor gives tangents 0.2 % off on this strip,
+    and other steps)."""
+    from leafshell import kill_points
+    from leafshell.meshing.rectangle import LEFT, RIGHT, rectangle
+    from leafshell.shell import Clamped, EdgeMoment, Material, ShellProblem
+
+    L, b, t, E = 12.0, 1.0, 0.1, 1.2e6
+    m_circle = 2 * np.pi * E * (b * t**3 / 12) / L
+
+    def follow(folder, restart=False):
+        mesh, edges = rectangle((0.0, 0.0), (L, b), 24, 2)
+        prob = ShellProblem(mesh, material=Material(t, E, 0.0), model="naghdi", facet_tags=edges,
+                            conditions=[Clamped(LEFT)],
+                            loads=[EdgeMoment(RIGHT, axis=(0.0, -1.0, 0.0), moment=m_circle / b)])
+        opts = ContinuationOptions(step=0.1, max_step=0.2, target_its=5, stability=False, switch=False,
+                                   progress=False, checkpoint_dir=str(folder))
+        path = Continuation(prob, prob.load_factor, options=opts, name="M").run(0.5, restart=restart)
+        return [(r.parameter, r.newton_its) for r in path.records], prob.q.x.array.copy()
+
+    whole, q_whole = follow(tmp_path / "whole")
+
+    class Killed(Exception):
+        pass
+
+    def kill(point):
+        if point == "checkpoint:2":
+            raise Killed
+
+    monkeypatch.setattr(kill_points, "reached", kill)
+    with pytest.raises(Killed):
+        follow(tmp_path / "cut")
+    monkeypatch.undo()
+    resumed, q_resumed = follow(tmp_path / "cut", restart=True)
+    assert resumed == whole
+    assert np.abs(q_resumed - q_whole).max() <= 1e-12 * np.abs(q_whole).max()

@@ -25,6 +25,7 @@ from leafshell.solve.progress import Progress
 from leafshell.solve.stability import Hessian
 
 import numpy as np
+from mpi4py import MPI
 
 __all__ = ["Continuation", "ContinuationError", "ContinuationOptions", "Decision", "DiscretisationError", "Path",
            "StepRecord", "max_deflection"]
@@ -74,6 +75,13 @@ class ContinuationOptions:
         predictor: 'tangent' (dq/dparameter from the state's factor: the stability check's, or
             factored for it past a branch's first state) or 'secant' (through the last two
             states of the branch); see NaturalStepper.predict.
+        tangent_reuse: with the stability check off, the tangent predictor solves with the
+            factor of the last Newton iterate (one update from the converged state) instead of
+            factoring the converged state: one assembly and factorisation fewer per step; the
+            tangent is that much off (the semi-cylinder: the same steps, 90 assemblies against
+            98; the rolled strip of tests/test_continuation.py: tangents 0.2 % off, one step
+            more, 64 against 68). False: the converged state's own factor. With the check on,
+            the converged state's factor is there anyway (no change).
         checkpoint_dir: where to write a checkpoint after every accepted state (and before
             every move that is not a regular step from it, see Decision); None: none.
         progress: print a line per state.
@@ -106,6 +114,7 @@ class ContinuationOptions:
     newton_reuse: bool = False
     mode_search_reuse: bool = True
     predictor: str = "tangent"
+    tangent_reuse: bool = True
 
 
 
@@ -154,6 +163,8 @@ class Continuation:
         self._t0 = time.perf_counter()
         self._last = None  # (parameter, state) of the last accepted state
         self._work_mark = None  # counts() at the last accepted state
+        self._solved = None  # (state key, factor key) at the end of the last converged Newton solve
+        self.tangent_reuses = 0  # tangent predictors solved with a converged solve's last factor
 
     def destroy(self):
         """Free the PETSc objects of the Newton solver and the Hessian (collective); the path's
@@ -251,6 +262,9 @@ class Continuation:
                 "hessian_diag": self.hessian.diag}
         extra = {}
         self.stepper.save(meta, extra)
+        here = self.problem.comm.allreduce(bool(np.array_equal(state, self.problem.q.x.array)), op=MPI.LAND)
+        if here and self._tangent_factor_valid():
+            extra["tangent_iterate"] = self.hessian.factored_state  # restart: the same tangent
         if then is not None:
             meta["then"] = {"action": then.action, "args": then.args, "parameter": then.parameter,
                             "arrays": sorted(then.arrays)}
@@ -286,11 +300,40 @@ class Continuation:
         """Newton at ``value`` from q_start; returns NewtonResult or raises NotConverged (state restored)."""
         self.problem.q.x.array[:] = q_start
         self.set_value(value)
+        self._solved = None
         try:
-            return self.solver.solve(divergence_test=divergence_test)
+            res = self.solver.solve(divergence_test=divergence_test)
         except NotConverged:
             self.problem.q.x.array[:] = q_start
             raise
+        if res.iterations > 0 and not self.solver.reuse and self.opts.tangent_reuse:
+            # exact Newton factored at every iterate: the factor is the last one's
+            self._solved = (self.problem.state_key(), self.hessian.factor_key)
+        return res
+
+    def factor_for_tangent(self):
+        """Have a factor for the tangent predictor at the current state: the Hessian's there
+        (no work after a stability check), or, with options.tangent_reuse, the one of the last
+        iterate of the Newton solve that ended here, if nothing changed since (one update,
+        within Newton's tolerance, away: a predictor, never an inertia). Collective."""
+        if not self.hessian.factor_is_current and self._tangent_factor_valid():
+            self.tangent_reuses += 1
+            return
+        self.hessian.factor()
+
+    def _tangent_factor_valid(self) -> bool:
+        """Whether the factor is the last Newton iterate's and the state that solve's end (collective)."""
+        mark = self._solved  # the same (None or not) on every rank
+        return mark is not None and self.hessian.factor_is_of(mark[1], mark[0])
+
+    def _restore_tangent_factor(self, iterate):
+        """Factor at a checkpoint's last Newton iterate, as the uninterrupted run had it."""
+        q = self.problem.q
+        state = q.x.array.copy()
+        q.x.array[:] = iterate
+        self.hessian.factor()
+        q.x.array[:] = state
+        self._solved = (self.problem.state_key(), self.hessian.factor_key)
 
     def descend_at(self, value, q_start):
         """Energy descent (leafshell.solve.descent) from q_start at ``value``, polished by Newton.
@@ -359,6 +402,8 @@ class Continuation:
                 # the uninterrupted run's next Newton solve preconditions with this state's
                 # factor (its stability check): factor it again, so the resumed path is the same
                 self.inertia()
+                if "tangent_iterate" in meta["extra"] and self.opts.tangent_reuse:
+                    self._restore_tangent_factor(meta["extra"]["tangent_iterate"])
                 if then is not None:
                     self.take(then)
             else:

@@ -98,8 +98,9 @@ class NaturalStepper:
     def predict(self, trial):
         """The state Newton starts from at ``trial``. With predictor 'tangent' (the default):
         q + (trial - value) dq/dparameter from the Hessian's factor at the current state (the
-        stability check's, or factored here on a branch past its first state: one
-        factorisation, which saved 14 of 112 assemblies on the semi-cylinder; dq/dparameter
+        stability check's; with the check off, the last Newton iterate's, or factored here on a
+        branch past its first state: Continuation.factor_for_tangent; against the secant the
+        tangent saved 14 of 112 assemblies on the semi-cylinder; dq/dparameter
         costs two residuals and one solve, and gets the membrane stresses right to first
         order). With 'secant': the secant through the last two accepted states of the current
         branch. At a branch's first state without a factor (the start with the stability check
@@ -108,7 +109,7 @@ class NaturalStepper:
         c = self.c
         q = c.problem.q.x.array.copy()
         if c.opts.predictor == "tangent" and (self.previous is not None or c.hessian.factor_is_current):
-            c.hessian.factor()  # at the current state: no work after its stability check
+            c.factor_for_tangent()
             return q + (trial - c.value) * self.tangent_q()
         if self.previous is None:
             return q

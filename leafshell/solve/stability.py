@@ -57,6 +57,7 @@ class Hessian:
         self.assemblies = self.factorisations = self.shifted_factorisations = 0
         self._assembled = self._factored = None  # state keys of A's values and of the factor
         self._inertia = None
+        self.factored_state = None  # the state (full local dof array) the factor is of
         self._shifted = self._shift_ksp = None
         self.dirichlet_rows = _dirichlet_rows(problem)
         self.multipliers = int(getattr(problem, "multipliers", 0))  # a saddle point's own negative pivots
@@ -77,6 +78,18 @@ class Hessian:
     def factor_is_current(self) -> bool:
         """Whether the factor is of the problem's current state (collective)."""
         return self._is_current(self._factored)
+
+    @property
+    def factor_key(self):
+        """Which state the factor is of (this rank's state key; None before any factorisation):
+        keep it to ask factor_is_of later."""
+        return self._factored
+
+    def factor_is_of(self, factor_key, state_key) -> bool:
+        """Whether the factor is still the one whose factor_key was read, and the problem still
+        at the state whose key is ``state_key`` (collective)."""
+        same = factor_key is not None and self._factored == factor_key and state_key == self.problem.state_key()
+        return bool(self.comm.allreduce(same, op=MPI.LAND))
 
     def invalidate(self):
         """Forget which state the matrix and the factor are of: the next assemble() and factor()
@@ -112,6 +125,7 @@ class Hessian:
         self.assemble()
         self._inertia = factor_inertia(self.ksp, self.A, self.multipliers)
         self._factored = self._assembled
+        self.factored_state = self.problem.q.x.array.copy()  # (a checkpoint can refactor there)
         self.factorisations += 1
         return self._inertia
 
