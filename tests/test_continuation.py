@@ -84,21 +84,28 @@ def test_critical_strain_alone_matches_the_followed_path(followed):
     assert r.B_v_over_B_l == pytest.approx(leaf.stiffness_ratio)
 
 
+def rolled_strip():
+    """The README's strip (naghdi, 24x2 cells), clamped at one end and rolled by a moment at
+    the other that would close it into a circle at load factor 1."""
+    from leafshell.meshing.rectangle import LEFT, RIGHT, rectangle
+    from leafshell.shell import Clamped, EdgeMoment, Material, ShellProblem
+
+    L, b, t, E = 12.0, 1.0, 0.1, 1.2e6
+    mesh, edges = rectangle((0.0, 0.0), (L, b), 24, 2)
+    m_circle = 2 * np.pi * E * (b * t**3 / 12) / L
+    return ShellProblem(mesh, material=Material(t, E, 0.0), model="naghdi", facet_tags=edges,
+                        conditions=[Clamped(LEFT)], loads=[EdgeMoment(RIGHT, axis=(0.0, -1.0, 0.0), moment=m_circle / b)])
+
+
 @pytest.mark.parametrize("method", ["natural", "arclength"])
 def test_a_failed_step_leaves_the_accepted_state(monkeypatch, method):
     """A step whose Newton solve (and energy descent) fails is halved from the last accepted
     state: the parameter and the state are that state's, not the failed solve's start or end
     (which a later bisection would take for a stable state, and a restart would not have)."""
-    from leafshell.meshing.rectangle import LEFT, RIGHT, rectangle
-    from leafshell.shell import Clamped, EdgeMoment, Material, ShellProblem
     from leafshell.solve.arclength import ArclengthStepper
     from leafshell.solve.natural import NaturalStepper
 
-    L, b, t, E = 12.0, 1.0, 0.1, 1.2e6  # the README's strip, rolled by an end moment
-    mesh, edges = rectangle((0.0, 0.0), (L, b), 24, 2)
-    m_circle = 2 * np.pi * E * (b * t**3 / 12) / L
-    prob = ShellProblem(mesh, material=Material(t, E, 0.0), model="naghdi", facet_tags=edges,
-                        conditions=[Clamped(LEFT)], loads=[EdgeMoment(RIGHT, axis=(0.0, -1.0, 0.0), moment=m_circle / b)])
+    prob = rolled_strip()
     # three Newton iterations and a two-iteration descent cannot take the first, long step
     opts = ContinuationOptions(step=0.5, max_step=0.5, newton_max_it=3 if method == "natural" else 5,
                                descent_max_it=2, stability=False,
@@ -128,17 +135,9 @@ def test_tangent_reuse_solves_the_predictor_with_the_last_newton_factor():
     factorisation is then a Newton iteration's, none is added per step, and the end state is
     the same within Newton's tolerance. On this strip the lagged tangent is 0.2 % off, so the
     steps differ a little (one more, 64 factorisations against 68)."""
-    from leafshell.meshing.rectangle import LEFT, RIGHT, rectangle
-    from leafshell.shell import Clamped, EdgeMoment, Material, ShellProblem
-
-    L, b, t, E = 12.0, 1.0, 0.1, 1.2e6  # the README's strip, rolled by an end moment
-    m_circle = 2 * np.pi * E * (b * t**3 / 12) / L
     runs = {}
     for reuse in (True, False):
-        mesh, edges = rectangle((0.0, 0.0), (L, b), 24, 2)
-        prob = ShellProblem(mesh, material=Material(t, E, 0.0), model="naghdi", facet_tags=edges,
-                            conditions=[Clamped(LEFT)],
-                            loads=[EdgeMoment(RIGHT, axis=(0.0, -1.0, 0.0), moment=m_circle / b)])
+        prob = rolled_strip()
         opts = ContinuationOptions(step=0.1, max_step=0.2, target_its=5, stability=False, switch=False,
                                    progress=False, tangent_reuse=reuse)
         cont = Continuation(prob, prob.load_factor, options=opts, name="M")
@@ -162,17 +161,9 @@ def test_tangent_reuse_survives_a_restart(tmp_path, monkeypatch):
     factors there (the converged state's own factor gives tangents 0.2 % off on this strip,
     and other steps)."""
     from leafshell import kill_points
-    from leafshell.meshing.rectangle import LEFT, RIGHT, rectangle
-    from leafshell.shell import Clamped, EdgeMoment, Material, ShellProblem
-
-    L, b, t, E = 12.0, 1.0, 0.1, 1.2e6
-    m_circle = 2 * np.pi * E * (b * t**3 / 12) / L
 
     def follow(folder, restart=False):
-        mesh, edges = rectangle((0.0, 0.0), (L, b), 24, 2)
-        prob = ShellProblem(mesh, material=Material(t, E, 0.0), model="naghdi", facet_tags=edges,
-                            conditions=[Clamped(LEFT)],
-                            loads=[EdgeMoment(RIGHT, axis=(0.0, -1.0, 0.0), moment=m_circle / b)])
+        prob = rolled_strip()
         opts = ContinuationOptions(step=0.1, max_step=0.2, target_its=5, stability=False, switch=False,
                                    progress=False, checkpoint_dir=str(folder))
         path = Continuation(prob, prob.load_factor, options=opts, name="M").run(0.5, restart=restart)

@@ -262,8 +262,8 @@ class Continuation:
                 "hessian_diag": self.hessian.diag}
         extra = {}
         self.stepper.save(meta, extra)
-        here = self.problem.comm.allreduce(bool(np.array_equal(state, self.problem.q.x.array)), op=MPI.LAND)
-        if here and self._tangent_factor_valid():
+        if self._tangent_factor_valid() and self.problem.comm.allreduce(
+                bool(np.array_equal(state, self.problem.q.x.array)), op=MPI.LAND):
             extra["tangent_iterate"] = self.hessian.factored_state  # restart: the same tangent
         if then is not None:
             meta["then"] = {"action": then.action, "args": then.args, "parameter": then.parameter,
@@ -328,11 +328,10 @@ class Continuation:
 
     def _restore_tangent_factor(self, iterate):
         """Factor at a checkpoint's last Newton iterate, as the uninterrupted run had it."""
-        q = self.problem.q
-        state = q.x.array.copy()
-        q.x.array[:] = iterate
+        state = self.problem.q.x.array.copy()
+        self.set_state(self.value, iterate)
         self.hessian.factor()
-        q.x.array[:] = state
+        self.set_state(self.value, state)
         self._solved = (self.problem.state_key(), self.hessian.factor_key)
 
     def descend_at(self, value, q_start):
