@@ -9,7 +9,7 @@ else
 PY := $(LEAFSHELL_PYTHON)
 SETUP :=
 endif
-MPIEXEC ?= $(shell $(PY) -c 'from leafshell.mpi_launch import mpiexec_command as m; print(m(2)[0])' 2>/dev/null || echo mpiexec)
+MPIEXEC ?= $(shell $(PY) -c 'from leafshell.runtime.mpi_launch import mpiexec_command as m; print(m(2)[0])' 2>/dev/null || echo mpiexec)
 export OMPI_ALLOW_RUN_AS_ROOT ?= 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM ?= 1
 PYTEST_FLAGS ?= -q -p no:cacheprovider

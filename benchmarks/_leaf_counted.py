@@ -21,7 +21,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from leafshell.leaf import config as lc
-from leafshell.leaf.run import run_leaf
+from leafshell.leaf import run_leaf
 
 EVENTS = ("MatLUFactorNum", "MatCholFctrNum")
 

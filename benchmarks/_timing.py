@@ -24,9 +24,9 @@ def newton_pieces(problem, repeat=3, hessian=None) -> dict:
     refactorisation (numeric, the symbolic analysis kept, as every refactorisation of a run)
     and the triangular solves; 'iteration' is their sum; 'jacobian action' is one Krylov
     product of Newton on the lagged factor (the action form assembled)."""
-    from leafshell.compat import function_vector
-    from leafshell.solve.newton import _JacobianAction
-    from leafshell.solve.stability import Hessian, _factor
+    from leafshell.runtime import function_vector
+    from leafshell.solve import JacobianAction
+    from leafshell.solve import Hessian, setup_factor
 
     comm = problem.comm
     h = hessian or Hessian(problem)
@@ -42,9 +42,9 @@ def newton_pieces(problem, repeat=3, hessian=None) -> dict:
 
     def refactor():
         h.A.setDiagonal(diag)  # the same values, a new state for PETSc: a numeric refactorisation
-        _factor(h.ksp, h.A)
+        setup_factor(h.ksp, h.A)
 
-    action = _JacobianAction(problem, h)
+    action = JacobianAction(problem, h)
     action.point = problem.q.x.array.copy()
     y = x.duplicate()
     out = {"residual assembly": timed(lambda: problem.assemble_residual(b), repeat, comm),
@@ -66,7 +66,7 @@ def jacobian_split(problem, repeat=3) -> dict:
     facets, interior facets, vertices) into the Hessian's matrix, at the current state."""
     import ufl
 
-    from leafshell.compat import assemble_matrix, dolfinx, jit_options, petsc_matrix
+    from leafshell.runtime import assemble_matrix, dolfinx, jit_options, petsc_matrix
 
     comm = problem.comm
     J = problem._jacobian_ufl

@@ -33,10 +33,10 @@ from pathlib import Path
 import leafshell  # noqa: F401
 from mpi4py import MPI
 
-from leafshell.io.tables import write_csv
+from leafshell.io import write_csv
 from leafshell.leaf import config as lc
-from leafshell.leaf.run import run_leaf
-from leafshell.solve.factor_clock import FactorClock
+from leafshell.leaf import run_leaf
+from leafshell.solve import FactorClock
 
 HERE = Path(__file__).resolve().parent
 STATIONS = (0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09)
@@ -47,9 +47,9 @@ END_MEASURES = ("eps0_c", "energy", "kappa_x", "w_max_over_W", "fold_angle")
 def floor_seconds(summary, run_dir) -> float:
     """Seconds of one Hessian assembly + one LDL^T factorisation of the run's final state,
     times the accepted states: the floor of a continuation with a stability verdict per state."""
-    from leafshell.leaf.scenario import build_leaf
+    from leafshell.leaf import build_leaf
     from leafshell.solve import checkpoint
-    from leafshell.solve.stability import Hessian
+    from leafshell.solve import Hessian
 
     leaf = build_leaf(lc.load(Path(run_dir) / "config.toml"))
     checkpoint.load(run_dir, leaf.problem)
@@ -110,7 +110,7 @@ def _run_counted(checkout, out_dir, sets, timeout):
 
 
 def _stations(run_dir):
-    from leafshell.io.run_files import read_path
+    from leafshell.io import read_path
 
     p = read_path(run_dir)
     out = {}
@@ -169,7 +169,7 @@ def _plot_own(rows, png, summary, total, floor):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from leafshell.plot.curves import save_figure
+    from leafshell.plot import save_figure
 
     fig, ax = plt.subplots(figsize=(7, 3))
     kinds = [r["kind"] for r in rows]
@@ -193,7 +193,7 @@ def _plot_beside(rows, png):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from leafshell.plot.curves import save_figure
+    from leafshell.plot import save_figure
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(9, 3))
     x = range(len(rows))

@@ -22,7 +22,7 @@ import leafshell  # noqa: F401
 import numpy as np
 from mpi4py import MPI
 
-from leafshell.solve.load_loop import load_loop
+from leafshell.solve import load_loop
 from leafshell.verify import semicylinder
 
 from _timing import newton_pieces  # noqa: E402  (benchmarks/_timing.py)
@@ -70,7 +70,7 @@ def main():
         fits[key] = float(np.polyfit(np.log(dofs), np.log([r[key] for r in rows]), 1)[0])
         print(f"fitted exponent of {key} against dofs: {fits[key]:.2f}")
     if args.ranks_compare:
-        from leafshell.mpi_launch import mpi_env, mpiexec_command
+        from leafshell.runtime import mpi_env, mpiexec_command
 
         res = {}
         for n_ranks in (1, 2):

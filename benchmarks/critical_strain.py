@@ -25,9 +25,9 @@ import leafshell  # noqa: F401  (FEniCSx import order)
 import numpy as np
 from mpi4py import MPI
 
-from leafshell.leaf.config import LeafConfig, apply_overrides, from_dict, validate
-from leafshell.io.tables import write_csv
-from leafshell.leaf.critical import critical_strain
+from leafshell.leaf import LeafConfig, apply_overrides, from_dict, validate
+from leafshell.io import write_csv
+from leafshell.leaf.studies import critical_strain
 
 FIG3 = dict(W=10.0, L=20.0, h=0.075, R=0.25, E_l=30.0, E_v=1000.0, nu=0.48)
 R_OVER_H = FIG3["R"] / FIG3["h"]

@@ -2,7 +2,7 @@
 
 The paper predicts lambda ~ h^(2/3) eps0^(-1/2) W^(1/3) for the waves along a folded leaf's
 free edge (0.9 to 2.3 mm at eps0 = 0.1 over the thicknesses below). Each leaf is L/W = 2
-with the paper's cylinder as a rod (leafshell.leaf.paper.paper_rod) at B_v/B_l = 1000, which
+with the paper's cylinder as a rod (leafshell.leaf.studies.paper.paper_rod) at B_v/B_l = 1000, which
 folds from h/W = 5e-3 up (docs/reproduction.md, Fig. 6 beyond the paper's grid), its edge
 cells 0.15 mm (H_EDGE: at least 6 per predicted wave) and its surface sampled on 161 points
 along x (8 per predicted wave at the thinnest), to eps0 = 0.1. Every path state classified
@@ -12,7 +12,7 @@ fit log lambda = c + p log h + q log eps0 over them (paper: p = 2/3, q = -1/2).
 
     mpiexec -n 2 python benchmarks/edge_waves.py [--out results/edge_waves] [--thickness ...]
 
-A task farm (leafshell.sweep, one rank per leaf), resumable: rerun to continue. Writes
+A task farm (leafshell.leaf.sweep, one rank per leaf), resumable: rerun to continue. Writes
 OUT/edge_waves.csv (one row per wavy state), OUT/edge_waves_fit.json and OUT/edge_waves.png
 (lambda against eps0 for each h/W, beside the paper's slope).
 """
@@ -28,11 +28,11 @@ import numpy as np
 import leafshell  # noqa: F401  (FEniCSx import order)
 from mpi4py import MPI
 
-from leafshell.io.tables import write_csv
-from leafshell.leaf.config import LeafConfig, validate
-from leafshell.leaf.paper import paper_rod
-from leafshell.leaf.resolution import edge_wavelength
-from leafshell.sweep import Sweep, run_sweep
+from leafshell.io import write_csv
+from leafshell.leaf import LeafConfig, validate
+from leafshell.leaf.studies import paper_rod
+from leafshell.leaf import edge_wavelength
+from leafshell.leaf import Sweep, run_sweep
 
 THICKNESS = (5e-3, 1e-2, 2e-2)  # h/W
 RATIO = 1000.0  # B_v/B_l
@@ -58,7 +58,7 @@ def sweep(out: Path, thickness) -> Sweep:
 
 def wavy_states(rows, out: Path) -> list[dict]:
     """One row per folded-wavy state with >= MIN_WAVES waves of every finished point."""
-    from leafshell.io.run_files import read_path
+    from leafshell.io import read_path
 
     table = []
     for r in rows:

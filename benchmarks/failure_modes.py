@@ -55,9 +55,9 @@ def penalty():
     unstable and no bifurcation can be located (eps0_c NaN)."""
     import dataclasses
 
-    from leafshell.leaf.critical import critical_strain
-    from leafshell.leaf.scenario import build_leaf
-    from leafshell.solve.stability import Hessian
+    from leafshell.leaf.studies import critical_strain
+    from leafshell.leaf import build_leaf
+    from leafshell.solve import Hessian
 
     rows = []
     for alpha in (0.3, 1.0, 3.0, 10.0, 30.0, 100.0):
@@ -82,16 +82,16 @@ def penalty():
 
 
 def _fold_leaf():
-    from leafshell.leaf.paper import coarse_leaf, cylinder_ratios, matched_strip
+    from leafshell.leaf.studies import coarse_leaf, cylinder_ratios, matched_strip
 
     base = coarse_leaf(R=0.5, eps0_max=0.03)
     return matched_strip(base, *cylinder_ratios(2.5, 1e-2))
 
 
 def _follow(cfg, **options):
-    from leafshell.leaf.scenario import build_leaf
-    from leafshell.leaf.options import continuation_options
-    from leafshell.solve.continuation import Continuation
+    from leafshell.leaf import build_leaf
+    from leafshell.leaf import continuation_options
+    from leafshell.solve import Continuation
 
     leaf = build_leaf(cfg)
     t0 = time.perf_counter()
@@ -106,7 +106,7 @@ def _follow(cfg, **options):
 
 
 def no_stability_check():
-    from leafshell.solve.stability import Hessian
+    from leafshell.solve import Hessian
 
     cfg = _fold_leaf()
     out = {}

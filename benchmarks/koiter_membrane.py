@@ -25,14 +25,14 @@ import leafshell  # noqa: F401  (FEniCSx import order)
 import numpy as np
 from mpi4py import MPI
 
-from leafshell.io.tables import write_csv
-from leafshell.plot.curves import save_figure
-from leafshell.shell.models.interior_penalty import default_penalty
-from leafshell.shell.probe import evaluate, interpolate_vector
-from leafshell.solve.load_loop import load_loop
-from leafshell.solve.newton import NotConverged
+from leafshell.io import write_csv
+from leafshell.plot import save_figure
+from leafshell.shell import default_penalty
+from leafshell.shell import evaluate, interpolate_vector
+from leafshell.solve import load_loop
+from leafshell.solve import NotConverged
 from leafshell.verify import semicylinder
-from leafshell.verify.at_rest import at_rest
+from leafshell.verify import check_at_rest as at_rest
 
 FIELDS = ("model", "degree", "membrane", "penalty", "n", "dofs", "negative_at_rest", "converged", "w", "rel_error",
           "seconds")

@@ -32,8 +32,8 @@ from pathlib import Path
 import leafshell  # noqa: F401
 from mpi4py import MPI
 
-from leafshell.sweep import run_leaves
-from leafshell.io.tables import write_csv
+from leafshell.leaf import run_leaves
+from leafshell.io import write_csv
 from leafshell.leaf import config as lc
 
 LEVELS = {"stretched8": ["vein_cell_aspect=8"], "stretched4": ["vein_cell_aspect=4"],
@@ -67,7 +67,7 @@ def _family(mode: str) -> str:
 
 
 def plot(rows, png, reference):
-    from leafshell.plot.curves import save_figure
+    from leafshell.plot import save_figure
     import matplotlib
 
     matplotlib.use("Agg")

@@ -10,7 +10,7 @@ wide as the paper's cylinder (2R = 0.05 W at B_v/B_l = 123).
     python benchmarks/midvein_joint.py [--out results/midvein_joint] [--thickness 1e-2]
         [--ratios 30 100] [--joint-stiffness 1] [--ranks-per-run 1]
 
-A task farm (leafshell.sweep), resumable: rerun to continue; OUT/sweep.csv grows as points
+A task farm (leafshell.leaf.sweep), resumable: rerun to continue; OUT/sweep.csv grows as points
 finish; OUT/midvein_joint.png shows every final shape. Exit 0 when every point ends stable.
 """
 
@@ -22,9 +22,9 @@ from pathlib import Path
 import leafshell  # noqa: F401  (FEniCSx import order)
 from mpi4py import MPI
 
-from leafshell.leaf.config import LeafConfig
-from leafshell.leaf.paper import paper_midvein
-from leafshell.sweep import Sweep, run_sweep
+from leafshell.leaf import LeafConfig
+from leafshell.leaf.studies import paper_midvein
+from leafshell.leaf import Sweep, run_sweep
 
 KEYS = ("h", "strip_thickness", "strip_modulus", "midvein_joint", "joint_stiffness")
 EPS0_MAX = 0.1

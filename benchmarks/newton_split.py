@@ -22,8 +22,8 @@ import leafshell  # noqa: F401
 from mpi4py import MPI
 
 from leafshell.leaf import config as lc
-from leafshell.leaf.scenario import build_leaf
-from leafshell.solve.newton import NewtonSolver
+from leafshell.leaf import build_leaf
+from leafshell.solve import NewtonSolver
 
 from _timing import jacobian_split, newton_pieces, timed  # noqa: E402  (benchmarks/_timing.py)
 

@@ -10,7 +10,7 @@ Then the thinnest corner (h/W = 1e-3, both ends of B_v/B_l) on a second mesh lev
 cell size halved) against the first: eps0_c within 2 %, and the same mode of the lowest-energy
 stable state each level has. Two paths can end in different stable states (at the thin, soft
 corner a C-curl and an S-curl within 0.5 % in energy), so each level's end state is carried
-onto the other level's mesh and relaxed there (leafshell.leaf.carry); each level then knows
+onto the other level's mesh and relaxed there (leafshell.leaf.studies.remesh); each level then knows
 both states, and the lower one's mode is compared. Written to OUT/two_levels.csv and
 OUT/two_levels.png; --level3 adds a third level (cells halved again: both end states relaxed
 there, eps0_c bisected there).
@@ -22,7 +22,7 @@ there, eps0_c bisected there).
 
 --set KEY=VALUE (repeatable) changes a leaf option of every point (not the grid's own keys).
 
-A task farm (leafshell.sweep, one rank per leaf), resumable: rerun to continue.
+A task farm (leafshell.leaf.sweep, one rank per leaf), resumable: rerun to continue.
 """
 
 from __future__ import annotations
@@ -36,10 +36,10 @@ import leafshell  # noqa: F401  (FEniCSx import order)
 from mpi4py import MPI
 
 from leafshell.errors import UserError
-from leafshell.io.tables import write_csv
-from leafshell.leaf.config import LeafConfig, apply_overrides, from_dict, override_keys, validate
-from leafshell.leaf.paper import paper_midvein
-from leafshell.sweep import Sweep, run_sweep
+from leafshell.io import write_csv
+from leafshell.leaf import LeafConfig, apply_overrides, from_dict, override_keys, validate
+from leafshell.leaf.studies import paper_midvein
+from leafshell.leaf import Sweep, run_sweep
 
 RATIOS = (0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
 THICKNESS = (1e-3, 2.5e-3, 5e-3, 1e-2)
@@ -72,7 +72,7 @@ def base(sets=()) -> dict:
 
 def final_deflection(run_dir) -> float | None:
     """max |u_z| of the run's last state (path.h5), None without one."""
-    from leafshell.io.run_files import read_path
+    from leafshell.io import read_path
 
     try:
         p = read_path(run_dir)
@@ -101,11 +101,11 @@ def level_pairs(rows, pts, thin) -> list:
 def two_levels(ratio, r1, r2, out: Path, comm, say, level3=None) -> tuple:
     """The two-level check at one B_v/B_l: eps0_c within LEVEL_RTOL, and the same mode of the
     lowest-energy stable state each level has (its own path's end state, or the other level's
-    carried onto its mesh and relaxed there: leafshell.leaf.carry). ``level3``: None, or the
+    carried onto its mesh and relaxed there: leafshell.leaf.studies.remesh). ``level3``: None, or the
     LeafConfig of a third level, on which both end states are relaxed and eps0_c is bisected
     (its mode joins the check). Returns (met, csv rows)."""
-    from leafshell.leaf.carry import carry, carry_onto
-    from leafshell.leaf.critical import critical_strain
+    from leafshell.leaf.studies import carry, carry_onto
+    from leafshell.leaf.studies import critical_strain
 
     runs = {1: r1, 2: r2}
 
@@ -167,13 +167,13 @@ def tile_levels(pairs, out: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from leafshell.plot.figure_panels import image
+    from leafshell.plot import figure_panels
 
     fig, axes = plt.subplots(len(pairs), 2, figsize=(8, 2.9 * len(pairs)), squeeze=False)
     for (ratio, *runs), row in zip(pairs, axes):
         for lv, (r, ax) in enumerate(zip(runs, row), start=1):
             png = out / r["run"] / "shape_final.png"
-            image(ax, png if png.exists() else None,
+            figure_panels.image(ax, png if png.exists() else None,
                   f"B_v/B_l {ratio:g}, level {lv} ({r['dofs']} dofs): {r['mode']}, kappa_x {r['kappa_x']:.3f}/mm")
     fig.tight_layout()
     png = out / "two_levels.png"
@@ -188,7 +188,7 @@ def plot(rows, png):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from leafshell.plot.phase_diagram import STYLE
+    from leafshell.plot import MODE_STYLE as STYLE
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4))
     by_h = {}

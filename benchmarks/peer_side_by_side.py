@@ -33,8 +33,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-from leafshell.io.tables import write_csv
-from leafshell.verify.semicylinder import P_MAX
+from leafshell.io import write_csv
+from leafshell.verify import semicylinder
 from work_precision import W_REF  # benchmarks/work_precision.py
 
 HERE = Path(__file__).resolve().parent
@@ -75,7 +75,7 @@ def peer_variant(source: str, steps: int) -> str:
     cells, None for all, as a fourth argument) brought up to date. ValueError when the demo
     no longer has the two load lines this relies on."""
     out = source
-    for pattern, value in ((r"^PS_diff = [0-9.eE+-]+$", f"PS_diff = {P_MAX / steps!r}"),
+    for pattern, value in ((r"^PS_diff = [0-9.eE+-]+$", f"PS_diff = {semicylinder.P_MAX / steps!r}"),
                            (r"^n_step = \d+$", f"n_step = {steps}")):
         out, n = re.subn(pattern, value, out, count=1, flags=re.M)
         if n != 1:
@@ -174,7 +174,7 @@ def plot(table, peers, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from leafshell.plot.curves import save_figure
+    from leafshell.plot import save_figure
 
     fig, ax = plt.subplots(figsize=(10, 3.6))
     names = [t["variant"] for t in table]
@@ -186,7 +186,7 @@ def plot(table, peers, path):
                 va="center", fontsize=8)
     ax.invert_yaxis()
     ax.set_xlabel("wall seconds (median of the warm runs, side by side)")
-    ax.set_title(f"clamped semi-cylinder 20x20, naghdi, w(P = {P_MAX:g}) against {W_REF}", fontsize=10)
+    ax.set_title(f"clamped semi-cylinder 20x20, naghdi, w(P = {semicylinder.P_MAX:g}) against {W_REF}", fontsize=10)
     ax.set_xlim(0, 1.45 * max(secs))
     fig.tight_layout()
     save_figure(fig, path)

@@ -1,13 +1,13 @@
 """The midvein as a rod (midvein = rod) against the resolved strip.
 
-Prints, on the Fig. 3 leaf (eps0 to 0.02), eps0_c (leafshell.leaf.critical.critical_strain)
+Prints, on the Fig. 3 leaf (eps0 to 0.02), eps0_c (leafshell.leaf.studies.critical.critical_strain)
 of: the rod on the default mesh and two refinements; the cylinder-equivalent strip (2R wide)
 on two meshes; strips of the same EA and EI but narrower (2R/2, 2R/4); the rod with vertex
 penalties 5, 100, 1000 and without its vertex terms; the rod for R = 0.05 ... 0.35 on one
 mesh. Then, on the coarse rod leaf of tests/test_rod_leaf.py (h/W = 1e-2, R = 0.5,
 B_v/B_l = 1963), kappa_x, w_max/W and the fold angle (lamina halves |y| > R for every
 model) at eps0 = 0.02 and 0.03 of the rod and of strips 2R, R, R/2 wide with the rod's EA
-and EI (leafshell.leaf.shape_at), each against the rod, and the strips' differences
+and EI (leafshell.leaf.studies.stations), each against the rod, and the strips' differences
 extrapolated linearly in the width to zero.
 
     python benchmarks/rod_midvein.py [--quick | --post]
@@ -24,8 +24,8 @@ import time
 import leafshell  # noqa: F401  (FEniCSx import order)
 from mpi4py import MPI
 
-from leafshell.leaf.config import LeafConfig, validate
-from leafshell.leaf.critical import critical_strain
+from leafshell.leaf import LeafConfig, validate
+from leafshell.leaf.studies import critical_strain
 
 
 def say(*a):
@@ -79,8 +79,8 @@ POST_KEYS = ("kappa_x", "w_max_over_W", "fold_angle")
 
 
 def post_buckling_rows():
-    from leafshell.leaf.paper import coarse_leaf
-    from leafshell.leaf.shape_at import shape_at
+    from leafshell.leaf.studies import coarse_leaf
+    from leafshell.leaf.studies import shape_at
 
     R = 0.5
     base = dict(R=R, vein_cell_aspect=4.0, bisect_rtol=1e-3, eps0_max=POST_STATIONS[-1])

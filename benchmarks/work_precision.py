@@ -28,10 +28,10 @@ from pathlib import Path
 import leafshell  # noqa: F401
 import numpy as np
 
-from leafshell.shell.probe import evaluate, interpolate_vector
-from leafshell.shell.transfer import transfer_state
-from leafshell.solve.continuation import Continuation, ContinuationOptions
-from leafshell.solve.newton import NewtonSolver
+from leafshell.shell import evaluate, interpolate_vector
+from leafshell.shell import transfer_state
+from leafshell.solve import Continuation, ContinuationOptions
+from leafshell.solve import NewtonSolver
 from leafshell.verify import cantilever, semicylinder
 
 W_REF = 1.71505
@@ -165,7 +165,7 @@ def main():
         ax.grid(True, which="both", alpha=0.3)
         ax.legend()
     fig.tight_layout()
-    from leafshell.plot.curves import save_figure
+    from leafshell.plot import save_figure
 
     save_figure(fig, out / "work_precision.png")
     print(f"wrote {out / 'work_precision.csv'}, {out / 'work_precision.png'}")

@@ -4,7 +4,7 @@ Every demo has a coarse mode (``--coarse``: small meshes and short paths, run by
 asserting the figure's qualitative result) and a full mode (the figure's parameters). Leaves
 run one after the other on the whole communicator (so ``mpiexec -n N python demos/...``
 works); a leaf whose folder already holds a summary written with the same configuration is
-not run again, so an interrupted demo resumes (leafshell.sweep.run_leaves).
+not run again, so an interrupted demo resumes (leafshell.leaf.sweep.run_leaves).
 """
 
 from __future__ import annotations

@@ -22,8 +22,8 @@ import leafshell  # noqa: F401  (orders the FEniCSx imports)
 import numpy as np
 from mpi4py import MPI
 
-from leafshell.shell.probe import evaluate, interpolate_vector
-from leafshell.solve.load_loop import load_loop
+from leafshell.shell import evaluate, interpolate_vector
+from leafshell.solve import load_loop
 from leafshell.verify import cantilever as case
 
 

@@ -4,7 +4,7 @@
 fragrans, S-curled: soft midvein, a longer leaf (L/W = 3, which the paper finds favours the
 S), S imperfection; (iii) Plumeria obtusa, folded: stiff midvein; (iv) Excoecaria
 cochinchinensis, folded with wavy edges: stiffer midvein, thinner lamina. Midveins are
-strips (full: width 0.05 W; coarse: 0.2 W) with the paper's cylinder stiffness (leafshell.leaf.paper.paper_midvein).
+strips (full: width 0.05 W; coarse: 0.2 W) with the paper's cylinder stiffness (leafshell.leaf.studies.paper.paper_midvein).
 
     python demos/fig1d_four_leaves.py [--out results/fig1d]   # full: h/W = 5e-3 (iv: 2.5e-3), eps0 = 0.1
     python demos/fig1d_four_leaves.py --coarse                 # h/W = 1e-2, eps0 = 0.02
@@ -20,10 +20,10 @@ from pathlib import Path
 import leafshell  # noqa: F401  (orders the FEniCSx imports)
 from mpi4py import MPI
 
-from leafshell.leaf.config import LeafConfig, validate
-from leafshell.leaf.paper import coarse_leaf, paper_midvein
+from leafshell.leaf import LeafConfig, validate
+from leafshell.leaf.studies import coarse_leaf, paper_midvein
 from _support import Checks, finish, main_exit, parser
-from leafshell.sweep import run_leaves
+from leafshell.leaf import run_leaves
 
 #          name                          B_v/B_l  L/W  seed  h/W scale
 SPECIES = (("i_Gardenia_C", 0.3, 2.0, "C", 1.0),
@@ -55,7 +55,7 @@ def main(argv=None) -> int:
     if comm.rank == 0:
         from matplotlib.figure import Figure
 
-        from leafshell.io.run_files import read_path
+        from leafshell.io import read_path
         from leafshell.plot import figure_panels as fp
 
         fig = Figure(figsize=(16, 4.2), layout="constrained")

@@ -25,10 +25,10 @@ import leafshell  # noqa: F401  (orders the FEniCSx imports)
 import numpy as np
 from mpi4py import MPI
 
-from leafshell.leaf.config import LeafConfig, validate
-from leafshell.leaf.paper import coarse_leaf, with_ratio
+from leafshell.leaf import LeafConfig, validate
+from leafshell.leaf.studies import coarse_leaf, with_ratio
 from _support import Checks, finish, main_exit, parser
-from leafshell.sweep import run_leaves
+from leafshell.leaf import run_leaves
 
 FIG3_RATIO = 290.9  # B_v/B_l of the paper's Fig. 3 leaf
 STRAINS = (0.02, 0.04, 0.06, 0.08, 0.10)
@@ -45,8 +45,8 @@ def config(coarse: bool):
 
 
 def fields_at(data, cfg, surface):
-    from leafshell.analysis.strain import membrane_fields
-    from leafshell.leaf.physics import equivalent_strip
+    from leafshell.analysis import membrane_fields
+    from leafshell.leaf import equivalent_strip
 
     E_vein = cfg.strip_modulus if cfg.midvein == "strip" else equivalent_strip(cfg.R, cfg.E_v)[1]
     return membrane_fields(data["x"], data["y"], surface["X"], eps0=surface["parameter"], R=cfg.R,
@@ -58,7 +58,7 @@ def figure(out: Path, cfg, summary, strains) -> dict:
     import matplotlib
     from matplotlib.figure import Figure
 
-    from leafshell.io.run_files import read_path
+    from leafshell.io import read_path
     from leafshell.plot import figure_panels as fp
 
     data = read_path(out / "leaf")

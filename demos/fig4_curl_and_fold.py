@@ -14,7 +14,7 @@ mesh), first step 1e-5 (below eps0_c). Edge waves of the paper's
 lambda ~ h^(2/3) eps0^(-1/2) W^(1/3) (0.3-0.7 mm here) are shorter than these 1 mm cells:
 the full mode shows the curl and the fold, not the waves. Coarse mode keeps R/h and E_v/E_l but at h/W = 1e-2
 (so B_v/B_l = 0.196 and 123), the cylinders replaced by strips of width 0.2 W with the same
-bending AND stretching stiffness relative to the lamina (leafshell.leaf.paper.matched_strip),
+bending AND stretching stiffness relative to the lamina (leafshell.leaf.studies.paper.matched_strip),
 runs to eps0 = 2 % and asserts: both buckle and end stable, the soft midvein curls (C- or
 S-curl), the stiff one folds, with the larger fold angle.
 Writes fig4.png and one run folder per leaf under --out.
@@ -27,10 +27,10 @@ from pathlib import Path
 import leafshell  # noqa: F401  (orders the FEniCSx imports)
 from mpi4py import MPI
 
-from leafshell.leaf.config import LeafConfig, validate
-from leafshell.leaf.paper import E_L, coarse_leaf, cylinder_ratios, matched_strip
+from leafshell.leaf import LeafConfig, validate
+from leafshell.leaf.studies import E_L, coarse_leaf, cylinder_ratios, matched_strip
 from _support import Checks, finish, main_exit, parser
-from leafshell.sweep import run_leaves
+from leafshell.leaf import run_leaves
 
 CURL_RH, FOLD_RH, H_OVER_W, COARSE_H_OVER_W = 0.5, 2.5, 1e-3, 1e-2
 STRAINS = (0.01, 0.02, 0.06, 0.10)
@@ -54,7 +54,7 @@ def cases(coarse: bool) -> dict:
 def figure(out, summaries, strains) -> None:
     from matplotlib.figure import Figure
 
-    from leafshell.io.run_files import read_path
+    from leafshell.io import read_path
     from leafshell.plot import figure_panels as fp
 
     fig = Figure(figsize=(4 * len(strains) + 2, 10), layout="constrained")

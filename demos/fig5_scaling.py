@@ -26,11 +26,11 @@ import leafshell  # noqa: F401  (orders the FEniCSx imports)
 import numpy as np
 from mpi4py import MPI
 
-from leafshell.leaf.config import LeafConfig, validate
-from leafshell.leaf.paper import coarse_leaf, with_ratio
+from leafshell.leaf import LeafConfig, validate
+from leafshell.leaf.studies import coarse_leaf, with_ratio
 from _support import Checks, finish, main_exit, parser
-from leafshell.sweep import run_leaves
-from leafshell.io.tables import write_csv
+from leafshell.leaf import run_leaves
+from leafshell.io import write_csv
 
 W, L = 10.0, 20.0
 R_OVER_H = 0.5  # the paper's Fig. 5C-D midvein: a rod (midvein = rod), whatever the mesh
@@ -66,7 +66,7 @@ def main(argv=None) -> int:
     out = Path(args.out)
     stiff, thick = cases(args.coarse)
     runs = run_leaves({**thick, **stiff}, out, comm=comm, progress=not args.quiet)  # C-D first
-    from leafshell.io.run_files import read_path
+    from leafshell.io import read_path
 
     paths = {name: read_path(out / name) for name in runs}
     rows = []

@@ -3,10 +3,10 @@
 Each point is a leaf (L/W = 2) shrunk to eps0 = 0.1 and classified (flat, C-curl, S-curl,
 folded, folded-wavy; leafshell.analysis.classify). The paper varies B_v/B_l through the
 midvein radius at E_v/E_l = 1000/30; in full mode every midvein is that cylinder as a rod
-(midvein = rod, leafshell.leaf.paper.paper_rod: radius, axial, bending and torsional
+(midvein = rod, leafshell.leaf.studies.paper.paper_rod: radius, axial, bending and torsional
 stiffness of the cylinder on the centre line), so one mesh serves every point; the first
 step is 0.01 h/W (below every eps0_c). Coarse mode puts the cylinder's stiffness on a strip
-(leafshell.leaf.paper.paper_midvein).
+(leafshell.leaf.studies.paper.paper_midvein).
 
     mpiexec -n 2 python demos/fig6_phase_diagram.py [--ranks-per-run 1] [--out results/fig6]
     python demos/fig6_phase_diagram.py --coarse
@@ -28,12 +28,12 @@ from pathlib import Path
 import leafshell  # noqa: F401  (orders the FEniCSx imports)
 from mpi4py import MPI
 
-from leafshell.leaf.config import LeafConfig, validate
-from leafshell.leaf.paper import coarse_leaf, paper_midvein, paper_rod
-from leafshell.analysis.boundary import phase_boundary
-from leafshell.io.tables import write_csv
+from leafshell.leaf import LeafConfig, validate
+from leafshell.leaf.studies import coarse_leaf, paper_midvein, paper_rod
+from leafshell.analysis import phase_boundary
+from leafshell.io import write_csv
 from _support import Checks, finish, main_exit, parser
-from leafshell.sweep import Sweep, finished_rows, run_sweep
+from leafshell.leaf import Sweep, finished_rows, run_sweep
 
 RATIOS = (0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
 THICKNESS = (1e-3, 2.5e-3, 5e-3, 1e-2)
@@ -100,7 +100,7 @@ def main(argv=None) -> int:
     out = Path(args.out)
     rows = run_sweep(sweep(args.coarse, out, args.ranks_per_run, args.ratios, args.thickness), comm=comm, progress=not args.quiet)
     if comm.rank == 0:
-        from leafshell.plot.phase_diagram import plot_phase_diagram
+        from leafshell.plot import plot_phase_diagram
 
         drawn = rows + [r for d in args.merge for r in finished_rows(d)]
         for r in drawn:

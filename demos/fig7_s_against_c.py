@@ -4,7 +4,7 @@ Each leaf (L/W = 2) gets a geometric imperfection (a stress-free reference surfa
 S shape, amplitude h, and is shrunk to eps0 = 0.05; the total elastic energy E (N mm)
 of both is compared as the midvein stiffens. The paper varies R (and, on one curve, E_v); here
 the midvein is the strip of width 0.05 W carrying the paper's cylinder stiffness of each
-B_v/B_l (leafshell.leaf.paper.paper_midvein), and the E_v curve scales a cylinder of
+B_v/B_l (leafshell.leaf.studies.paper.paper_midvein), and the E_v curve scales a cylinder of
 R/W = 0.025 (E_v varied).
 
     python demos/fig7_s_against_c.py [--out results/fig7]   # full
@@ -32,11 +32,11 @@ import leafshell  # noqa: F401  (orders the FEniCSx imports)
 import numpy as np
 from mpi4py import MPI
 
-from leafshell.leaf.config import LeafConfig, validate
-from leafshell.leaf.paper import coarse_leaf, paper_midvein, with_ratio
+from leafshell.leaf import LeafConfig, validate
+from leafshell.leaf.studies import coarse_leaf, paper_midvein, with_ratio
 from _support import Checks, finish, main_exit, parser
-from leafshell.sweep import run_leaves
-from leafshell.io.tables import write_csv
+from leafshell.leaf import run_leaves
+from leafshell.io import write_csv
 
 RATIOS = (0.1, 0.3, 1.0, 3.0, 10.0, 30.0)
 # each leaf must stay on its seed's branch: no branch switch, and a failed step is halved

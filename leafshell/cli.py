@@ -111,7 +111,7 @@ def _run(args) -> int:
 def _sweep(args) -> int:
     from mpi4py import MPI
 
-    from leafshell import sweep
+    from leafshell.leaf import sweep
     from leafshell.errors import EXIT_FAILED, agree
 
     sw = agree(MPI.COMM_WORLD, sweep.load, args.sweep_file)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 
 def main() -> int:
-    from leafshell.compat import versions
+    from leafshell.runtime.compat import versions
 
     v = versions()
     width = max(map(len, v))

@@ -106,7 +106,7 @@ CASES = (
 
 def python_env() -> dict:
     """Environment of the runs: this checkout's leafshell first; Open MPI allowed as root."""
-    from leafshell.mpi_launch import mpi_env
+    from leafshell.runtime.mpi_launch import mpi_env
 
     env = mpi_env()
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [env.get("PYTHONPATH")])])
@@ -116,7 +116,7 @@ def python_env() -> dict:
 
 def leafshell(argv, cwd, ranks=1, env=None):
     """Run ``leafshell argv`` in ``cwd`` (a CompletedProcess; TimeoutExpired if it hangs)."""
-    from leafshell.mpi_launch import mpiexec_command
+    from leafshell.runtime.mpi_launch import mpiexec_command
 
     cmd = [sys.executable, "-m", "leafshell", *argv]
     if ranks > 1:

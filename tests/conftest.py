@@ -6,7 +6,7 @@ from pathlib import Path
 import leafshell  # noqa: F401  (orders the FEniCSx imports)
 import pytest
 
-from leafshell.mpi_launch import mpi_env, mpiexec_command
+from leafshell.runtime.mpi_launch import mpi_env, mpiexec_command
 
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -4,9 +4,9 @@ import numpy as np
 import ufl
 from mpi4py import MPI
 
-from leafshell import compat
-from leafshell.compat import dolfinx
-from leafshell.geometry import EDGE, INTERFACE
+from leafshell.runtime import compat
+from leafshell.runtime.compat import dolfinx
+from leafshell.leaf.geometry import EDGE, INTERFACE
 
 W, L, R, H = 10.0, 20.0, 0.25, 0.5  # the paper's leaf; h_lamina = H
 

@@ -72,7 +72,7 @@ def test_plain_newton_stays_flat_on_the_unstable_branch():
 
 
 def test_critical_strain_alone_matches_the_followed_path(followed):
-    from leafshell.leaf.critical import critical_strain
+    from leafshell.leaf.studies.critical import critical_strain
 
     cfg, leaf, path = followed
     r = critical_strain(cfg)
@@ -160,7 +160,7 @@ def test_tangent_reuse_survives_a_restart(tmp_path, monkeypatch):
     the uninterrupted run: the checkpoint holds the last Newton iterate, and the resumed run
     factors there (the converged state's own factor gives tangents 0.2 % off on this strip,
     and other steps)."""
-    from leafshell import kill_points
+    from leafshell.runtime import kill_points
 
     def follow(folder, restart=False):
         prob = rolled_strip()

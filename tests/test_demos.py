@@ -57,7 +57,7 @@ def test_full_mode_configurations_are_valid(tmp_path):
     sweep = load("fig6_phase_diagram").sweep(False, tmp_path, 1)
     assert len(sweep.runs) == 24
     configs += [cfg for _, cfg, _ in sweep.runs]
-    from leafshell.geometry.leaf_mesh import leaf_spec
+    from leafshell.leaf.geometry.leaf_mesh import leaf_spec
     from leafshell.leaf.scenario import mesh_arguments
 
     for c in configs:  # the mesh parameters pass the checks gmsh would otherwise trip over

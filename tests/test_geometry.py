@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from leafshell.compat import dolfinx
-from leafshell.geometry import EDGE, INTERFACE, LAMINA, MIDVEIN, leaf_mesh, ovate_outline
-from leafshell.geometry.outline import chord_through, perimeter, signed_area
+from leafshell.runtime.compat import dolfinx
+from leafshell.leaf.geometry import EDGE, INTERFACE, LAMINA, MIDVEIN, leaf_mesh, ovate_outline
+from leafshell.leaf.geometry.outline import chord_through, perimeter, signed_area
 
 from leaf_mesh_helpers import H, L, R, W, area, edge_length, interface_length
 

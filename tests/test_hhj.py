@@ -12,7 +12,7 @@ import pytest
 import ufl
 
 import leafshell  # noqa: F401  (FEniCSx import order)
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 from leafshell.meshing.rectangle import rectangle
 from leafshell.shell import Clamped, Material, ReferenceSurface, ShellProblem
 from leafshell.shell.models import hhj
@@ -227,7 +227,7 @@ def test_energy_split_is_the_energy_at_equilibrium():
 def test_relaxation_follows_the_target_metric():
     # the multipliers' block depends on abar through psi*: after the target changes (a Constant,
     # as the leaf's shrinkage), a relaxation must use the new block (the tau residual vanishes)
-    from leafshell.compat import dolfinx as dfx
+    from leafshell.runtime.compat import dolfinx as dfx
     from leafshell.shell.state_fields import random_state
     from leafshell.solve.saddle import multiplier_dofs
 

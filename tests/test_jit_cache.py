@@ -1,4 +1,4 @@
-"""A compile killed half-way leaves a lock in the form cache (leafshell.jit_cache): the next
+"""A compile killed half-way leaves a lock in the form cache (leafshell.runtime.jit_cache): the next
 process must compile the form again instead of waiting for a mark that never comes."""
 
 import os
@@ -8,8 +8,8 @@ import pytest
 import ufl
 
 import leafshell  # noqa: F401  (FEniCSx import order)
-from leafshell.compat import dolfinx, jit_options
-from leafshell.jit_cache import STALE_AFTER, clear_stale_locks
+from leafshell.runtime.compat import dolfinx, jit_options
+from leafshell.runtime.jit_cache import STALE_AFTER, clear_stale_locks
 from leafshell.meshing.rectangle import rectangle
 
 

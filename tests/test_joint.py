@@ -4,7 +4,7 @@ spring across its middle, against the exact kinked arc; the refusals."""
 import numpy as np
 import pytest
 
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 from leafshell.meshing.rectangle import LEFT, RIGHT, rectangle
 from leafshell.shell import Clamped, EdgeMoment, Material, ShellProblem
 from leafshell.shell.joint import Joint
@@ -96,7 +96,7 @@ def test_a_hinged_leaf_costs_only_its_spring_to_flap_and_is_coercive_at_rest():
     # no stretching, no bending in the cells, the spring's k delta^2 / 2 per unit length of
     # the line (exact in P2); the rigid joint charges its interior penalty instead. A ridge
     # along the leaf, kinked on facets off the joint, costs the same with either joint.
-    from leafshell.leaf.paper import coarse_leaf
+    from leafshell.leaf.studies.paper import coarse_leaf
     from leafshell.leaf.scenario import build_leaf, midvein_joint
 
     delta = 0.3
@@ -133,7 +133,7 @@ def test_a_hinged_leaf_costs_only_its_spring_to_flap_and_is_coercive_at_rest():
     (dict(midvein="rod"), "midvein_joint"), (dict(model="naghdi"), "midvein_joint"),
     (dict(joint_stiffness=0.0), "joint_stiffness")])
 def test_a_hinged_joint_refuses_what_it_cannot_carry(changes, key):
-    from leafshell.leaf.paper import coarse_leaf
+    from leafshell.leaf.studies.paper import coarse_leaf
 
     with pytest.raises(ValueError, match=f"config: {key}"):
         coarse_leaf(midvein_joint="hinged", **changes)

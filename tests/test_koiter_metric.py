@@ -12,7 +12,7 @@ import pytest
 import ufl
 
 import leafshell  # noqa: F401  (FEniCSx import order)
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 from leafshell.meshing.rectangle import BOTTOM, LEFT, RIGHT, TOP, rectangle
 from leafshell.shell import Clamped, Material, Pressure, ReferenceSurface, ShellProblem
 from leafshell.shell.probe import evaluate, interpolate_vector

@@ -163,7 +163,7 @@ def test_cli_reports_bad_input_and_writes_nothing(tmp_path):
 
 
 def test_mesh_too_coarse_for_the_strip_is_refused(tmp_path):
-    from leafshell.geometry.leaf_mesh import leaf_spec
+    from leafshell.leaf.geometry.leaf_mesh import leaf_spec
 
     with pytest.raises(ValueError, match="too coarse"):
         leaf_spec(W=10, L=20, R=0.25, h_lamina=1.0, h_vein=0.3)

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from leafshell.geometry import MIDVEIN, leaf_mesh, leaf_spec, ovate_outline
-from leafshell.geometry.outline import as_polygon, chord_through, contains_point, self_intersections, signed_area
+from leafshell.leaf.geometry import MIDVEIN, leaf_mesh, leaf_spec, ovate_outline
+from leafshell.leaf.geometry.outline import as_polygon, chord_through, contains_point, self_intersections, signed_area
 
 from leaf_mesh_helpers import H, L, R, W, area
 
@@ -24,7 +24,7 @@ from leaf_mesh_helpers import H, L, R, W, area
 def test_gmsh_failure_is_raised_on_every_rank(monkeypatch):
     import gmsh
 
-    module = sys.modules["leafshell.geometry.leaf_mesh"]
+    module = sys.modules["leafshell.leaf.geometry.leaf_mesh"]
 
     def fail(spec):
         raise RuntimeError("no luck")

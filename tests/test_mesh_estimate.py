@@ -9,7 +9,7 @@ import leafshell  # noqa: F401  (orders the FEniCSx imports)
 import pytest
 from mpi4py import MPI
 
-from leafshell.geometry.outline import ovate_outline
+from leafshell.leaf.geometry.outline import ovate_outline
 from leafshell.leaf import config as lc
 from leafshell.leaf.mesh_estimate import estimate_dofs
 
@@ -29,8 +29,8 @@ LEAVES = {
 
 
 def real_dofs(c) -> int:
-    from leafshell.compat import dolfinx
-    from leafshell.geometry.leaf_mesh import leaf_mesh
+    from leafshell.runtime.compat import dolfinx
+    from leafshell.leaf.geometry.leaf_mesh import leaf_mesh
     from leafshell.leaf.scenario import mesh_arguments, model_options
     from leafshell.shell.models import get_model
 

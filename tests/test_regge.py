@@ -13,7 +13,7 @@ import pytest
 import ufl
 
 import leafshell  # noqa: F401  (FEniCSx import order)
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 from leafshell.meshing.rectangle import rectangle
 from leafshell.shell import Material, ReferenceSurface, ShellProblem
 from leafshell.shell.models.regge import reference_coordinates, regge_metric

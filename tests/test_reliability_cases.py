@@ -37,7 +37,7 @@ def test_case(case, finished, tmp_path):
         assert outcome["written"] == "nothing"
         lines = [ln for ln in outcome["stderr"].splitlines() if ln.strip() and not ln.startswith(("usage:", " "))]
         assert len(lines) == 1, outcome["stderr"]  # one line (argparse adds its usage above it)
-    from leafshell.compat import has_adios2
+    from leafshell.runtime.compat import has_adios2
 
     if has_adios2():  # the table lists displacement.bp (without ADIOS2 it is displacement.xdmf)
         assert cases.row(case, outcome) in DOC.read_text(), \

@@ -18,11 +18,11 @@ from leafshell.io.run_files import read_path
 # the coarse leaf to eps0 = 0.04; Newton capped at 8 iterations, so a long step on the buckled
 # branch is reached by energy descent: start, steps, bisect, switch, steps, descent, steps
 ARGS = ["--set", "R=0.5", "--set", "h_lamina=2.0", "--set", "eps0_max=0.04", "--set", "newton_max_it=8", "--quiet"]
-KILL = "LEAFSHELL_KILL_AT"  # the test-only hook of leafshell.kill_points
+KILL = "LEAFSHELL_KILL_AT"  # the test-only hook of leafshell.runtime.kill_points
 
 
 def leafshell_run(out, *extra, kill_at=None, args=ARGS, ranks=1):
-    from leafshell.mpi_launch import mpi_env, mpiexec_command
+    from leafshell.runtime.mpi_launch import mpi_env, mpiexec_command
 
     env = {k: v for k, v in mpi_env().items() if k != KILL}
     if kill_at:
@@ -132,7 +132,7 @@ def test_raising_eps0_max_continues_like_a_station(tmp_path):
 
 
 def test_kill_hook_is_inert_without_the_variable(monkeypatch):
-    from leafshell import kill_points
+    from leafshell.runtime import kill_points
 
     monkeypatch.delenv(KILL, raising=False)
     kill_points.reached("checkpoint:0")  # returns: nothing happens

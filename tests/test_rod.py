@@ -4,7 +4,7 @@ the exact arc, its vertex terms against C0 hinges, the unloaded state's inertia.
 import numpy as np
 import pytest
 
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 from leafshell.meshing.rectangle import rectangle
 from leafshell.shell import Material, ShellProblem
 from leafshell.shell.conditions import FreeFloating

@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from leafshell.leaf.paper import coarse_leaf
+from leafshell.leaf.studies.paper import coarse_leaf
 from leafshell.leaf.config import from_dict
-from leafshell.leaf.critical import critical_strain
+from leafshell.leaf.studies.critical import critical_strain
 from leafshell.leaf.mesh_estimate import estimate_dofs
 from leafshell.leaf.scenario import build_leaf
-from leafshell.leaf.shape_at import shape_at
+from leafshell.leaf.studies.stations import shape_at
 
 R_ROD = 0.5  # B_v/B_l = 1963 on the coarse leaf (h/W = 1e-2)
 MEASURES = ("kappa_x", "w_max_over_W", "fold_angle")

@@ -178,7 +178,7 @@ def shared_dir():
 def _displacement(comm):
     import dolfinx
 
-    from leafshell import compat
+    from leafshell.runtime import compat
 
     mesh = dolfinx.mesh.create_unit_square(comm, 4, 4)
     u = dolfinx.fem.Function(compat.lagrange_vector_space(mesh, 2, 3), name="displacement")
@@ -213,7 +213,7 @@ def test_vtx_written(shared_dir):
 
 @SERIAL
 def test_xdmf_fallback(tmp_path, monkeypatch):
-    from leafshell import compat
+    from leafshell.runtime import compat
 
     monkeypatch.setattr(compat, "has_adios2", lambda: False)
     u = _displacement(MPI.COMM_SELF)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import ufl
 
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 from leafshell.meshing.rectangle import rectangle
 from leafshell.shell import Material, ShellProblem
 

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from leafshell import sweep
+from leafshell.leaf import sweep
 
 SWEEP = """
 [sweep]
@@ -102,7 +102,7 @@ def test_killed_sweep_resumes_its_point_from_the_checkpoint(tmp_path):
     cut = tmp_path / "cut"
     cut.mkdir()
     sweep_file = write(cut, text=SWEEP.format(out=cut / "out"))
-    env = dict(os.environ, LEAFSHELL_KILL_AT="checkpoint:1")  # test-only hook (leafshell.kill_points)
+    env = dict(os.environ, LEAFSHELL_KILL_AT="checkpoint:1")  # test-only hook (leafshell.runtime.kill_points)
     res = subprocess.run([sys.executable, "-m", "leafshell", "sweep", str(sweep_file), "--quiet"], env=env,
                          capture_output=True, text=True, timeout=600)
     assert res.returncode == -9, res.stderr

@@ -4,7 +4,7 @@ switch just past it, then grow its steps from that scale."""
 
 import pytest
 
-from leafshell.leaf.paper import coarse_leaf, paper_midvein
+from leafshell.leaf.studies.paper import coarse_leaf, paper_midvein
 from leafshell.leaf.options import continuation_options
 from leafshell.leaf.resolution import critical_strain_estimate
 from leafshell.leaf.scenario import build_leaf

@@ -7,7 +7,7 @@ from dataclasses import replace
 import pytest
 
 from leafshell.leaf.config import validate
-from leafshell.leaf.paper import coarse_leaf, paper_midvein
+from leafshell.leaf.studies.paper import coarse_leaf, paper_midvein
 from leafshell.leaf.options import continuation_options
 from leafshell.leaf.scenario import build_leaf
 from leafshell.solve.continuation import Continuation

@@ -138,7 +138,7 @@ def test_at_rest_check_of_a_free_body_sees_real_negative_directions():
     from leafshell.shell import Material, ReferenceSurface, ShellProblem
     from leafshell.verify.at_rest import at_rest
 
-    from leafshell.compat import dolfinx
+    from leafshell.runtime.compat import dolfinx
 
     mesh, _ = rectangle((-0.5, 0.0), (0.5, 1.0), 4, 4)
     zero = ufl.as_matrix([[0.0, 0.0], [0.0, 0.0]])

@@ -6,13 +6,16 @@ frame of :func:`rigid_align`, and :func:`classify` names the mode
 (flat, C-curl, S-curl, folded, folded-wavy; rules in :func:`mode_table`).
 """
 
+from .boundary import Boundary, phase_boundary
 from .classify import MODES, Thresholds, classify, mode_table
 from .measures import (CentrelineFit, SurfaceSample, Waviness, centreline_curvature,
                        curvature_sign_changes, edge_profile, edge_waviness, fold_angle,
                        measure_all, rigid_align, w_max_cross_section, w_max_overall)
+from .strain import MembraneFields, membrane_fields
 
 __all__ = [
     "SurfaceSample", "CentrelineFit", "Waviness", "Thresholds", "MODES", "rigid_align",
     "w_max_cross_section", "w_max_overall", "centreline_curvature", "curvature_sign_changes",
     "edge_profile", "fold_angle", "edge_waviness", "measure_all", "classify", "mode_table",
+    "Boundary", "phase_boundary", "MembraneFields", "membrane_fields",
 ]

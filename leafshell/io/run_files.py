@@ -285,7 +285,7 @@ class RunFiles:
         ``write_vtx``. Without ADIOS2 in dolfinx, writes ``displacement.xdmf`` instead with
         the functions interpolated to P1 (``vtx_note`` says so, and a warning is issued).
         """
-        from leafshell import compat
+        from leafshell.runtime import compat
 
         if self._vtx is not None or self._xdmf is not None:
             raise RuntimeError("field output already open")

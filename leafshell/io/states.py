@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 from leafshell.errors import agree
 from leafshell.io import atomic
 

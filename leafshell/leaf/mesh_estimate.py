@@ -119,7 +119,7 @@ def entity_dofs(model: str, options: dict) -> tuple[int, int, int]:
 def estimate_dofs(config) -> int:
     """Estimated number of unknowns of the leaf run ``config`` (no gmsh call).
     Raises ValueError (from geometry.leaf_spec) for a leaf that cannot be meshed as asked."""
-    from leafshell.geometry.spec import leaf_spec
+    from leafshell.leaf.geometry.spec import leaf_spec
     from leafshell.leaf.scenario import mesh_arguments, model_options
 
     spec = leaf_spec(**mesh_arguments(config))

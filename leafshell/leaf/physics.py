@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import ufl
 
-from leafshell.compat import dolfinx
-from leafshell.geometry.spec import LAMINA, MIDVEIN
+from leafshell.runtime.compat import dolfinx
+from leafshell.leaf.geometry.spec import LAMINA, MIDVEIN
 from leafshell.shell import fields
 from leafshell.shell.material import Material
 from leafshell.shell.tensors import curvature, metric, unit_normal

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from mpi4py import MPI
 
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 
 CRITICAL_PREFACTOR = 80.0  # eps0_c / (h/W)^2 of the Fig. 3 leaf (4.6e-3 at h/W = 7.5e-3)
 CELLS_PER_WAVE = 4.0
@@ -70,7 +70,7 @@ class Resolution:
 
 def mesh_resolution(leaf) -> Resolution:
     """Resolution of a built leaf (leafshell.leaf.scenario.Leaf) on its own mesh; collective."""
-    from leafshell.geometry.spec import EDGE
+    from leafshell.leaf.geometry.spec import EDGE
 
     c, lm = leaf.config, leaf.mesh
     eps = max(c.eps0_max, critical_strain_estimate(c.h, lm.W))

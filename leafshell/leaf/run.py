@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from leafshell import kill_points
+from leafshell.runtime import kill_points
 from leafshell.analysis import SurfaceSample, classify, measure_all
 from leafshell.errors import ComputationFailed, on_rank0
 from leafshell.io import states
@@ -36,7 +36,7 @@ class SurfaceSampler:
     (phi0 includes a geometric imperfection, if any)."""
 
     def __init__(self, leaf, nx, ny):
-        from leafshell.compat import dolfinx, expression
+        from leafshell.runtime.compat import dolfinx, expression
 
         c = leaf.config
         lm = leaf.mesh

@@ -6,9 +6,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from leafshell.geometry.leaf_mesh import leaf_mesh
-from leafshell.geometry.line_mesh import line_mesh
-from leafshell.geometry.spec import LAMINA, MIDVEIN
+from leafshell.leaf.geometry.leaf_mesh import leaf_mesh
+from leafshell.leaf.geometry.line_mesh import line_mesh
+from leafshell.leaf.geometry.spec import LAMINA, MIDVEIN
 from leafshell.leaf.config import LeafConfig
 from leafshell.leaf.physics import leaf_physics, leaf_rod, stiffness_ratio, strip_stiffness_ratio
 from leafshell.shell import ReferenceSurface, ShellProblem
@@ -155,7 +155,7 @@ def seed_field(leaf: Leaf, kind: str, eps0: float):
     eps0 are reset to zero afterwards); otherwise seed_shape."""
     from mpi4py import MPI
 
-    from leafshell.compat import dolfinx, expression
+    from leafshell.runtime.compat import dolfinx, expression
 
     c, prob = leaf.config, leaf.problem
     S = dolfinx.fem.functionspace(leaf.mesh.mesh, ("Lagrange", 2))
@@ -186,7 +186,7 @@ def seed_field(leaf: Leaf, kind: str, eps0: float):
 
 def apply_seed(leaf: Leaf, shape, amplitude: float):
     """Add amplitude * shape (a scalar Function, mm) to u_z of the state; Dirichlet dofs kept."""
-    from leafshell.compat import dolfinx, expression
+    from leafshell.runtime.compat import dolfinx, expression
 
     prob = leaf.problem
     Sz = prob.model.displacement_subspace(prob.V, 2)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from mpi4py import MPI
 
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 
 LEFT, RIGHT, BOTTOM, TOP = 1, 2, 3, 4
 

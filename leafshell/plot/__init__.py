@@ -1,10 +1,14 @@
-"""Pictures of a run: rendered shapes (pyvista), curves and edge profiles (matplotlib).
+"""Pictures of a run: rendered shapes (pyvista), curves and edge profiles, phase diagrams (matplotlib).
 
 All functions here are serial: call them on one rank only.
 """
 
-from .curves import plot_curves, plot_edge_profiles
+from . import figure_panels
+from .curves import plot_curves, plot_edge_profiles, save_figure
+from .phase_diagram import STYLE as MODE_STYLE
+from .phase_diagram import plot_phase_diagram
 from .render import can_render, render_surface
 from .run_plots import plot_run
 
-__all__ = ["render_surface", "can_render", "plot_curves", "plot_edge_profiles", "plot_run"]
+__all__ = ["render_surface", "can_render", "plot_curves", "plot_edge_profiles", "plot_run", "save_figure",
+           "plot_phase_diagram", "MODE_STYLE", "figure_panels"]

@@ -11,7 +11,7 @@ import numbers
 import numpy as np
 import ufl
 
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 
 
 def as_field(value, mesh, cell_tags=None, *, name="field"):

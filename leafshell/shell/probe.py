@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from leafshell.compat import dolfinx, expression
+from leafshell.runtime.compat import dolfinx, expression
 
 
 def evaluate(u, points, *, outside="raise") -> np.ndarray:

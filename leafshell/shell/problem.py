@@ -15,8 +15,8 @@ import ufl
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from leafshell.compat import dolfinx
-from leafshell.compat import jit_options as compat_jit_options
+from leafshell.runtime.compat import dolfinx
+from leafshell.runtime.compat import jit_options as compat_jit_options
 from leafshell.shell import fields
 from leafshell.shell.loads import EdgeForce, EdgeMoment, PointForce, Pressure, RodMoment, SurfaceForce
 from leafshell.shell.material import Material
@@ -54,7 +54,7 @@ class ShellProblem(SupportsMixin):
         region_names: {cell tag: name} for :meth:`energies` (default 'region<tag>').
         conditions: boundary conditions (leafshell.shell.conditions).
         loads: loads (leafshell.shell.loads), each scaled by ``load_factor``.
-        jit_options: overrides of the form-compiler options (leafshell.compat.jit_options).
+        jit_options: overrides of the form-compiler options (leafshell.runtime.compat.jit_options).
         rod: a leafshell.shell.rod.Rod tied to the shell along its line (koiter, fvk), its energy
             reported as the region 'midvein'; its facets are added to ``facet_tags``.
         joint: a leafshell.shell.joint.Joint (koiter, fvk; needs ``cell_tags``): the facets between
@@ -371,7 +371,7 @@ class ShellProblem(SupportsMixin):
         Returns:
             The vector (force units), Dirichlet rows not touched. The caller destroys it.
         """
-        from leafshell.compat import petsc_vector
+        from leafshell.runtime.compat import petsc_vector
 
         b = petsc_vector(self.residual_form) if b is None else b
         with b.localForm() as bl:

@@ -187,7 +187,7 @@ def _point(mesh, weight):
 
 def _stiffness(mesh, value):
     """A number as a Constant (changing it never recompiles), a UFL field (e.g. a taper) as is."""
-    from leafshell.compat import dolfinx
+    from leafshell.runtime.compat import dolfinx
 
     if isinstance(value, (int, float)):
         return dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(float(value)))

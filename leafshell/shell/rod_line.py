@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from mpi4py import MPI
 
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 from leafshell.shell import fields
 
 ROD_LINE, ROD_FAN = 11, 12

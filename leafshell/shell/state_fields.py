@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 
 
 def interpolate_state(problem, values, layout=None):

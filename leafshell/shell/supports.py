@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from mpi4py import MPI
 
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 from leafshell.shell.conditions import Clamped, FixedComponents, FreeFloating, SimplySupported, Symmetry
 from leafshell.shell.loads import PointForce
 
@@ -70,7 +70,7 @@ class SupportsMixin:
     def _size(self) -> float:
         """The mesh's bounding-box diagonal (collective; computed once)."""
         if not hasattr(self, "_mesh_size"):
-            from leafshell.solve.newton import mesh_size
+            from leafshell.meshing.extent import mesh_size
 
             self._mesh_size = mesh_size(self.mesh)
         return self._mesh_size

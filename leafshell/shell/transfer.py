@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from leafshell.compat import dolfinx
+from leafshell.runtime.compat import dolfinx
 
 
 def transfer_state(source, target) -> None:

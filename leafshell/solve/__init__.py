@@ -1,7 +1,20 @@
-"""Solvers: Newton for one state, continuation of a path over a parameter with stability checks."""
+"""Solvers: Newton for one state, continuation of a path over a parameter with a stability check at every state.
 
+:class:`NewtonSolver` solves one state (check ``NewtonResult.converged``; :class:`NotConverged`
+is raised where asked); :class:`Continuation` follows a parameter (a dolfinx Constant) and
+returns a :class:`Path` of :class:`StepRecord` with each state's stability; :class:`Hessian`
+assembles and factors (MUMPS LDL^T) the energy's Hessian and gives its inertia;
+:func:`load_loop` is a plain load stepping without stability checks.
+"""
+
+from leafshell.solve import checkpoint
 from leafshell.solve.continuation import Continuation, ContinuationError, ContinuationOptions, Path
-from leafshell.solve.newton import NewtonResult, NewtonSolver, NotConverged
+from leafshell.solve.factor_clock import FactorClock
+from leafshell.solve.load_loop import load_loop
+from leafshell.solve.newton import JacobianAction, NewtonResult, NewtonSolver, NotConverged
+from leafshell.solve.path import StepRecord
+from leafshell.solve.stability import Hessian, Inertia, setup_factor
 
-__all__ = ["Continuation", "ContinuationError", "ContinuationOptions", "NewtonResult", "NewtonSolver", "NotConverged",
-           "Path"]
+__all__ = ["Continuation", "ContinuationError", "ContinuationOptions", "Path", "StepRecord", "NewtonResult",
+           "NewtonSolver", "NotConverged", "JacobianAction", "Hessian", "Inertia", "setup_factor", "FactorClock",
+           "load_loop", "checkpoint"]

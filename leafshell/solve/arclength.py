@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from leafshell.compat import function_vector, petsc_vector
+from leafshell.runtime.compat import function_vector, petsc_vector
 from leafshell.solve.newton import NewtonResult, NotConverged
 from leafshell.solve.path import ContinuationError, step_factor
 

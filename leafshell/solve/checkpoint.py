@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from leafshell import kill_points
+from leafshell.runtime import kill_points
 from leafshell.errors import UserError, on_rank0
 from leafshell.io import states
 

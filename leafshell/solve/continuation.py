@@ -18,7 +18,8 @@ from leafshell.solve import checkpoint
 from leafshell.solve.arclength import ArclengthStepper
 from leafshell.solve.descent import minimize
 from leafshell.solve.natural import NaturalStepper
-from leafshell.solve.newton import NewtonSolver, NotConverged, mesh_size
+from leafshell.meshing.extent import mesh_size
+from leafshell.solve.newton import NewtonSolver, NotConverged
 from leafshell.solve.path import (ContinuationError, Decision, DiscretisationError, Path, StepRecord,
                                   max_deflection)
 from leafshell.solve.progress import Progress

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from petsc4py import PETSc
 
-from leafshell.compat import dolfinx, function_vector
+from leafshell.runtime.compat import dolfinx, function_vector
 
 
 @dataclass

@@ -8,7 +8,7 @@ solver package does them). Times are per rank; seconds() returns the largest ove
 
 Starting PETSc's logging is collective on PETSc's world communicator (it duplicates it): a
 task farm whose groups make clocks at different times must call start_logging() on every
-rank first (leafshell.sweep does), or a group that makes one while another waits deadlocks.
+rank first (leafshell.leaf.sweep does), or a group that makes one while another waits deadlocks.
 """
 
 from __future__ import annotations

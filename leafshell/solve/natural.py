@@ -122,7 +122,7 @@ class NaturalStepper:
     def tangent_q(self):
         """dq/dparameter = -H^-1 dR/dparameter at the current state (a full dof array), with the
         current factor; dR/dparameter by a central difference."""
-        from leafshell.compat import dolfinx
+        from leafshell.runtime.compat import dolfinx
 
         c = self.c
         prob, lam = c.problem, c.value

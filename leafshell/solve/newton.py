@@ -18,11 +18,10 @@ import math
 import weakref
 from dataclasses import dataclass
 
-import numpy as np
-from mpi4py import MPI
 from petsc4py import PETSc
 
-from leafshell.compat import apply_dirichlet, dolfinx, function_vector, petsc_vector
+from leafshell.meshing.extent import mesh_size
+from leafshell.runtime.compat import apply_dirichlet, dolfinx, function_vector, petsc_vector
 from leafshell.solve.direct import place_defaults, remove_placed
 
 UNLIMITED_DIVERGENCE = 1e30  # a divergence tolerance that never triggers (every PETSc version)
@@ -51,16 +50,6 @@ DEFAULTS = {
     "snes_max_it": 40,
     "snes_divergence_tolerance": UNLIMITED_DIVERGENCE,  # off: overshooting first iterates are normal on shells
 }
-
-
-def mesh_size(mesh) -> float:
-    """Diagonal of the mesh's bounding box (mesh units; collective)."""
-    x = mesh.geometry.x
-    lo = x.min(axis=0) if len(x) else np.full(x.shape[1], np.inf)
-    hi = x.max(axis=0) if len(x) else np.full(x.shape[1], -np.inf)
-    mesh.comm.Allreduce(MPI.IN_PLACE, lo, op=MPI.MIN)
-    mesh.comm.Allreduce(MPI.IN_PLACE, hi, op=MPI.MAX)
-    return float(np.linalg.norm(hi - lo))
 
 
 def _weak(method):
@@ -115,7 +104,7 @@ class _FactorPC:
         self.hessian.solve(x, y)
 
 
-class _JacobianAction:
+class JacobianAction:
     """PETSc python Mat: y = H(q) x by assembling the Jacobian's action form at the
     linearisation point (the iterate SNES last asked a Jacobian at), with the Hessian's
     Dirichlet rows and columns (its diagonal on the diagonal)."""
@@ -198,7 +187,7 @@ class NewtonSolver:
         ours = place_defaults(prefix, opts)
         self.snes.setFunction(_weak(self._residual), self.b)
         if reuse:
-            self.action = _JacobianAction(problem, self.hessian)
+            self.action = JacobianAction(problem, self.hessian)
             n = self.action.n
             self.J = PETSc.Mat().createPython(((n, None), (n, None)), self.action, comm=problem.comm)
             self.J.setUp()

@@ -19,7 +19,7 @@ import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from leafshell.compat import dolfinx, function_vector, petsc_vector
+from leafshell.runtime.compat import dolfinx, function_vector, petsc_vector
 
 
 def multiplier_dofs(problem) -> np.ndarray:

@@ -22,7 +22,7 @@ import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from leafshell.compat import assemble_matrix, dolfinx, petsc_matrix
+from leafshell.runtime.compat import assemble_matrix, dolfinx, petsc_matrix
 from leafshell.solve.direct import FACTOR_DEFAULTS, mumps_ksp
 
 
@@ -309,7 +309,7 @@ def factor_inertia(ksp, A, multipliers: int = 0) -> Inertia:
     multiplier block is negative definite; they are taken off the negative count, which is then
     the inertia of the reduced energy's Hessian (Haynsworth); fewer negative pivots than that
     raise FactorisationFailed (the block cannot have been negative definite)."""
-    F = _succeeded(ksp, A, _factor(ksp, A))
+    F = _succeeded(ksp, A, setup_factor(ksp, A))
     neg, zero, pos = (int(v) for v in F.getInertia())
     if neg < multipliers:
         raise FactorisationFailed(f"{neg} negative pivots, fewer than the {multipliers} multipliers")
@@ -337,7 +337,7 @@ def _succeeded(ksp, A, F):
     return F
 
 
-def _factor(ksp, A):
+def setup_factor(ksp, A):
     """Set up the KSP's factorisation of A; returns the factor matrix (check its INFOG(1))."""
     ksp.setOperators(A)
     pc = ksp.getPC()
@@ -364,7 +364,7 @@ def _factor_again(ksp, A, margin: int):
         pc = ksp.getPC()
         pc.setType("cholesky")
         pc.setFactorSolverType("mumps")
-        return _factor(ksp, A)
+        return setup_factor(ksp, A)
     finally:
         if before is None:
             db.delValue(key)

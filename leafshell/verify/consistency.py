@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 
-from leafshell.compat import dolfinx, petsc_matrix
+from leafshell.runtime.compat import dolfinx, petsc_matrix
 from leafshell.meshing.rectangle import LEFT, rectangle
 from leafshell.shell import Clamped, Material, ReferenceSurface, ShellProblem
 from leafshell.shell.state_fields import random_multipliers, random_state

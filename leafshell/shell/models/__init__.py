@@ -9,6 +9,8 @@ from leafshell.shell.models.naghdi import NaghdiModel
 
 MODELS = {"naghdi": NaghdiModel, "koiter": KoiterModel, "fvk": FvKModel,
           "koiter-hhj": partial(KoiterModel, bending="hhj", membrane="blend")}
+#: the model names, the one list that the command line, the options and the verification use
+MODEL_NAMES = tuple(MODELS)
 
 
 def get_model(name: str):

@@ -46,7 +46,7 @@ def moment_scale(mesh, E, h):
     """The mean of E h over the parameter domain (force / length), as a Constant: the scale of
     the moment unknown. One number for the whole shell, so that m = scale tau keeps the
     normal-normal continuity of tau where E or h jump (a midvein strip). Collective."""
-    from leafshell.compat import dolfinx, jit_options
+    from leafshell.runtime.compat import dolfinx, jit_options
 
     dx = ufl.dx(domain=mesh, metadata={"quadrature_degree": 2})
     opts = jit_options(comm=mesh.comm)
@@ -93,7 +93,7 @@ def free_moment_facets(mesh, facet_tags, conditions, loads=()) -> np.ndarray:
     whose rotation a condition holds (m_nn multiplies the slope there) and those carrying an
     EdgeMoment (m_nn free: the moment's work on the edge's rotation makes m_nn = M there, a
     natural condition)."""
-    from leafshell.compat import dolfinx
+    from leafshell.runtime.compat import dolfinx
     from leafshell.shell.loads import EdgeMoment
 
     fdim = mesh.topology.dim - 1
@@ -108,7 +108,7 @@ def free_moment_facets(mesh, facet_tags, conditions, loads=()) -> np.ndarray:
 
 def moment_dirichlet(V, mesh, facet_tags, conditions, loads=()):
     """Dirichlet conditions m_nn = 0 on the free-moment edges (on the moment sub-space V.sub(1))."""
-    from leafshell.compat import dolfinx
+    from leafshell.runtime.compat import dolfinx
 
     S = V.sub(1)
     C = S.collapse()[0]

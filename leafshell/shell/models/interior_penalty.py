@@ -79,7 +79,7 @@ def boundary_terms(ctx, M, slope, alpha, degree, tag):
 
 def penalty_constant(mesh, value: float):
     """The penalty as a dolfinx Constant, so that changing it never recompiles the forms."""
-    from leafshell.compat import dolfinx
+    from leafshell.runtime.compat import dolfinx
 
     if not value > 0:
         raise ValueError(f"interior-penalty parameter must be positive, got {value}")

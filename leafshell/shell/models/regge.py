@@ -75,7 +75,7 @@ MINV = _interpolation_matrix()
 
 def reference_coordinates(mesh):
     """Discontinuous P1 2-vector field equal to the reference-cell coordinate X in every cell."""
-    from leafshell.compat import dolfinx
+    from leafshell.runtime.compat import dolfinx
 
     check_mesh(mesh)
     V = dolfinx.fem.functionspace(mesh, ("Discontinuous Lagrange", 1, (2,)))
@@ -107,7 +107,7 @@ def _reference_slope(ctx, reference, d):
 
 def check_mesh(mesh):
     """ValueError unless ``mesh`` is of affine triangles (the exact Taylor step needs both)."""
-    from leafshell.compat import dolfinx, geometry_degree
+    from leafshell.runtime.compat import dolfinx, geometry_degree
 
     degree = geometry_degree(mesh)
     if mesh.topology.cell_type != dolfinx.mesh.CellType.triangle or degree != 1:

@@ -137,14 +137,14 @@ def jit_options(comm=None, **overrides) -> dict:
     a cluster's home directory, never hands one their kernels); LEAFSHELL_PORTABLE_KERNELS=1
     keeps dolfinx's portable defaults. A long timeout: another process compiling the same form
     (a sweep's other group) holds its lock while it does; the locks a killed compile left
-    behind are cleared first (leafshell.jit_cache), by rank 0 of ``comm`` (the rank that
+    behind are cleared first (leafshell.runtime.jit_cache), by rank 0 of ``comm`` (the rank that
     compiles) or, without a comm, by every caller."""
     import hashlib
     import os
     import platform
     from pathlib import Path
 
-    from leafshell.jit_cache import clear_stale_locks
+    from leafshell.runtime.jit_cache import clear_stale_locks
 
     opts = {"timeout": 1800}
     if os.environ.get("LEAFSHELL_PORTABLE_KERNELS", "") in ("", "0"):

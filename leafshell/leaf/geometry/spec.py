@@ -1,7 +1,7 @@
 """Leaf mesh parameters: the checked :class:`LeafSpec` built by :func:`leaf_spec`, and the tags.
 
 Region and facet tags, and the sizes of the mesh recipe, shared by the gmsh model
-(leafshell.geometry.gmsh_model) and the mesh (leafshell.geometry.leaf_mesh). Lengths are in
+(leafshell.leaf.geometry.gmsh_model) and the mesh (leafshell.leaf.geometry.leaf_mesh). Lengths are in
 the caller's unit. Parameters are checked here (ValueError), without any gmsh call.
 """
 
@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from leafshell.geometry import outline as poly
+from leafshell.leaf.geometry import outline as poly
 
 LAMINA, MIDVEIN = 1, 2  # cell tags
 EDGE, INTERFACE = 1, 2  # facet tags: outer boundary; lamina-midvein interface (interior facets)
@@ -21,7 +21,7 @@ SHAPES = ("rectangle", "ellipse")
 
 MESH_GRADING = 0.2  # increase of the mesh size per unit distance away from the midvein
 TIP_FLOOR = 0.25  # a tapered strip keeps its layers (and cell size ~ R(x)) while R(x) >= TIP_FLOOR * R_max
-_MIN_ACROSS = 4
+MIN_ACROSS = 4
 
 
 @dataclass(frozen=True)
@@ -152,7 +152,7 @@ def _vein_size(h_vein, h_lamina, r_max, n) -> float:
 
 
 def leaf_spec(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=None, taper=None, outline=None,
-              cells_across_vein=_MIN_ACROSS, order=1, mesh_grading=MESH_GRADING, vein_cell_aspect=1.0,
+              cells_across_vein=MIN_ACROSS, order=1, mesh_grading=MESH_GRADING, vein_cell_aspect=1.0,
               h_edge=None) -> LeafSpec:
     """Check the leaf parameters of :func:`leaf_mesh` and return them as a :class:`LeafSpec`. No gmsh call.
 
@@ -175,8 +175,8 @@ def leaf_spec(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
             shape='ellipse').
     """
     if isinstance(cells_across_vein, bool) or not isinstance(cells_across_vein, (int, np.integer)) \
-            or cells_across_vein < _MIN_ACROSS:
-        raise ValueError(f"cells_across_vein must be an integer >= {_MIN_ACROSS}, got {cells_across_vein!r}")
+            or cells_across_vein < MIN_ACROSS:
+        raise ValueError(f"cells_across_vein must be an integer >= {MIN_ACROSS}, got {cells_across_vein!r}")
     if order not in (1, 2):
         raise ValueError(f"order must be 1 or 2 (geometric order of the triangles), got {order!r}")
     shape, W, L, x_base, x_tip, pts = _frame(shape, W, L, outline)

@@ -15,9 +15,9 @@ from dataclasses import dataclass
 
 from mpi4py import MPI
 
-from leafshell.geometry.gmsh_model import _add_domain, _curves, _set_size_field, _split_regions, _stretch_vein_cells
-from leafshell.geometry.leaf_mesh import LeafMesh, _gmsh_to_dolfinx
-from leafshell.geometry.spec import EDGE, LAMINA, MESH_GRADING, leaf_spec
+from leafshell.leaf.geometry.gmsh_model import add_domain, curve_tags, set_size_field, split_regions, stretch_vein_cells
+from leafshell.leaf.geometry.leaf_mesh import LeafMesh, gmsh_to_dolfinx
+from leafshell.leaf.geometry.spec import EDGE, LAMINA, MESH_GRADING, leaf_spec
 
 SHAPES = ("rectangle", "ellipse")
 
@@ -27,7 +27,7 @@ def _tag_physical(surfaces: list[int]) -> None:
     import gmsh
 
     model = gmsh.model
-    outer = sorted(_curves(model.getBoundary([(2, t) for t in surfaces], combined=True, oriented=False)))
+    outer = sorted(curve_tags(model.getBoundary([(2, t) for t in surfaces], combined=True, oriented=False)))
     model.addPhysicalGroup(2, surfaces, LAMINA, name="lamina")
     model.addPhysicalGroup(1, outer, EDGE, name="edge")
 
@@ -43,15 +43,15 @@ def build_line_model(spec) -> None:
     """Build and mesh the leaf with its centre line in the current gmsh model (one rank)."""
     import gmsh
 
-    domain = _add_domain(spec)
-    lamina, band = _split_regions(spec, domain)
+    domain = add_domain(spec)
+    lamina, band = split_regions(spec, domain)
     _tag_physical(lamina + band)
     tol = 1e-6 * spec.R_max
-    h_edge = _stretch_vein_cells(spec, band, lambda t: "Right" if _touches_line(t, tol) else "Alternate")
+    h_edge = stretch_vein_cells(spec, band, lambda t: "Right" if _touches_line(t, tol) else "Alternate")
     if h_edge is None:
         raise ValueError("the layers along the rod's line could not be made structured (they must be four-sided "
                          "bands: a rectangle or an ellipse)")
-    _set_size_field(spec, band, h_edge)
+    set_size_field(spec, band, h_edge)
     gmsh.model.mesh.generate(2)
     if spec.order > 1:
         gmsh.model.mesh.setOrder(spec.order)
@@ -93,7 +93,7 @@ def line_mesh(*, W, L, band, shape="rectangle", h_lamina, cells_across_band=4, c
                          order=order, mesh_grading=mesh_grading, vein_cell_aspect=vein_cell_aspect,
                          h_edge=h_edge)
     try:
-        mesh, cell_tags, facet_tags = _gmsh_to_dolfinx(spec, comm, build_line_model)
+        mesh, cell_tags, facet_tags = gmsh_to_dolfinx(spec, comm, build_line_model)
     except RuntimeError as exc:
         if "could not be made structured" in str(exc):
             raise ValueError(str(exc).split(": ", 2)[-1]) from None

@@ -1,61 +1,21 @@
 """The gmsh model of a leaf: session, domain, lamina and midvein regions, tags and size fields.
 
-:func:`build_model` builds and meshes the leaf of a :class:`~leafshell.geometry.spec.LeafSpec`
-in the current gmsh model; :func:`_gmsh_session` provides that model with fixed, quiet options.
-The helpers are shared with leafshell.geometry.line_mesh.
+:func:`build_model` builds and meshes the leaf of a :class:`~leafshell.leaf.geometry.spec.LeafSpec`
+in the current gmsh model; :func:`leafshell.meshing.gmsh_session` provides that model with fixed, quiet options.
+The helpers are shared with leafshell.leaf.geometry.line_mesh.
 """
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
 
-from leafshell.geometry.spec import EDGE, INTERFACE, LAMINA, MIDVEIN, REGION_NAMES, TIP_FLOOR, LeafSpec
-from leafshell.geometry.strip import band_polygon, guide_polylines
-
-MESH_ALGORITHM = 6  # gmsh Frontal-Delaunay (triangles)
+from leafshell.leaf.geometry.spec import EDGE, INTERFACE, LAMINA, MIDVEIN, REGION_NAMES, TIP_FLOOR, LeafSpec
+from leafshell.leaf.geometry.strip import band_polygon, guide_polylines
 
 
-def _gmsh_options() -> dict:
-    verbose = os.environ.get("LEAFSHELL_GMSH_VERBOSE", "") == "1"
-    return {"General.Terminal": 1 if verbose else 0, "General.NumThreads": 1, "Mesh.MaxNumThreads2D": 1,
-            "Mesh.Algorithm": MESH_ALGORITHM, "Mesh.RandomSeed": 1, "Mesh.RecombineAll": 0,
-            "Mesh.MeshSizeFromPoints": 0, "Mesh.MeshSizeFromCurvature": 0, "Mesh.MeshSizeExtendFromBoundary": 0,
-            "Mesh.MeshSizeMin": 0, "Mesh.MeshSizeMax": 1e22, "Mesh.ElementOrder": 1}
 
 
-@contextlib.contextmanager
-def _gmsh_session(name: str):
-    """A fresh gmsh model with fixed, quiet options; restores gmsh's previous state afterwards.
-
-    Initialises gmsh (without reading user config files) unless it is already running, in
-    which case the caller's models and option values are left as they were.
-    """
-    import gmsh
-
-    owner = not gmsh.isInitialized()
-    if owner:
-        gmsh.initialize(readConfigFiles=False, interruptible=False)
-    options = _gmsh_options()
-    saved = {k: gmsh.option.getNumber(k) for k in options}
-    try:
-        for k, v in options.items():
-            gmsh.option.setNumber(k, v)
-        gmsh.model.add(name)
-        try:
-            yield gmsh.model
-        finally:
-            gmsh.model.remove()
-    finally:
-        if owner:
-            gmsh.finalize()
-        else:
-            for k, v in saved.items():
-                gmsh.option.setNumber(k, v)
-
-
-def _add_domain(spec: LeafSpec) -> int:
+def add_domain(spec: LeafSpec) -> int:
     """The outer surface (OCC tag)."""
     import gmsh
 
@@ -88,7 +48,7 @@ def _add_polyline(pts) -> list[tuple[int, int]]:
     return [(1, occ.addLine(points[i], points[i + 1])) for i in range(len(points) - 1)]
 
 
-def _split_regions(spec: LeafSpec, domain: int) -> tuple[list[int], list[int]]:
+def split_regions(spec: LeafSpec, domain: int) -> tuple[list[int], list[int]]:
     """Fragment the domain with the strip and its guide lines; returns (lamina, midvein) surfaces.
 
     The midvein is the connected set of strip pieces inside the domain that contains the
@@ -123,9 +83,9 @@ def _remove_loose_curves(surfaces: list[int]) -> None:
     import gmsh
 
     model = gmsh.model
-    used = _curves(model.getBoundary([(2, t) for t in surfaces], combined=False, oriented=False))
+    used = curve_tags(model.getBoundary([(2, t) for t in surfaces], combined=False, oriented=False))
     for t in surfaces:
-        used |= _curves(model.mesh.getEmbedded(2, t))
+        used |= curve_tags(model.mesh.getEmbedded(2, t))
     loose = [(1, t) for _, t in model.getEntities(1) if t not in used]
     if loose:
         model.occ.remove(loose, recursive=True)
@@ -141,7 +101,7 @@ def _component_at(surfaces: list[int], point) -> list[int]:
     if len(seed) != 1:
         raise RuntimeError(f"could not identify the midvein: {len(seed)} of the strip pieces {surfaces} "
                            f"contain the point {point[:2]}")
-    curves = {t: _curves(model.getBoundary([(2, t)], combined=False, oriented=False)) for t in surfaces}
+    curves = {t: curve_tags(model.getBoundary([(2, t)], combined=False, oriented=False)) for t in surfaces}
     found, todo = {seed[0]}, [seed[0]]
     while todo:
         t = todo.pop()
@@ -152,7 +112,7 @@ def _component_at(surfaces: list[int], point) -> list[int]:
     return sorted(found)
 
 
-def _curves(dimtags) -> set[int]:
+def curve_tags(dimtags) -> set[int]:
     return {abs(t) for d, t in dimtags if d == 1}
 
 
@@ -161,9 +121,9 @@ def _tag_physical(lamina: list[int], vein: list[int]) -> tuple[list[int], list[i
     import gmsh
 
     model = gmsh.model
-    outer = sorted(_curves(model.getBoundary([(2, t) for t in lamina + vein], combined=True, oriented=False)))
-    vein_curves = _curves(model.getBoundary([(2, t) for t in vein], combined=False, oriented=False))
-    lamina_curves = _curves(model.getBoundary([(2, t) for t in lamina], combined=False, oriented=False))
+    outer = sorted(curve_tags(model.getBoundary([(2, t) for t in lamina + vein], combined=True, oriented=False)))
+    vein_curves = curve_tags(model.getBoundary([(2, t) for t in vein], combined=False, oriented=False))
+    lamina_curves = curve_tags(model.getBoundary([(2, t) for t in lamina], combined=False, oriented=False))
     interface = sorted(vein_curves & lamina_curves)
     if not interface:
         raise RuntimeError("the midvein has no interface with the lamina")
@@ -187,7 +147,7 @@ def _radius_expr(spec: LeafSpec) -> str:
     return f"({_num(spec.R_base)} + ({_num(spec.R_tip - spec.R_base)})*{t})"
 
 
-def _stretch_vein_cells(spec: LeafSpec, vein: list[int], arrangement=None) -> float | None:
+def stretch_vein_cells(spec: LeafSpec, vein: list[int], arrangement=None) -> float | None:
     """Make every strip layer a structured band of cells vein_cell_aspect times longer (along the
     strip) than wide: transfinite layers, one cell across each. Only when every layer is a
     four-sided band whose two long sides have about the same length (a constant-width strip
@@ -203,7 +163,7 @@ def _stretch_vein_cells(spec: LeafSpec, vein: list[int], arrangement=None) -> fl
     width = 2 * spec.R_max / spec.vein_layers
     long_, short = set(), set()
     for t in vein:
-        curves = sorted(_curves(model.getBoundary([(2, t)], combined=False, oriented=False)))
+        curves = sorted(curve_tags(model.getBoundary([(2, t)], combined=False, oriented=False)))
         if len(curves) != 4:
             return None
         sides = sorted(curves, key=_curve_length)
@@ -222,14 +182,14 @@ def _stretch_vein_cells(spec: LeafSpec, vein: list[int], arrangement=None) -> fl
     return longest / (nodes - 1)
 
 
-def _set_size_field(spec: LeafSpec, vein: list[int], h_edge: float | None = None) -> None:
+def set_size_field(spec: LeafSpec, vein: list[int], h_edge: float | None = None) -> None:
     """Background size: h_vein (or h_edge, the cell length of a stretched strip) in the strip
     (scaled with R(x), down to TIP_FLOOR, if tapered) and within R(x) of it, then growing by
     spec.mesh_grading per unit distance up to h_lamina."""
     import gmsh
 
     model, fld = gmsh.model, gmsh.model.mesh.field
-    curves = sorted(_curves(model.getBoundary([(2, t) for t in vein], combined=True, oriented=False)))
+    curves = sorted(curve_tags(model.getBoundary([(2, t) for t in vein], combined=True, oriented=False)))
     longest = max(_curve_length(c) for c in curves)
     h_target = h_edge or spec.h_vein
     h_min = h_target * (TIP_FLOOR if spec.tapered else 1.0)
@@ -243,7 +203,7 @@ def _set_size_field(spec: LeafSpec, vein: list[int], h_edge: float | None = None
     expr = f"min({_num(spec.h_lamina)}, {s} + {_num(spec.mesh_grading)}*max(F{dist} - {r}, 0))"
     if spec.h_edge is not None:  # and from h_edge at the outer edge, growing by the same mesh_grading
         edge = fld.add("Distance")
-        outer = sorted(_curves(model.getBoundary(model.getEntities(2), combined=True, oriented=False)))
+        outer = sorted(curve_tags(model.getBoundary(model.getEntities(2), combined=True, oriented=False)))
         fld.setNumbers(edge, "CurvesList", outer)
         total = sum(_curve_length(c) for c in outer)
         fld.setNumber(edge, "Sampling", int(min(100000, math.ceil(4 * total / spec.h_edge) + 2)))
@@ -264,10 +224,10 @@ def build_model(spec: LeafSpec) -> None:
     """Build and mesh the leaf in the current gmsh model (call inside a gmsh session, on one rank)."""
     import gmsh
 
-    domain = _add_domain(spec)
-    lamina, vein = _split_regions(spec, domain)
+    domain = add_domain(spec)
+    lamina, vein = split_regions(spec, domain)
     _tag_physical(lamina, vein)
-    _set_size_field(spec, vein, _stretch_vein_cells(spec, vein))
+    set_size_field(spec, vein, stretch_vein_cells(spec, vein))
     gmsh.model.mesh.generate(2)
     if spec.order > 1:
         gmsh.model.mesh.setOrder(spec.order)

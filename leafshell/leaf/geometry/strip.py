@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from leafshell.geometry.spec import TIP_FLOOR, LeafSpec
+from leafshell.leaf.geometry.spec import TIP_FLOOR, LeafSpec
 
 
 def band_polygon(spec: LeafSpec, margin: float) -> np.ndarray:

@@ -23,19 +23,20 @@ from dataclasses import dataclass, field
 import numpy as np
 from mpi4py import MPI
 
-from leafshell import compat
-from leafshell.compat import dolfinx
-from leafshell.geometry.gmsh_model import MESH_ALGORITHM, _gmsh_session, build_model
-from leafshell.geometry.spec import (_MIN_ACROSS, EDGE, INTERFACE, LAMINA, MESH_GRADING, MIDVEIN, REGION_NAMES, SHAPES,
+from leafshell.runtime import compat
+from leafshell.runtime.compat import dolfinx
+from leafshell.leaf.geometry.gmsh_model import build_model
+from leafshell.meshing.gmsh_import import MESH_ALGORITHM, gmsh_session
+from leafshell.leaf.geometry.spec import (MIN_ACROSS, EDGE, INTERFACE, LAMINA, MESH_GRADING, MIDVEIN, REGION_NAMES, SHAPES,
                                      TIP_FLOOR, LeafSpec, leaf_spec)
-from leafshell.geometry.strip import band_polygon, guide_polylines
+from leafshell.leaf.geometry.strip import band_polygon, guide_polylines
 
 __all__ = ["EDGE", "INTERFACE", "LAMINA", "MESH_ALGORITHM", "MESH_GRADING", "MIDVEIN", "REGION_NAMES", "SHAPES",
            "TIP_FLOOR", "LeafMesh", "LeafSpec", "band_polygon", "build_model", "guide_polylines", "leaf_mesh",
            "leaf_spec"]
 
 
-def _gmsh_to_dolfinx(spec: LeafSpec, comm, build=None):
+def gmsh_to_dolfinx(spec: LeafSpec, comm, build=None):
     """Mesh on rank 0 of ``comm`` with ``build(spec)`` (default build_model) and distribute;
     every rank raises if gmsh failed."""
     build = build or build_model  # looked up at the call (a test replaces build_model)
@@ -43,7 +44,7 @@ def _gmsh_to_dolfinx(spec: LeafSpec, comm, build=None):
     with contextlib.ExitStack() as stack:
         if comm.rank == 0:
             try:
-                model = stack.enter_context(_gmsh_session("leaf"))
+                model = stack.enter_context(gmsh_session("leaf"))
                 build(spec)
             except Exception as exc:  # reported on every rank below
                 error = f"{type(exc).__name__}: {exc}"
@@ -151,7 +152,7 @@ class LeafMesh:
 
 
 def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=None, taper=None, outline=None,
-              cells_across_vein=_MIN_ACROSS, comm=MPI.COMM_WORLD, order=1, mesh_grading=MESH_GRADING,
+              cells_across_vein=MIN_ACROSS, comm=MPI.COMM_WORLD, order=1, mesh_grading=MESH_GRADING,
               vein_cell_aspect=1.0, h_edge=None) -> LeafMesh:
     """Triangle mesh of a leaf: lamina (cell tag LAMINA=1) with the midvein strip |y| < R(x) (MIDVEIN=2).
 
@@ -197,5 +198,5 @@ def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     spec = leaf_spec(W=W, L=L, R=R, shape=shape, h_lamina=h_lamina, h_vein=h_vein, taper=taper,
                      outline=outline, cells_across_vein=cells_across_vein, order=order, mesh_grading=mesh_grading,
                      vein_cell_aspect=vein_cell_aspect, h_edge=h_edge)
-    mesh, cell_tags, facet_tags = _gmsh_to_dolfinx(spec, comm)
+    mesh, cell_tags, facet_tags = gmsh_to_dolfinx(spec, comm)
     return LeafMesh(mesh, cell_tags, facet_tags, spec.W, spec.L, spec.R, spec.taper, spec.shape, spec)
