@@ -13,6 +13,7 @@ import sys
 def _parser():
     from leafshell.errors import EXIT_CODES_HELP
     from leafshell.leaf.option_table import help_text
+    from leafshell.shell.models import MODEL_NAMES
     from leafshell.verify import CASE_NAMES
 
     raw = argparse.RawDescriptionHelpFormatter
@@ -25,7 +26,7 @@ def _parser():
     speed.add_argument("--quick", action="store_true", default=True, help="coarse meshes (default)")
     speed.add_argument("--full", dest="quick", action="store_false", help="finer meshes")
     v.add_argument("--json", action="store_true", help="print one JSON list instead of a table")
-    v.add_argument("--model", action="append", choices=("naghdi", "koiter", "fvk", "koiter-hhj"),
+    v.add_argument("--model", action="append", choices=MODEL_NAMES,
                    help="restrict to a model (koiter-hhj: koiter with HHJ bending and the blended Regge membrane)")
     v.add_argument("--case", action="append", choices=CASE_NAMES, metavar="CASE",
                    help="restrict to a case (repeatable): " + ", ".join(CASE_NAMES))
@@ -71,6 +72,9 @@ def split_petsc_args(argv):
 
 
 def main(argv=None) -> int:
+    from leafshell.runtime.jit_cache import ensure_home
+
+    ensure_home()  # before anything starts ADIOS2, which crashes without HOME
     argv = sys.argv[1:] if argv is None else argv
     ours, petsc = split_petsc_args(argv)
     args = _parser().parse_args(ours)
@@ -104,6 +108,7 @@ def _run(args) -> int:
     from leafshell.leaf.run import run_leaf
 
     cfg = agree(MPI.COMM_WORLD, leaf_config.load, args.config, args.set)
+    agree(MPI.COMM_WORLD, _check_form_cache)
     summary = run_leaf(cfg, args.out, restart=args.restart, overwrite=args.overwrite, progress=not args.quiet)
     return EXIT_STABLE if summary["stable"] else EXIT_UNSTABLE
 
@@ -115,21 +120,39 @@ def _sweep(args) -> int:
     from leafshell.errors import EXIT_FAILED, agree
 
     sw = agree(MPI.COMM_WORLD, sweep.load, args.sweep_file)
+    agree(MPI.COMM_WORLD, _check_form_cache)
     rows = sweep.run_sweep(sw, progress=not args.quiet)
     return 0 if all(r["status"] != "failed" for r in rows) else EXIT_FAILED
+
+
+def _check_form_cache():
+    """UserError if the form compiler's cache folder cannot be written (before any work)."""
+    from leafshell.errors import UserError
+    from leafshell.runtime.compat import dolfinx, jit_options
+    from leafshell.runtime.jit_cache import check_cache_dir
+
+    problem = check_cache_dir(jit_options().get("cache_dir", dolfinx.jit.get_options()["cache_dir"]))
+    if problem:
+        raise UserError(f"{problem}: set XDG_CACHE_HOME to a folder you can write")
 
 
 def _plot(args) -> int:
     from pathlib import Path
 
     from leafshell.errors import UserError
-    from leafshell.io.run_files import PATH_FILE
+    from leafshell.io.run_files import PATH_FILE, check_path
+    from leafshell.leaf.run_folder import lock
     from leafshell.plot.run_plots import plot_run
 
     if not (Path(args.run_dir) / PATH_FILE).is_file():
         raise UserError(f"{args.run_dir} is not a run folder (no {PATH_FILE})")
-    for p in plot_run(args.run_dir):
-        print(p)
+    try:
+        check_path(args.run_dir)  # a damaged path.h5: named, nothing drawn
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+    with lock(args.run_dir, what="plot", check=False):  # not while a run writes there; a read-only folder: one line
+        for p in plot_run(args.run_dir):
+            print(p)
     return 0
 
 
@@ -164,7 +187,7 @@ def _guarded(name: str, command, args) -> int:
         tell(f"{name}: computation failed: {text(exc)}")
         return EXIT_FAILED
     except OSError as exc:  # e.g. a full disk: files are replaced atomically, the checkpoint stays
-        print(f"{name}: cannot go on: {exc}", file=sys.stderr, flush=True)
+        print(f"{name}: cannot go on: {_one_line(exc)}", file=sys.stderr, flush=True)
         if comm.size > 1:
             comm.Abort(EXIT_FAILED)  # it may have happened on one rank only
         return EXIT_FAILED
@@ -174,6 +197,15 @@ def _guarded(name: str, command, args) -> int:
         if comm.size > 1:
             comm.Abort(EXIT_FAILED)
         return EXIT_FAILED
+
+
+def _one_line(exc) -> str:
+    """An OSError as 'file: reason' ('[Errno 28] No space left on device: path'), any message on one line."""
+    if isinstance(exc, OSError) and exc.strerror:
+        text = f"{exc.filename}: {exc.strerror}" if exc.filename else exc.strerror
+    else:
+        text = str(exc) or type(exc).__name__
+    return " ".join(text.split())
 
 
 if __name__ == "__main__":

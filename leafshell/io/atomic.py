@@ -40,6 +40,11 @@ def replace_with(path, write, suffix=".tmp") -> None:
         write(tmp)
         fsync(tmp)
         os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        if exc.filename is None:  # name the file (a full disk's error names none)
+            raise OSError(exc.errno, exc.strerror, str(path)) from exc
+        raise
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise

@@ -7,7 +7,9 @@ Files in ``out_dir``:
   summary.json     the run's summary (:meth:`RunFiles.write_summary`);
   displacement.bp  the displacement at each accepted state, ADIOS2/VTX (ParaView: open the
                    folder, then "Warp By Vector"); ``displacement.xdmf`` instead when dolfinx
-                   has no ADIOS2.
+                   has no ADIOS2;
+  manifest.json    the names of the files a run writes (:meth:`RunFiles.write_config` writes it
+                   first): ``--overwrite`` removes only those (:func:`foreign_files`, :meth:`RunFiles.clear`).
 
 Layout of path.h5 (row r = r-th call of ``append_state``):
   /steps/<field>             1-D, one entry per row: parameter, step, kind, newton_its,
@@ -19,22 +21,26 @@ Layout of path.h5 (row r = r-th call of ``append_state``):
   /surfaces/<r>              X (nx, ny, 3) float64 of row r, attrs parameter, step, row;
   file attrs                 n_rows, and W, L, R with the first surface.
 A killed run leaves either the previous or the new file, never a partial one: the file is
-copied to a temporary file in the same directory, appended to, flushed and renamed over it
-(leafshell.io.atomic; so is every file here).
+read into memory, appended to there, written to a temporary file in the same directory,
+flushed and renamed over it (leafshell.io.atomic; so is every file here). HDF5 itself never
+writes to the disk, so a full disk is one OSError of the temporary file's write.
   states/<row>.npz           the full state of row <row> (leafshell.io.states), from which the
                              field output is rebuilt on a restart.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import math
-import shutil
+import re
 import warnings
 from pathlib import Path
 
 import h5py
 import numpy as np
+
+from leafshell.errors import UserError
 
 from . import atomic, states
 from .toml_write import dumps as toml_dumps
@@ -45,10 +51,15 @@ SUMMARY_FILE = "summary.json"
 VTX_FILE = "displacement.bp"
 XDMF_FILE = "displacement.xdmf"
 ERROR_FILE = "error.json"
+MANIFEST_FILE = "manifest.json"
 PICTURES = ("shape_final.png", "curves.png", "edge_profiles.png")
 # the files that make a folder hold a run, and every file a run writes (removed by --overwrite)
-RUN_MARKERS = (CONFIG_FILE, PATH_FILE, SUMMARY_FILE, "checkpoint.npz", "checkpoint.prev.npz", "checkpoint.json")
+RUN_MARKERS = (CONFIG_FILE, PATH_FILE, SUMMARY_FILE, "checkpoint.npz", "checkpoint.prev.npz", "checkpoint.json",
+               MANIFEST_FILE)
 RUN_FILES = (*RUN_MARKERS, VTX_FILE, XDMF_FILE, "displacement.h5", states.STATES_DIR, ERROR_FILE, *PICTURES)
+# the files inside a run's folders: its states, and what ADIOS2 writes into a .bp folder
+FOLDER_FILES = {states.STATES_DIR: re.compile(r"\d{5,}\.npz|\.\d{5,}\.npz\..+\.tmp"),
+                VTX_FILE: re.compile(r"(data|md|mmd)\.\d+|md\.idx|profiling\.json")}
 
 # field -> (kind, value for a record without it)
 STEP_FIELDS = {
@@ -168,6 +179,76 @@ def _copy_rows(src, dst, n_rows: int):
     dst.attrs["n_rows"] = n_rows
 
 
+def _reason(exc) -> str:
+    """An exception's message on one line (HDF5's span several)."""
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def _temporary_of(name: str, owned) -> bool:
+    """True for the temporary file of an atomic replace of one of ``owned`` (``.NAME.*tmp``)."""
+    return name.startswith(".") and name.endswith(".tmp") and any(name.startswith(f".{n}.") for n in owned)
+
+
+def manifest_names(out_dir) -> tuple | None:
+    """The file names in ``out_dir``'s manifest.json (None without one; RUN_FILES for one that
+    cannot be read: it was written by a run all the same)."""
+    path = Path(out_dir) / MANIFEST_FILE
+    if not path.exists():
+        return None
+    try:
+        return tuple(json.loads(path.read_text())["files"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return RUN_FILES
+
+
+def foreign_files(out_dir, owned=None) -> list[str]:
+    """The files in ``out_dir`` that :meth:`RunFiles.clear` would take for the run's but no
+    run wrote: every file with the name of a run's file or inside a run's folder when
+    ``owned`` (the names a run wrote; default: its manifest's) is None, else those a run does
+    not write (e.g. states/notes.txt, displacement.bp/mine.txt). Paths relative to out_dir,
+    sorted; other files (e.g. notes.txt) are no run's and stay."""
+    out = Path(out_dir)
+    owned = manifest_names(out) if owned is None else tuple(owned)
+    foreign = []
+    for name in sorted(RUN_FILES):
+        p = out / name
+        if not (p.exists() or p.is_symlink()):
+            continue
+        if p.is_dir() and not p.is_symlink():
+            pattern = FOLDER_FILES.get(name) if owned is not None and name in owned else None
+            foreign += [str(f.relative_to(out)) for f in sorted(p.rglob("*"))
+                        if not f.is_dir() and not (pattern and f.parent == p and pattern.fullmatch(f.name))]
+        elif owned is None or name not in owned or name in FOLDER_FILES:
+            foreign.append(name)
+    return foreign
+
+
+def check_path(out_dir) -> int:
+    """The rows of ``out_dir``/path.h5, after reading its row datasets; ValueError naming the
+    file if it cannot be read or its datasets do not hold n_rows rows."""
+    path = Path(out_dir) / PATH_FILE
+    try:
+        with h5py.File(path, "r") as f:
+            n = int(f.attrs.get("n_rows", 0))
+            for name, ds in f.get("steps", {}).items():
+                if len(ds[()]) < n:
+                    raise ValueError(f"steps/{name} has {len(ds)} of its {n} rows")
+    except (OSError, ValueError, KeyError, RuntimeError) as exc:
+        raise ValueError(f"{path} cannot be read ({_reason(exc)})") from None
+    return n
+
+
+def _rewrite(path: Path, write, *, keep: bool):
+    """Replace the HDF5 file ``path`` (atomically) by what ``write(f)`` makes of it in memory:
+    ``f`` holds the file's content if ``keep`` (and it exists), else nothing. HDF5 only
+    writes to memory, so a failing disk is one OSError of the plain file write, with nothing
+    left for HDF5's destructors to report."""
+    buf = io.BytesIO(path.read_bytes() if keep and path.exists() else b"")
+    with h5py.File(buf, "r+" if buf.getbuffer().nbytes else "w") as f:
+        write(f)
+    atomic.write_bytes(path, buf.getvalue())
+
+
 class RunFiles:
     """Writer of a run directory (see the module docstring for the files and their layout).
 
@@ -201,8 +282,13 @@ class RunFiles:
 
     # ---- rank-0 files ------------------------------------------------------------------
     def write_config(self, config: dict):
-        """config.toml from a nested dict (str/int/float/bool/lists; None values are left out)."""
+        """config.toml from a nested dict (str/int/float/bool/lists; None values are left out),
+        after manifest.json (the names of the files a run writes)."""
         if self.rank0:
+            import leafshell
+
+            manifest = {"written_by": f"leafshell {leafshell.__version__}", "files": list(RUN_FILES)}
+            atomic.write_text(self.out_dir / MANIFEST_FILE, json.dumps(manifest, indent=1) + "\n")
             atomic.write_text(self.out_dir / CONFIG_FILE, toml_dumps(config))
 
     def write_summary(self, summary: dict):
@@ -232,14 +318,11 @@ class RunFiles:
         path = self.path_file
         rows = []
 
-        def write(tmp):
-            if path.exists():
-                shutil.copyfile(path, tmp)
-            with h5py.File(tmp, "r+" if path.exists() else "w") as f:
-                rows.append(int(f.attrs.get("n_rows", 0)))
-                _write_row(f, record, sample, rows[0])
+        def write(f):
+            rows.append(int(f.attrs.get("n_rows", 0)))
+            _write_row(f, record, sample, rows[0])
 
-        atomic.replace_with(path, write, ".h5.tmp")
+        _rewrite(path, write, keep=True)
         return rows[0]
 
     def truncate(self, n_rows: int):
@@ -249,21 +332,31 @@ class RunFiles:
         if n_rows >= self.n_rows():
             return
 
-        def write(tmp):
-            with h5py.File(self.path_file, "r") as src, h5py.File(tmp, "w") as dst:
-                _copy_rows(src, dst, n_rows)
-
-        atomic.replace_with(self.path_file, write, ".h5.tmp")
+        with h5py.File(io.BytesIO(self.path_file.read_bytes()), "r") as src:
+            _rewrite(self.path_file, lambda dst: _copy_rows(src, dst, n_rows), keep=False)
 
     def clear(self):
-        """Remove every file a run writes (RUN_FILES) from the folder; other files stay. Rank 0."""
+        """Remove the files a run wrote (RUN_FILES and their temporary files, the states and
+        ADIOS2's files in its folders, the folders if then empty); any other file stays
+        (:func:`foreign_files` lists those that have a run file's name). Rank 0."""
         if not self.rank0:
             return
+        names = set(self.out_dir.iterdir()) if self.out_dir.is_dir() else set()
+        for p in sorted(names):
+            if _temporary_of(p.name, RUN_FILES):
+                p.unlink(missing_ok=True)
         for name in RUN_FILES:
             p = self.out_dir / name
             if p.is_dir() and not p.is_symlink():
-                shutil.rmtree(p)
-            else:
+                pattern = FOLDER_FILES.get(name)
+                for f in p.iterdir():
+                    if pattern is not None and pattern.fullmatch(f.name) and not f.is_dir():
+                        f.unlink()
+                try:
+                    p.rmdir()
+                except OSError:  # it holds other files: they stay
+                    pass
+            elif name not in FOLDER_FILES or p.is_symlink():
                 p.unlink(missing_ok=True)
 
     def cut_back(self, n_rows: int):
@@ -354,6 +447,13 @@ def read_path(out_dir) -> dict:
     path = Path(out_dir)
     if path.is_dir():
         path = path / PATH_FILE
+    try:
+        return _read_path(path)
+    except (OSError, ValueError, KeyError, RuntimeError) as exc:
+        raise UserError(f"{path} cannot be read ({_reason(exc)})") from None
+
+
+def _read_path(path: Path) -> dict:
     out: dict = {"measures": {}, "energies": {}, "surfaces": [], "x": None, "y": None}
     with h5py.File(path, "r") as f:
         out["n_rows"] = int(f.attrs.get("n_rows", 0))

@@ -14,6 +14,7 @@ partition that wrote them.
 from __future__ import annotations
 
 import io
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -160,6 +161,17 @@ def load(path, problem) -> dict:
         return _read_cells(path, problem) if cells else _read_ranks(path, problem)
 
     return {name: _with_ghosts(problem, a) for name, a in agree(problem.comm, read).items()}
+
+
+def check_file(path) -> None:
+    """Read every array of the state file ``path`` (checking each one's CRC); ValueError
+    naming the file if any part of it cannot be read."""
+    try:
+        with np.load(path) as data:
+            for name in data.files:
+                data[name]
+    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{path} cannot be read ({type(exc).__name__}: {exc})") from None
 
 
 def state_file(out_dir, row: int) -> Path:

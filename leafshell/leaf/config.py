@@ -46,6 +46,15 @@ def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+TINY, HUGE = 1e-100, 1e100  # a float option is 0 or of a magnitude in [TINY, HUGE]
+MAX_CELLS_ACROSS = 1e6  # a mesh size at least this fraction of the leaf's size
+KOITER_HHJ = {"bending": "hhj", "membrane": "blend"}  # what model koiter-hhj stands for
+
+
+def _moderate(v) -> bool:
+    return v == 0 or TINY <= abs(v) <= HUGE
+
+
 def coerce(key: str, value):
     """``value`` as option ``key``'s type (ValueError naming the key otherwise): a float
     option takes any finite number but not a bool, an int option an integral number, a str
@@ -57,6 +66,8 @@ def coerce(key: str, value):
             _fail(key, f"expects a number, got {value!r}")
         if not math.isfinite(value):
             _fail(key, f"must be a finite number, got {value!r}")
+        if not _moderate(value):
+            _fail(key, f"must be 0 or of magnitude 1e-100 to 1e100, got {value!r}")
         return float(value)
     if t == "bool":
         if not isinstance(value, bool):
@@ -74,10 +85,12 @@ def coerce(key: str, value):
     if t == "floats":
         if not (isinstance(value, list) and all(_is_number(v) and math.isfinite(v) for v in value)):
             _fail(key, f"expects a list of numbers like [0.01, 0.02], got {value!r}")
+        if not all(_moderate(v) for v in value):
+            _fail(key, f"each must be 0 or of magnitude 1e-100 to 1e100, got {value!r}")
         return [float(v) for v in value]
     # points
     if not (isinstance(value, list) and all(isinstance(p, list) and len(p) == 2 and all(
-            _is_number(v) and math.isfinite(v) for v in p) for p in value)):
+            _is_number(v) and math.isfinite(v) and _moderate(v) for v in p) for p in value)):
         _fail(key, f"expects a list of [x, y] points like [[0, 0], [10, 0], [5, 8]], got {value!r}")
     return [[float(x), float(y)] for x, y in value]
 
@@ -110,13 +123,22 @@ def validate(c):
         ValueError: for the first bad value, naming the key ('config: KEY: reason').
     """
     _check_single(c)
+    koiter = c.model in ("koiter", "koiter-hhj")
+    for k, v in KOITER_HHJ.items():
+        if c.model == "koiter-hhj" and getattr(c, k) != v:
+            _fail(k, f"model koiter-hhj is koiter with bending = hhj and membrane = blend, got {k} = {getattr(c, k)}: "
+                     f"leave {k} out or use model koiter")
+    size = _leaf_size(c)
+    for k in ("h_lamina", "h_edge"):
+        if getattr(c, k) > 0 and size / getattr(c, k) > MAX_CELLS_ACROSS:
+            _fail(k, f"must be at least {1 / MAX_CELLS_ACROSS:g} of the leaf's size ({size:g}), got {getattr(c, k)!r}")
     if c.R >= c.W / 2:
         _fail("R", f"midvein half-width R = {c.R} must be below W/2 = {c.W / 2}")
     if c.penalty > 0 and c.model == "naghdi":
         _fail("penalty", "naghdi has no interior penalty (koiter and fvk do)")
-    if c.membrane != "full" and c.model != "koiter":
+    if c.membrane != "full" and not koiter:
         _fail("membrane", f"membrane = {c.membrane} is an option of koiter, not of {c.model}")
-    if c.bending != "penalty" and c.model != "koiter":
+    if c.bending != "penalty" and not koiter:
         _fail("bending", f"bending = {c.bending} is an option of koiter, not of {c.model}")
     if c.bending == "hhj" and c.penalty > 0:
         _fail("penalty", "bending = hhj has no interior penalty (leave penalty = 0)")
@@ -158,6 +180,28 @@ def validate(c):
     return c
 
 
+def _leaf_size(c) -> float:
+    """The leaf's largest extent: max(W, L), or the outline's bounding box."""
+    if c.shape == "outline" and c.outline:
+        pts = list(zip(*c.outline))
+        return max(max(p) - min(p) for p in pts)
+    return max(c.W, c.L)
+
+
+def no_effect(c) -> list[str]:
+    """Lines for options of ``c`` that change nothing: a mesh size above the leaf's size (the
+    mesh is the one the size graded from the midvein gives, the same for any such value), an
+    edge size not below h_lamina (no edge refinement)."""
+    out = []
+    size = _leaf_size(c)
+    if c.h_lamina > size:
+        out.append(f"h_lamina = {c.h_lamina:g} is above the leaf's size ({size:g}): the mesh is the one for "
+                   f"h_lamina = {size:g} (graded from the midvein by mesh_grading)")
+    if c.h_edge >= c.h_lamina:
+        out.append(f"h_edge = {c.h_edge:g} is not below h_lamina = {c.h_lamina:g}: no edge refinement")
+    return out
+
+
 def _check_rod(c) -> None:
     """A rod midvein: a model with a rod, a uniformly shrinking lamina, a band that fits."""
     if c.model == "naghdi":
@@ -186,7 +230,11 @@ def from_dict(d: dict):
     unknown = sorted(set(d) - set(names))
     if unknown:
         raise ValueError(f"config: unknown option(s) {', '.join(unknown)}; known: {', '.join(names)}")
-    return validate(LeafConfig(**{k: coerce(k, v) for k, v in d.items()}))
+    d = {k: coerce(k, v) for k, v in d.items()}
+    if d.get("model") == "koiter-hhj":  # koiter with HHJ bending and the blended membrane (validate refuses others)
+        for k, v in KOITER_HHJ.items():
+            d.setdefault(k, v)
+    return validate(LeafConfig(**d))
 
 
 def parse_value(text: str):
@@ -207,6 +255,8 @@ def read_toml(path) -> dict:
             d = tomllib.load(f)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not valid TOML ({exc})") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not UTF-8 text (byte {exc.start}), so not TOML") from None
     except OSError as exc:
         raise ValueError(f"{path}: cannot read ({exc.strerror})") from None
     if "leaf" in d and isinstance(d["leaf"], dict):

@@ -5,7 +5,8 @@ LeafConfig's fields, the checks of single values, the reading of TOML and ``--se
 one line here (plus its use); a check that ties two options together goes in
 ``leafshell.leaf.config.validate``.
 
-Types: "float" (finite; an integer is read as a float, ``true`` is not a number), "bool"
+Types: "float" (finite, 0 or of magnitude 1e-100 to 1e100; an integer is read as a float,
+``true`` is not a number), "bool"
 (``true`` or ``false`` only), "int"
 (4.0 is read as 4, 4.9 is refused), "str", "floats" (a list of numbers) and "points" (a list
 of [x, y] pairs). Rules: "> a", ">= a", "(a, b)", "[a, b)" and the like, "0 or > a".
@@ -19,6 +20,8 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
+
+from leafshell.shell.models import MODEL_NAMES
 
 TYPES = ("float", "bool", "int", "str", "floats", "points")
 
@@ -90,7 +93,8 @@ OPTIONS: tuple[Option, ...] = (
     _O("R", "float", 0.25, "mm", "midvein half-width (the radius of the paper's cylinder), below W/2", "> 0"),
     _O("E_l", "float", 30.0, "MPa", "Young's modulus of the lamina", "> 0"),
     _O("E_v", "float", 1000.0, "MPa", "Young's modulus of the midvein cylinder or rod (midvein = cylinder, rod)", "> 0"),
-    _O("nu", "float", 0.48, "-", "Poisson ratio", "(-1, 0.5)"),
+    _O("nu", "float", 0.48, "-", "Poisson ratio (0.5: incompressible; the plane-stress laws divide by 1 - nu and "
+       "1 - nu^2 only)", "(-1, 0.5]"),
     _O("shape", "str", "rectangle", "-", "outline of the leaf: W x L rectangle, ellipse of axes W and L, or outline",
       choices=("rectangle", "ellipse", "outline")),
     _O("outline", "points", [], "mm", "closed polyline [[x, y], ...] around the origin (shape = outline, >= 3 points)"),
@@ -112,7 +116,8 @@ OPTIONS: tuple[Option, ...] = (
       choices=("step", "tanh")),
     _O("zeta0", "float", 0.0, "mm", "width of the tanh shrinkage profile (profile = tanh)", ">= 0"),
     # discretisation
-    _O("model", "str", "koiter", "-", "shell model", choices=("koiter", "naghdi", "fvk")),
+    _O("model", "str", "koiter", "-", "shell model (koiter-hhj: koiter with bending = hhj and membrane = blend, "
+       "the discretisation of docs/models.md)", choices=MODEL_NAMES),
     _O("penalty", "float", 0.0, "-", "interior-penalty parameter of koiter and fvk (0: the model's default)", ">= 0"),
     _O("membrane", "str", "full", "-", "koiter's membrane strain: the displacement's (full), or interpolated into the "
        "Regge space against membrane locking of curved states (regge), or a PSRI share h^2/h_cell^2 of the full "

@@ -67,6 +67,7 @@ class SurfaceSampler:
         return SurfaceSample(self.x, self.y, X, self.W, self.L, self.R)
 
 
+@run_folder.one_writer  # the folder's lock, taken before anything else and held to the end
 def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, comm=None, progress=True) -> dict:
     """Run the leaf scenario; returns the summary (also written to OUT/summary.json).
 
@@ -174,8 +175,8 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
     times = {"seconds": time.perf_counter() - t0, "solve_seconds": solve_seconds,
              "factorisation_seconds": factor_seconds}
     summary = _summary(config, leaf, path, state["last"], check, plan.estimate, times, extra)
+    written = on_rank0(comm, _pictures, out, summary["eps0_c"])  # before the summary, which means finished
     files.write_summary(summary)
-    written = on_rank0(comm, _pictures, out)
     say(f"results in {out}: " + ", ".join(written) + ", path.h5, summary.json, displacement.bp")
     say(f"eps0_c = {summary['eps0_c']}, final eps0 = {rec.parameter:.4g}: mode {mode}, "
         f"kappa_x = {m['kappa_x']:.4g} /mm, w_max/W = {m['w_max_over_W']:.4g}, stable = {rec.stable}")
@@ -212,16 +213,15 @@ def _summary(config, leaf, path, last, check, estimate, times, extra) -> dict:
         "support_reaction_max": reactions,
         "residual_scale": scale,
         **times,
-        "critical_parameter": eps0_c,
         **extra,
         "config": config.as_dict(),
     }
 
 
-def _pictures(out) -> list[str]:
+def _pictures(out, critical) -> list[str]:
     from leafshell.plot.run_plots import plot_run
 
-    return [p.name for p in plot_run(out)]
+    return [p.name for p in plot_run(out, critical=critical)]
 
 
 def _replay(files, sampler, problem, plan):

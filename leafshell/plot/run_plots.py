@@ -14,7 +14,8 @@ from .render import render_surface
 
 def _critical(run_dir: Path):
     try:
-        value = json.loads((run_dir / "summary.json").read_text()).get("critical_parameter")
+        summary = json.loads((run_dir / "summary.json").read_text())
+        value = summary.get("eps0_c", summary.get("critical_parameter"))  # the latter in older summaries
     except (OSError, ValueError, AttributeError):
         return None
     return float(value) if isinstance(value, (int, float)) else None
@@ -26,7 +27,7 @@ def plot_run(run_dir, *, critical=None) -> list[Path]:
     Reads ``run_dir``/path.h5. shape_final.png renders the last stored surface of a stable
     state (last stored surface if none is stable); it and edge_profiles.png are skipped
     without stored surfaces, and shape_final.png also when rendering is impossible (warning).
-    ``critical`` (eps0) defaults to summary.json's "critical_parameter". Serial. Returns the
+    ``critical`` (eps0) defaults to summary.json's "eps0_c". Serial. Returns the
     files written.
     """
     from leafshell.io.run_files import read_path

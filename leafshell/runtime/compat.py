@@ -136,15 +136,16 @@ def jit_options(comm=None, **overrides) -> dict:
     docs/performance.md), cached per CPU model (a cache shared by machines of other CPUs, e.g.
     a cluster's home directory, never hands one their kernels); LEAFSHELL_PORTABLE_KERNELS=1
     keeps dolfinx's portable defaults. A long timeout: another process compiling the same form
-    (a sweep's other group) holds its lock while it does; the locks a killed compile left
-    behind are cleared first (leafshell.runtime.jit_cache), by rank 0 of ``comm`` (the rank that
-    compiles) or, without a comm, by every caller."""
+    (a sweep's other group) holds its lock while it does (a process waiting for it says so,
+    and takes over at once from one that died: leafshell.runtime.jit_cache.install); the locks
+    a killed compile of a process without that protocol left behind are cleared first, by
+    rank 0 of ``comm`` (the rank that compiles) or, without a comm, by every caller."""
     import hashlib
     import os
     import platform
     from pathlib import Path
 
-    from leafshell.runtime.jit_cache import clear_stale_locks
+    from leafshell.runtime.jit_cache import clear_stale_locks, install
 
     opts = {"timeout": 1800}
     if os.environ.get("LEAFSHELL_PORTABLE_KERNELS", "") in ("", "0"):
@@ -157,6 +158,7 @@ def jit_options(comm=None, **overrides) -> dict:
         base = Path(os.getenv("XDG_CACHE_HOME", Path.home() / ".cache")) / "fenics"
         opts.update(cffi_extra_compile_args=["-O3", "-g0", "-march=native"], cache_dir=str(base / f"native-{tag}"))
     opts = {**opts, **overrides}
+    install()  # who compiles a form, and waiting for them out loud
     if comm is None or comm.rank == 0:
         clear_stale_locks(opts.get("cache_dir", dolfinx.jit.get_options()["cache_dir"]))
     return opts
