@@ -87,13 +87,15 @@ def test_config_and_summary(tmp_path):
     files.write_config({"leaf": {"W": 1.0, "shape": "ellipse"}, "eps0_max": 0.02})
     assert tomllib.loads((tmp_path / "run" / "config.toml").read_text()) == \
         {"leaf": {"W": 1.0, "shape": "ellipse"}, "eps0_max": 0.02}
-    files.write_summary({"critical_parameter": np.float64(0.0123), "n": np.int64(4),
+    files.write_summary({"eps0_c": np.float64(0.0123), "n": np.int64(4),
                          "bad": math.nan, "modes": ["flat", "C-curl"], "arr": np.ones(2)})
     text = (tmp_path / "run" / "summary.json").read_text()
     assert text.startswith("{\n \"")
-    assert json.loads(text) == {"critical_parameter": 0.0123, "n": 4, "bad": None,
+    assert json.loads(text) == {"eps0_c": 0.0123, "n": 4, "bad": None,
                                 "modes": ["flat", "C-curl"], "arr": [1.0, 1.0]}
-    assert sorted(p.name for p in (tmp_path / "run").iterdir()) == ["config.toml", "summary.json"]
+    # the manifest, written before config.toml, names every file a run writes
+    assert sorted(p.name for p in (tmp_path / "run").iterdir()) == ["config.toml", "manifest.json", "summary.json"]
+    assert json.loads((tmp_path / "run" / "manifest.json").read_text())["files"] == list(rf.RUN_FILES)
 
 
 @SERIAL
@@ -267,7 +269,7 @@ def test_plot_curves_and_run(tmp_path):
     from leafshell.plot import plot_curves, plot_run
 
     write_run(tmp_path, n=7, unstable=(4, 6))
-    RunFiles(tmp_path, MPI.COMM_SELF).write_summary({"critical_parameter": 0.007})
+    RunFiles(tmp_path, MPI.COMM_SELF).write_summary({"eps0_c": 0.007})
     png = plot_curves(read_path(tmp_path), tmp_path / "c.png", W=1.0, critical=0.007)
     assert png.stat().st_size > 10_000
     written = plot_run(tmp_path)

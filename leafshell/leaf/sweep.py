@@ -18,7 +18,9 @@ other folder content (e.g. a run of a changed [base]) is replaced. So an interru
 resumes where it stopped; sweep.csv is rewritten as each point ends (status done, failed or
 pending), so a long sweep's table grows as it goes. Distinct points get distinct folders (a
 collision is refused when the sweep is loaded). A run that fails writes error.json (and is retried next time).
-The caller must check the returned rows' ``status``.
+``out`` is checked when the sweep is loaded (as ``--out`` is, leafshell.leaf.run_folder.check_out), and a
+sweep holds its lock for as long as it runs (each point's run holds its own folder's), so a
+second sweep into the same ``out`` is refused at once. The caller must check the returned rows' ``status``.
 """
 
 from __future__ import annotations
@@ -107,6 +109,8 @@ def load(path) -> Sweep:
         raise ValueError(f"sweep: {path}: cannot read ({exc.strerror})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"sweep: {path}: not valid TOML ({exc})") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"sweep: {path}: not UTF-8 text (byte {exc.start}), so not TOML") from None
     unknown = sorted(set(d) - {"sweep", "base", "grid"})
     if unknown:
         raise ValueError(f"sweep: unknown table(s) {unknown}; use [sweep], [base], [grid]")
@@ -117,6 +121,9 @@ def load(path) -> Sweep:
     out = s.get("out", "results/sweep")
     if not isinstance(out, str):
         raise ValueError(f"sweep: [sweep] out must be a folder name, got {out!r}")
+    from leafshell.leaf.run_folder import check_out
+
+    check_out(out, what="sweep: [sweep] out")  # before any work, as --out
     for table in ("base", "grid"):
         if not isinstance(d.get(table, {}), dict):
             raise ValueError(f"sweep: {table} must be a table [{table}]")
@@ -151,6 +158,7 @@ def run_point(cfg, run_dir: Path, *, comm=None, progress=False) -> tuple[str, di
     else ('ok', summary) after resuming its checkpoint (same configuration) or running
     afresh (replacing whatever else is there). Raises what run_leaf raises (collective)."""
     from leafshell.leaf.run import run_leaf
+    from leafshell.leaf.run_folder import FolderInUse
 
     mode = _mode(run_dir, cfg)
     if mode == "skip":
@@ -158,6 +166,8 @@ def run_point(cfg, run_dir: Path, *, comm=None, progress=False) -> tuple[str, di
     try:
         summary = run_leaf(cfg, run_dir, comm=comm, progress=progress, restart=mode == "restart",
                            overwrite=mode == "overwrite")
+    except FolderInUse:
+        raise
     except UserError:
         if mode != "restart":
             raise
@@ -170,12 +180,20 @@ def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
     Returns one row per grid point on every rank, with 'status' ('ok', 'skipped', 'failed')."""
     from mpi4py import MPI
 
-    from leafshell.solve.factor_clock import start_logging
+    from leafshell.leaf.run_folder import lock
 
     world = comm or MPI.COMM_WORLD
+    if world.size % sweep.ranks_per_run:
+        raise ValueError(f"sweep: {world.size} ranks cannot be split into groups of {sweep.ranks_per_run}")
+    with lock(sweep.out, world, what="sweep"):  # one sweep per folder
+        return _run_sweep(sweep, world, progress)
+
+
+def _run_sweep(sweep: Sweep, world, progress) -> list[dict]:
+    from leafshell.leaf.run_folder import FolderInUse
+    from leafshell.solve.factor_clock import start_logging
+
     size = sweep.ranks_per_run
-    if world.size % size:
-        raise ValueError(f"sweep: {world.size} ranks cannot be split into groups of {size}")
     n_groups = world.size // size
     group = world.rank // size
     start_logging()  # collective on PETSc's world (comm must span it): a group's first run must not start it alone
@@ -192,7 +210,7 @@ def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
                 (run_dir / "error.json").unlink(missing_ok=True)
         except Exception as exc:  # one bad point must not end the others
             status[i] = "failed"
-            if sub.rank == 0:
+            if sub.rank == 0 and not isinstance(exc, FolderInUse):  # another process's folder: leave it alone
                 run_dir.mkdir(parents=True, exist_ok=True)
                 atomic.write_text(run_dir / "error.json", json.dumps({"error": f"{type(exc).__name__}: {exc}"}) + "\n")
         if sub.rank == 0:
