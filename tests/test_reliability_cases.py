@@ -1,6 +1,6 @@
 """Every case of docs/reliability.md (scripts/reliability_cases.py), serially and on two ranks:
 its exit code and one-line message, no traceback, no hang (timeout), nothing written on bad
-input, and its row in docs/reliability.md as measured here."""
+input, a run at work in the folder left whole, and its row in docs/reliability.md as measured here."""
 
 import importlib.util
 import stat
@@ -22,13 +22,18 @@ def finished(tmp_path_factory):
 
 
 IDS = [f"{i}-{c.setup}-{c.code}-n{c.ranks}" for i, c in enumerate(cases.CASES)]
+MOUNT = cases.can_mount()
 
 
 @pytest.mark.parametrize("case", cases.CASES, ids=IDS)
 def test_case(case, finished, tmp_path):
+    if case.setup in cases.NEEDS_ROOT and not MOUNT:
+        pytest.skip("mounts a tmpfs: needs root")
     outcome = cases.run_case(case, tmp_path, finished)
     assert outcome["code"] == case.code, outcome["stderr"]
     assert not outcome["traceback"], outcome["stderr"]
+    assert "Exception ignored" not in outcome["stderr"], outcome["stderr"]  # nothing printed by destructors
+    assert outcome["holder"] == "whole"
     if case.message is None:
         assert outcome["line"] == "", outcome["stderr"]
     else:
@@ -51,6 +56,14 @@ def test_run_files_are_readable_by_others(finished):
     assert {"config.toml", "path.h5", "summary.json", "checkpoint.npz", "checkpoint.prev.npz", "00000.npz"} <= names
     for p in files:
         assert p.stat().st_mode & stat.S_IROTH, p
+
+
+def test_the_pictures_are_written_before_the_summary(finished):
+    """summary.json means finished: it comes after the pictures, so a kill between them leaves
+    no summary (and --restart draws them again)."""
+    summary = (finished / "summary.json").stat().st_mtime_ns
+    assert all((finished / name).stat().st_mtime_ns <= summary for name in
+               ("shape_final.png", "curves.png", "edge_profiles.png"))
 
 
 def test_the_launchers_notices_are_not_the_programs_lines():

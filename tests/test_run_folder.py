@@ -128,3 +128,71 @@ def test_final_check_tells_an_equilibrium():
     cont.solver.solve()
     after = final_check(cont)
     assert after["converged"] and after["change"] <= 1e-6
+
+
+def test_two_runs_started_into_one_folder_at_once(tmp_path):
+    """One writer per folder: of two runs started into one folder at the same moment (both
+    with --overwrite, so only the lock tells them apart) one is refused, with one line naming
+    the folder and the run that holds it, and the other's path.h5 is whole and its own."""
+    import json
+    import subprocess
+    import sys
+
+    from leafshell.io.run_files import read_path
+    from leafshell.runtime.mpi_launch import mpi_env
+
+    if MPI.COMM_WORLD.size > 1:
+        pytest.skip("starts its own processes")
+    env = dict(mpi_env(), PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    out = tmp_path / "OUT"
+
+    def start(E_v):
+        cmd = [sys.executable, "-m", "leafshell", "run", "--set", "R=0.5", "--set", "h_lamina=2.0", "--set",
+               "eps0_max=0.02", "--set", f"E_v={E_v}", "--overwrite", "--quiet", "--out", str(out)]
+        return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    runs = {E_v: start(E_v) for E_v in (1000.0, 3000.0)}
+    done = {E_v: (p.pid, p.wait(timeout=600), p.communicate()[1]) for E_v, p in runs.items()}
+    assert sorted(code for _, code, _ in done.values()) == [0, 2], done
+    (winner,) = [E_v for E_v, (_, code, _) in done.items() if code == 0]
+    (loser,) = [E_v for E_v in done if E_v != winner]
+    lines = [ln for ln in done[loser][2].splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith(f"leafshell run: {out}: in use by leafshell run "
+                                                   f"(pid {done[winner][0]} on "), lines
+    summary = json.loads((out / "summary.json").read_text())
+    data = read_path(out)
+    eps0 = list(data["parameter"])
+    assert summary["config"]["E_v"] == winner and data["n_rows"] == summary["steps"] == len(eps0) > 3
+    assert eps0 == sorted(set(eps0)) and eps0[-1] == 0.02
+    assert not (out / ".leafshell.lock").exists()  # released at the end
+
+
+def test_a_lock_is_released_by_the_kernel_and_names_its_holder(tmp_path):
+    """The folder lock of a live process refuses another with its pid; the lock file a killed
+    process leaves is taken over at once (its flock died with it)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    from leafshell.leaf.run_folder import LOCK_FILE, FolderInUse, FolderLock
+
+    if MPI.COMM_WORLD.size > 1:
+        pytest.skip("starts its own process")
+    holder = subprocess.Popen([sys.executable, "-c", "import sys, time\n"
+                               "from leafshell.leaf.run_folder import FolderLock\n"
+                               f"FolderLock({str(tmp_path)!r}).acquire(); print('held', flush=True); time.sleep(600)"],
+                              stdout=subprocess.PIPE, text=True,
+                              env=dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1])))
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(FolderInUse, match=f"in use by leafshell run \\(pid {holder.pid} on "):
+            FolderLock(tmp_path).acquire()
+    finally:
+        holder.send_signal(signal.SIGKILL)
+        holder.wait()
+    assert (tmp_path / LOCK_FILE).exists()  # left behind by the kill
+    lock = FolderLock(tmp_path, "plot").acquire()
+    assert f'"pid": {os.getpid()}' in (tmp_path / LOCK_FILE).read_text()
+    lock.release()
+    assert not (tmp_path / LOCK_FILE).exists()

@@ -229,7 +229,8 @@ def _saved_config(out: Path):
     try:
         return leaf_config.from_dict(leaf_config.read_toml(path))
     except ValueError as exc:
-        raise UserError(f"{path}: {exc}") from None
+        text = str(exc)
+        raise UserError(text if text.startswith(str(path)) else f"{path}: {text}") from None
 
 
 def _path_rows(out: Path) -> int:
