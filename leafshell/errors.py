@@ -2,7 +2,7 @@
 
 Exit codes of ``leafshell run`` (and ``sweep``): 0 the end state is stable, 1 it is unstable,
 2 bad input or usage (:class:`UserError`: one line naming the key, file or folder; nothing
-written), 3 a computation that failed (:class:`ComputationFailed` and the solvers' own
+written), 3 a computation (or the disk) that failed (:class:`ComputationFailed` and the solvers' own
 errors, with the reason).
 """
 
@@ -13,8 +13,10 @@ EXIT_STABLE, EXIT_UNSTABLE, EXIT_USAGE, EXIT_FAILED = 0, 1, 2, 3
 EXIT_CODES_HELP = """exit codes:
   0  the end state is stable
   1  the end state is unstable
-  2  bad input or usage (one line naming the key, file or folder; nothing is written)
-  3  a computation failed (the reason is printed; the path so far and the checkpoint are kept)"""
+  2  bad input or usage (one line naming the key, file or folder: a bad value, a damaged file,
+     a folder another run holds or that cannot be written; nothing is written)
+  3  a computation failed, or the disk (the reason on one line; the path so far and the
+     checkpoint are kept)"""
 
 
 class UserError(ValueError):

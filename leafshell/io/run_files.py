@@ -379,7 +379,9 @@ class RunFiles:
         the functions interpolated to P1 (``vtx_note`` says so, and a warning is issued).
         """
         from leafshell.runtime import compat
+        from leafshell.runtime.jit_cache import ensure_home
 
+        ensure_home()  # ADIOS2 crashes without HOME
         if self._vtx is not None or self._xdmf is not None:
             raise RuntimeError("field output already open")
         self._functions = [functions] if not isinstance(functions, (list, tuple)) else list(functions)
