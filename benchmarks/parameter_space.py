@@ -10,7 +10,7 @@ Then the thinnest corner (h/W = 1e-3, both ends of B_v/B_l) on a second mesh lev
 cell size halved) against the first: eps0_c within 2 %, and the same mode of the lowest-energy
 stable state each level has. Two paths can end in different stable states (at the thin, soft
 corner a C-curl and an S-curl within 0.5 % in energy), so each level's end state is carried
-onto the other level's mesh and relaxed there (leafshell.leaf.studies.remesh); each level then knows
+onto the other level's mesh and relaxed there (leafshell.leaf.remesh); each level then knows
 both states, and the lower one's mode is compared. Written to OUT/two_levels.csv and
 OUT/two_levels.png; --level3 adds a third level (cells halved again: both end states relaxed
 there, eps0_c bisected there).
@@ -101,10 +101,10 @@ def level_pairs(rows, pts, thin) -> list:
 def two_levels(ratio, r1, r2, out: Path, comm, say, level3=None) -> tuple:
     """The two-level check at one B_v/B_l: eps0_c within LEVEL_RTOL, and the same mode of the
     lowest-energy stable state each level has (its own path's end state, or the other level's
-    carried onto its mesh and relaxed there: leafshell.leaf.studies.remesh). ``level3``: None, or the
+    carried onto its mesh and relaxed there: leafshell.leaf.remesh). ``level3``: None, or the
     LeafConfig of a third level, on which both end states are relaxed and eps0_c is bisected
     (its mode joins the check). Returns (met, csv rows)."""
-    from leafshell.leaf.studies import carry, carry_onto
+    from leafshell.leaf import carry, carry_onto
     from leafshell.leaf.studies import critical_strain
 
     runs = {1: r1, 2: r2}

@@ -1,5 +1,5 @@
 """A finished run's end state carried onto another run's mesh and relaxed there
-(leafshell.leaf.studies.remesh): onto its own mesh it is the run's own end state; onto a finer mesh of
+(leafshell.leaf.remesh): onto its own mesh it is the run's own end state; onto a finer mesh of
 the same leaf it relaxes to the finer run's own end state; bad pairs are refused."""
 
 import json
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from leafshell.errors import UserError
-from leafshell.leaf.studies.remesh import carry, carry_onto, finished_run
+from leafshell.leaf.remesh import carry, carry_onto, finished_run
 from leafshell.leaf.studies.paper import coarse_leaf
 from leafshell.leaf.run import run_leaf
 
@@ -69,7 +69,7 @@ def test_unfinished_runs_and_different_strains_are_refused(runs, tmp_path):
 @pytest.mark.mpi
 @pytest.mark.parametrize("sets", [{}, {"bending": "hhj", "membrane": "blend"}], ids=["koiter", "koiter-hhj"])
 def test_the_alignment_is_a_rigid_motion_onto_the_pins(sets):
-    from leafshell.leaf.studies.remesh import align_to_pins
+    from leafshell.leaf.remesh import align_to_pins
     from leafshell.leaf.scenario import build_leaf
     from leafshell.shell.transfer import collapsed
     from leafshell.solve.stability import Hessian

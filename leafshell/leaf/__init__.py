@@ -18,6 +18,10 @@ _EXPORTS = {
     # the scene and its physics
     "build_leaf": "leafshell.leaf.scenario", "equivalent_strip": "leafshell.leaf.physics",
     "stiffness_ratio": "leafshell.leaf.physics", "edge_wavelength": "leafshell.leaf.resolution",
+    # a state carried onto another mesh of the same leaf, and the discretisation error
+    "CarriedState": "leafshell.leaf.remesh", "carry": "leafshell.leaf.remesh", "carry_onto": "leafshell.leaf.remesh",
+    "relax_onto": "leafshell.leaf.remesh", "refined_config": "leafshell.leaf.error_estimate",
+    "estimate_errors": "leafshell.leaf.error_estimate",
     # runs
     "run_leaf": "leafshell.leaf.run", "Sweep": "leafshell.leaf.sweep", "load_sweep": "leafshell.leaf.sweep:load",
     "run_sweep": "leafshell.leaf.sweep", "run_leaves": "leafshell.leaf.sweep",

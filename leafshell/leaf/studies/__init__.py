@@ -1,5 +1,5 @@
-"""Studies of the leaf beyond one run: a state carried onto another mesh, the critical strain,
-shapes at chosen strains, the paper's parameters (midveins matched to its cylinder).
+"""Studies of the leaf beyond one run: the critical strain, shapes at chosen strains, the
+paper's parameters (midveins matched to its cylinder).
 
 Used by demos and benchmarks; a run (:func:`leafshell.leaf.run_leaf`) does not need them.
 Names are loaded on first use.
@@ -8,8 +8,6 @@ Names are loaded on first use.
 from leafshell.runtime.lazy import lazy_exports
 
 _EXPORTS = {
-    "CarriedState": "leafshell.leaf.studies.remesh", "carry": "leafshell.leaf.studies.remesh",
-    "carry_onto": "leafshell.leaf.studies.remesh",
     "CriticalStrain": "leafshell.leaf.studies.critical", "critical_strain": "leafshell.leaf.studies.critical",
     "ShapeAt": "leafshell.leaf.studies.stations", "shape_at": "leafshell.leaf.studies.stations",
     "E_L": "leafshell.leaf.studies.paper", "coarse_leaf": "leafshell.leaf.studies.paper",

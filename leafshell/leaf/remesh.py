@@ -35,7 +35,7 @@ class CarriedState:
     """The relaxed state on the target mesh. energy: N mm (the config's units); converged: the
     Newton polish converged (else nothing else is meaningful); negative: Hessian's negative
     directions (-1 when not converged); mode: classify's; kappa_x (1/mm), w_max_over_W: measures;
-    newton_iterations: of the final polish; dofs: the target mesh's."""
+    newton_iterations: of the final polish; dofs: the target mesh's; fold_angle (rad)."""
 
     source: str
     target: str
@@ -50,6 +50,7 @@ class CarriedState:
     w_max_over_W: float | None
     newton_iterations: int
     dofs: int
+    fold_angle: float | None = None
 
 
 def finished_run(run_dir) -> tuple:
@@ -142,7 +143,58 @@ def carry_onto(source_dir, config, comm=None, *, target: str = "config") -> Carr
     return _carry(source_dir, *finished_run(source_dir), config, comm, target)
 
 
+def check_carriable(config, name: str = "target") -> None:
+    """UserError unless a state of ``config``'s leaf can be carried to or from another mesh.
+
+    Args:
+        config: a LeafConfig.
+        name: what the message calls it ("source", "target").
+
+    Raises:
+        UserError: not a koiter leaf (koiter-hhj is one), or an imperfect reference
+            (seed_as = geometry), on which the alignment to the pins is not rigid.
+    """
+    if config.model != "koiter":
+        raise UserError(f"carry: the {name} is a {config.model} leaf; only koiter leaves are supported (koiter's "
+                        f"energy is invariant under the rigid motion that puts a carried state on the pins)")
+    if config.seed != "none" and config.seed_as == "geometry":
+        raise UserError(f"carry: the {name} has an imperfect reference (seed_as = geometry), on which the "
+                        f"alignment to the pins is not rigid")
+
+
 def _carry(source_dir, s_cfg, s_sum, config, comm, target) -> CarriedState:
+    from mpi4py import MPI
+
+    comm = comm or MPI.COMM_WORLD
+    check_carriable(s_cfg, "source")
+    outline = ("W", "L", "shape", "outline", "taper_tip")
+    if any(getattr(config, k) != getattr(s_cfg, k) for k in outline):
+        raise UserError("carry: the target is another leaf (" + ", ".join(
+            f"{k} {getattr(config, k)!r} against {getattr(s_cfg, k)!r}" for k in outline
+            if getattr(config, k) != getattr(s_cfg, k)) + ")")
+    src = _final_leaf(source_dir, s_cfg, s_sum, comm)
+    return relax_onto(src.problem, config, float(s_sum["eps0_final"]), comm, target=target,
+                      source_name=str(source_dir))
+
+
+def relax_onto(source, config, eps0: float, comm=None, *, target: str = "config", source_name: str = "state",
+               newton_first: bool = False) -> CarriedState:
+    """A state of one mesh interpolated onto the mesh of ``config``, put back on its pins and
+    relaxed there at ``eps0``. Collective.
+
+    Args:
+        source: the ShellProblem holding the state (a koiter leaf of the same outline).
+        config: the LeafConfig whose mesh receives it (check_carriable must pass).
+        eps0: the shrinkage at which the state is relaxed (-).
+        comm: MPI communicator (default COMM_WORLD).
+        target: the name of the receiving mesh in the result.
+        source_name: the name of the source in the result.
+        newton_first: try Newton from the carried state before the energy descent (cheaper
+            when the carried state is already near an equilibrium of the new mesh).
+
+    Returns:
+        CarriedState on the receiving mesh. The caller checks ``converged`` and ``stable``.
+    """
     from mpi4py import MPI
 
     from leafshell.analysis import classify, measure_all
@@ -151,29 +203,25 @@ def _carry(source_dir, s_cfg, s_sum, config, comm, target) -> CarriedState:
     from leafshell.shell.transfer import transfer_state
     from leafshell.solve.branch_switch import descend_and_polish
     from leafshell.solve.continuation import Continuation
+    from leafshell.solve.newton import NotConverged
 
     comm = comm or MPI.COMM_WORLD
-    for name, c in (("source", s_cfg), ("target", config)):
-        if c.model != "koiter":
-            raise UserError(f"carry: the {name} is a {c.model} leaf; only koiter leaves are supported (koiter's "
-                            f"energy is invariant under the rigid motion that puts a carried state on the pins)")
-        if c.seed != "none" and c.seed_as == "geometry":
-            raise UserError(f"carry: the {name} has an imperfect reference (seed_as = geometry), on which the "
-                            f"alignment to the pins is not rigid")
-    outline = ("W", "L", "shape", "outline", "taper_tip")
-    if any(getattr(config, k) != getattr(s_cfg, k) for k in outline):
-        raise UserError("carry: the target is another leaf (" + ", ".join(
-            f"{k} {getattr(config, k)!r} against {getattr(s_cfg, k)!r}" for k in outline
-            if getattr(config, k) != getattr(s_cfg, k)) + ")")
-    src = _final_leaf(source_dir, s_cfg, s_sum, comm)
-    eps0 = float(s_sum["eps0_final"])
+    check_carriable(config, "target")
     dst = _leaf_at(config, eps0, comm)
-    transfer_state(src.problem, dst.problem)
+    transfer_state(source, dst.problem)
     align_to_pins(dst.problem)
     prob = dst.problem
-    negative, stable, mode, kx, wr = -1, False, None, None, None
+    negative, stable, mode, kx, wr, converged = -1, False, None, None, None, False
     with Continuation(prob, dst.eps0, options=continuation_options(config, progress=False)) as cont:
-        res, converged = descend_and_polish(prob, cont.solver, cont.hessian, math.inf)
+        q0 = prob.q.x.array.copy()
+        if newton_first:
+            try:
+                res, converged = cont.solver.solve(), True
+            except NotConverged:
+                prob.q.x.array[:] = q0
+                prob.q.x.scatter_forward()
+        if not converged:
+            res, converged = descend_and_polish(prob, cont.solver, cont.hessian, math.inf)
         energy, elastic = prob.energy(), prob.elastic_energy()
         if converged:
             inertia = cont.hessian.inertia()
@@ -183,8 +231,11 @@ def _carry(source_dir, s_cfg, s_sum, config, comm, target) -> CarriedState:
         sample = SurfaceSampler(dst, config.sample_nx, config.sample_ny).sample()
         m = measure_all(sample)
         mode, kx, wr = classify(m, sample), float(m["kappa_x"]), float(m["w_max_over_W"])
-    return CarriedState(str(source_dir), target, eps0, bool(converged), stable, int(negative), float(energy),
-                        float(elastic), mode, kx, wr, int(res.iterations), prob.num_dofs)
+        fold = float(m["fold_angle"])
+    else:
+        fold = None
+    return CarriedState(source_name, target, eps0, bool(converged), stable, int(negative), float(energy),
+                        float(elastic), mode, kx, wr, int(res.iterations), prob.num_dofs, fold)
 
 
 def carry(source_dir, target_dir, comm=None) -> CarriedState:
