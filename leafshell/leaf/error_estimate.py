@@ -63,6 +63,10 @@ def relative_error(value: float, finer: float, order: float = ORDER) -> float | 
     return factor * abs(finer - value) / abs(finer)
 
 
+def _finite(v):
+    return float(v) if v is not None and math.isfinite(v) else None
+
+
 def estimate_errors(problem, config, eps0: float, values: dict, mode: str, comm=None) -> dict:
     """The relative discretisation errors of a run's end-state measures. Collective.
 
@@ -99,8 +103,7 @@ def estimate_errors(problem, config, eps0: float, values: dict, mode: str, comm=
         return {"method": f"none: the refined mesh would have about {need:,} unknowns, above max_dofs = "
                           f"{config.max_dofs:,}"}
     carried = relax_onto(problem, fine, eps0, comm, target="refined once", source_name="end state", newton_first=True)
-    finer = {"energy": carried.energy, "kappa_x": carried.kappa_x, "w_max_over_W": carried.w_max_over_W,
-             "fold_angle": carried.fold_angle}
+    finer = {k: _finite(getattr(carried, k)) for k in MEASURES}
     same = bool(carried.converged and carried.stable and carried.mode == mode)
     out = {k: relative_error(values.get(k), finer[k]) for k in MEASURES}
     out.update(method=METHOD, same_state=same,

@@ -129,6 +129,11 @@ OPTIONS: tuple[Option, ...] = (
       "(1: isotropic; tapered strips stay isotropic)", ">= 1"),
     _O("max_dofs", "int", 500000, "-", "refuse a mesh whose estimated number of unknowns exceeds this", ">= 1",
       resume="any"),
+    _O("error_estimate", "str", "refine", "-", "refine: the end state is relaxed on the mesh refined once and "
+       "summary.json states the relative discretisation error of energy, kappa_x, w_max/W and fold angle "
+       "(leafshell/leaf/error_estimate.py); none: no estimate", choices=("refine", "none"), resume="any"),
+    _O("accuracy", "float", 0.02, "-", "relative discretisation error aimed at: the run warns when an estimated "
+       "error is above it", "(0, 1)", resume="any"),
     # continuation
     _O("eps0_start", "float", 0.0, "-", "shrinkage of the first state, solved from the seeded state; below eps0_max",
       "[0, 1)"),

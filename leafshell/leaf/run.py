@@ -17,12 +17,14 @@ from pathlib import Path
 import numpy as np
 
 from leafshell.runtime import kill_points
-from leafshell.analysis import SurfaceSample, classify, measure_all
+from leafshell.analysis import SurfaceSample, classify, measure_all, self_intersection
 from leafshell.errors import ComputationFailed, on_rank0
 from leafshell.io import states
 from leafshell.io.run_files import RunFiles
 from leafshell.leaf import run_folder
 from leafshell.leaf.config import LeafConfig
+from leafshell.leaf.error_estimate import estimate_errors
+from leafshell.leaf.error_estimate import warnings as error_warnings
 from leafshell.leaf.options import continuation_options
 from leafshell.leaf.resolution import mesh_resolution
 from leafshell.leaf.scenario import build_leaf
@@ -126,12 +128,17 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
     files.open_vtx([sampler.u])
     if plan.restart:
         _replay(files, sampler, prob, plan)
-    state = {"last": None, "output_seconds": 0.0}
+    state = {"last": None, "output_seconds": 0.0, "warned_crossing": False}
 
     def on_state(problem, rec):
         t_out = time.perf_counter()
         sample = sampler.sample()
         m = measure_all(sample)
+        m["self_intersecting"] = passes_through_itself(sample)
+        if m["self_intersecting"] == 1.0 and not state["warned_crossing"]:
+            tell(f"warning: from eps0 = {rec.parameter:.6g} the leaf passes through itself (no self-contact in the "
+                 f"model: states past this are not physical)")
+            state["warned_crossing"] = True
         mode = classify(m, sample)
         energies = problem.energies()
         record = {**rec.__dict__, "measures": m, "energies": energies, "mode": mode}
@@ -171,8 +178,14 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
                                 f"{check['reason']} after {check['iterations']} iterations, changing it by "
                                 f"{check['change']:.2e} of max |q| (residual {check['residual']:.3e}); "
                                 f"no summary written")
+    t_est = time.perf_counter()
+    estimate = estimate_errors(prob, config, rec.parameter, {"energy": rec.energy, **m}, mode, comm)
+    for w in error_warnings(estimate, config.accuracy):
+        tell(f"warning: {w}")
+    extra["error_estimate"] = estimate
+    extra["self_intersecting_from"] = on_rank0(comm, first_crossing, out)
     times = {"seconds": time.perf_counter() - t0, "solve_seconds": solve_seconds,
-             "factorisation_seconds": factor_seconds}
+             "factorisation_seconds": factor_seconds, "error_estimate_seconds": time.perf_counter() - t_est}
     summary = _summary(config, leaf, path, state["last"], check, plan.estimate, times, extra)
     files.write_summary(summary)
     written = on_rank0(comm, _pictures, out)
@@ -182,6 +195,28 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
     say(f"solve time {solve_seconds:.1f} s (measurements and output excluded), of it factorisations "
         f"{factor_seconds:.1f} s: ratio {solve_seconds / max(factor_seconds, 1e-300):.2f}")
     return summary
+
+
+def passes_through_itself(sample) -> float:
+    """1.0 when the sampled surface passes through itself, 0.0 when not, NaN when the test
+    cannot tell (a surface too crumpled for its bounded cost): path.h5's measure
+    ``self_intersecting``."""
+    try:
+        return float(self_intersection(sample).intersects)
+    except ValueError:
+        return float("nan")
+
+
+def first_crossing(out) -> float | None:
+    """The first eps0 in OUT/path.h5 at which the leaf passes through itself (None: never)."""
+    from leafshell.io.run_files import read_path
+
+    data = read_path(out)
+    flags = data["measures"].get("self_intersecting")
+    if flags is None:
+        return None
+    rows = np.flatnonzero(np.asarray(flags) == 1.0)
+    return float(data["parameter"][rows[0]]) if len(rows) else None
 
 
 def _summary(config, leaf, path, last, check, estimate, times, extra) -> dict:
