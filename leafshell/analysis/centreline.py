@@ -25,12 +25,15 @@ _PRATT = np.array([[0, 0, 0, -2], [0, 1, 0, 0], [0, 0, 1, 0], [-2, 0, 0, 0]], dt
 class CentrelineFit:
     """Midvein curvature of a sample.
 
-    kappa: curvature of the best-fit circle (1/length, >= 0; 0 for a straight midvein).
-    radius: 1/kappa (length; inf if straight). rms_residual: RMS distance of the midvein
-    points from that circle (length) -- large relative to the sagitta means "not an arc".
-    signed_profile: signed curvature kappa(x) (1/length) at the parameter points ``x``,
-    positive when bending towards +Z of the canonical frame. total_turning: integral of
-    |kappa| ds (radians).
+    Attributes:
+        kappa: curvature of the best-fit circle (1/length, >= 0; 0 for a straight midvein).
+        radius: 1/kappa (length; inf if straight).
+        rms_residual: RMS distance of the midvein points from that circle (length); large
+            relative to the sagitta means "not an arc".
+        signed_profile: signed curvature kappa(x) (1/length) at the parameter points ``x``,
+            positive when bending towards +Z of the canonical frame.
+        x: the parameter points of ``signed_profile`` (length).
+        total_turning: integral of |kappa| ds (radians).
     """
 
     kappa: float

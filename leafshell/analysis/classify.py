@@ -26,11 +26,13 @@ class Thresholds:
             turning large); a fold keeps the midvein nearly straight (turning ~ 0). 1.0 lets
             the larger rotation decide; it also keeps the kink a transition layer can put into
             a strongly curled cross-section from being read as a fold.
-        s_fraction, s_central: an S needs signed-curvature excursions of both signs, each
-            beyond s_fraction (30 %) of the max |kappa| over the central s_central (80 %) of the
-            midvein -- small enough to catch an S whose two lobes differ, large enough to
-            ignore ripples of a C; the ends are excluded because free ends carry boundary
-            layers where the curvature relaxes and can overshoot.
+        s_fraction: an S needs signed-curvature excursions of both signs, each beyond
+            s_fraction (30 %) of the max |kappa| over the central s_central of the midvein --
+            small enough to catch an S whose two lobes differ, large enough to ignore ripples
+            of a C.
+        s_central: the central fraction of the midvein (80 %) where ``s_fraction`` is
+            measured; the ends are excluded because free ends carry boundary layers where the
+            curvature relaxes and can overshoot.
         wave_amp_min: folded-wavy if the edge-wave amplitude / W exceeds this (1 %): below it
             the waves are invisible next to the fold (an edge raised by ~W*fold/4).
         wave_n_min: and if the edge carries at least this many waves (2): a single "wave" is

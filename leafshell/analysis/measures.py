@@ -126,7 +126,8 @@ def measure_all(sample, s_fraction=S_FRACTION, s_central=S_CENTRAL) -> dict:
 
     Args:
         sample: SurfaceSample.
-        s_fraction, s_central: thresholds of ``curvature_sign_changes``.
+        s_fraction: ``fraction`` threshold of ``curvature_sign_changes`` (dimensionless).
+        s_central: ``central`` fraction of the midvein for ``curvature_sign_changes``.
 
     Returns:
         The dict of the keys above.

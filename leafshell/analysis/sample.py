@@ -19,7 +19,9 @@ class SurfaceSample:
         x: (nx,) increasing parameter coordinates along the midvein (length), nx >= 5.
         y: (ny,) increasing parameter coordinates across, symmetric about 0 (length), ny >= 5.
         X: (nx, ny, 3) deformed positions phi(x_i, y_j) (length); NaN outside the domain.
-        W, L: lamina width and length; R: midvein half-width (length).
+        W: lamina width, across the midvein (length).
+        L: lamina length, along the midvein (length).
+        R: midvein half-width (length).
 
     Raises:
         ValueError: inconsistent shapes, fewer than 5 points in x or y, x or y not strictly

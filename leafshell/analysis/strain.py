@@ -25,7 +25,15 @@ import numpy as np
 
 @dataclass
 class MembraneFields:
-    """eps_x, sigma_xx, sigma_yy: (nx, ny) arrays on the sample grid (x, y)."""
+    """The strain along x and the membrane stresses on the sample grid.
+
+    Attributes:
+        x: (nx,) parameter coordinates along the midvein (length).
+        y: (ny,) parameter coordinates across (length).
+        eps_x: (nx, ny) stretch strain along x (dimensionless).
+        sigma_xx: (nx, ny) membrane stress along x (units of E, e.g. MPa; positive in tension).
+        sigma_yy: (nx, ny) membrane stress across (units of E).
+    """
 
     x: np.ndarray
     y: np.ndarray
@@ -38,7 +46,8 @@ def metric(x, y, X) -> np.ndarray:
     """The metric a_ij of the deformed grid over the parameters (x, y), by central differences.
 
     Args:
-        x: (nx,) and y: (ny,) parameter coordinates (length).
+        x: (nx,) parameter coordinates (length).
+        y: (ny,) parameter coordinates (length).
         X: (nx, ny, 3) deformed positions (length).
 
     Returns:
@@ -54,10 +63,13 @@ def membrane_fields(x, y, X, *, eps0, R, E_lamina, E_vein, nu) -> MembraneFields
     (eta = 1 - eps0 for |y| >= R, 1 inside).
 
     Args:
-        x, y, X: the sample grid and its deformed positions (as in :func:`metric`).
+        x: (nx,) parameter coordinates of the sample grid (as in :func:`metric`, length).
+        y: (ny,) parameter coordinates of the sample grid (length).
+        X: (nx, ny, 3) deformed positions (length).
         eps0: lamina shrinkage (dimensionless).
         R: midvein half-width (length).
-        E_lamina, E_vein: Young's moduli (stress units, e.g. MPa).
+        E_lamina: Young's modulus of the lamina |y| >= R (stress units, e.g. MPa).
+        E_vein: Young's modulus of the midvein |y| < R (same units).
         nu: Poisson ratio.
 
     Returns:

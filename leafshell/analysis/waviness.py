@@ -22,11 +22,14 @@ ZERO_AMPLITUDE = 1e-9
 class Waviness:
     """Dominant edge wave.
 
-    n_waves: edge length / wavelength (dimensionless, fractional; 0 if no waves).
-    wavelength: along the parameter x (length; inf if no waves).
-    amplitude: half peak-to-trough of the dominant wave, normal to the lamina (length).
-    spectrum_freq (1/length) and spectrum_amp (length): one-sided amplitude spectrum of
-    the detrended edge signal, scaled so that A sin(2 pi f x) shows a peak of height A.
+    Attributes:
+        n_waves: edge length / wavelength (dimensionless, fractional; 0 if no waves).
+        wavelength: along the parameter x (length; inf if no waves).
+        amplitude: half peak-to-trough of the dominant wave, normal to the lamina (length).
+        spectrum_freq: frequencies (1/length) of the one-sided amplitude spectrum of the
+            detrended edge signal.
+        spectrum_amp: its amplitudes (length), scaled so that A sin(2 pi f x) shows a peak
+            of height A.
     """
 
     n_waves: float
@@ -50,6 +53,7 @@ def edge_signal(sample, side=+1):
     lamina at the edge (the in-section direction normal to d phi/dy there, d phi/dy smoothed
     by a degree-4 fit so that the waves do not tilt it). In-plane shifts of the edge, such
     as the staircase of a non-rectangular domain on a grid, drop out to first order.
+
     Args:
         sample: SurfaceSample.
         side: +1 or -1.

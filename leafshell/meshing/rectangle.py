@@ -16,9 +16,10 @@ def rectangle(x0, x1, nx: int, ny: int, *, comm=MPI.COMM_WORLD, diagonal="crosse
     Ghost mode is shared_facet (needed by interior-facet integrals in parallel). Collective.
 
     Args:
-        x0, x1: (x, y) of the lower-left and upper-right corners, lengths in any consistent
-            unit (e.g. mm); the caller checks x1 > x0 in both coordinates.
-        nx, ny: numbers of cells along x and y.
+        x0: (x, y) of the lower-left corner, lengths in any consistent unit (e.g. mm).
+        x1: (x, y) of the upper-right corner; the caller checks x1 > x0 in both coordinates.
+        nx: number of cells along x.
+        ny: number of cells along y.
         comm: MPI communicator of the mesh.
         diagonal: name of a dolfinx.mesh.DiagonalType ('crossed', 'right', 'left', ...).
 

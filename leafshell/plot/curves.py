@@ -19,7 +19,15 @@ def _data(path_data) -> dict:
 
 
 def save_figure(fig, path_png) -> Path:
-    """Save a matplotlib Figure (Agg) atomically: write a temporary file, then rename."""
+    """Save a matplotlib Figure (Agg, 150 dpi) atomically: a temporary file, then renamed. Serial.
+
+    Args:
+        fig: the matplotlib Figure.
+        path_png: the picture's path (its folder is created).
+
+    Returns:
+        ``path_png`` as a Path.
+    """
     path_png = Path(path_png)
     path_png.parent.mkdir(parents=True, exist_ok=True)
     tmp = path_png.with_name("." + path_png.stem + ".tmp.png")
@@ -44,13 +52,24 @@ def _w_over_W(data, W):
 
 
 def plot_curves(path_data, path_png, *, W=None, critical=None, title=None) -> Path:
-    """Two panels against eps0: w_max / W (left) and midvein curvature kappa_x (right).
+    """Two panels against eps0: w_max / W (left) and midvein curvature kappa_x (right). Serial.
 
-    ``path_data``: the dict of :func:`leafshell.io.read_path`, or a run directory / path.h5.
     Stable states filled markers, unstable ones open red markers, rows joined in order by a
-    thin line. ``W`` (length) is only needed when the data has no w_max_over_W measure
-    (then w_max_overall / W). ``critical``: eps0 of the instability, drawn dashed.
-    kappa_x is in 1/length of the run's units. Returns the PNG path.
+    thin line. kappa_x is in 1/length of the run's units.
+
+    Args:
+        path_data: the dict of :func:`leafshell.io.read_path`, or a run directory / path.h5.
+        path_png: the picture's path.
+        W: leaf width (length), only needed when the data has no w_max_over_W measure (then
+            w_max_overall / W; default the data's W).
+        critical: eps0 of the instability, drawn dashed (None or NaN: not drawn).
+        title: the figure's title.
+
+    Returns:
+        The PNG path.
+
+    Raises:
+        ValueError: no w_max_over_W measure and no W.
     """
     data = _data(path_data)
     eps = np.asarray(data["parameter"], dtype=float)
@@ -105,11 +124,22 @@ def edge_profile(x, y, X, W=None):
 
 
 def plot_edge_profiles(path_data, png, *, n_profiles=5, stable_only=True, W=None, title=None):
-    """Edge profiles Z - Z_mid against x (length) for up to ``n_profiles`` stored surfaces.
+    """Edge profiles Z - Z_mid against x (length) for up to ``n_profiles`` stored surfaces. Serial.
 
     Surfaces are picked evenly in row order among the stable ones (all with
-    ``stable_only=False``), always including the last. ``W`` defaults to the data's W (row
-    nearest y = W/2). Returns the PNG path, or None when there is no stored surface.
+    ``stable_only=False``), always including the last.
+
+    Args:
+        path_data: the dict of :func:`leafshell.io.read_path`, or a run directory / path.h5.
+        png: the picture's path.
+        n_profiles: the largest number of profiles drawn.
+        stable_only: pick among the surfaces of stable states only.
+        W: leaf width (length): the profile follows the grid row nearest y = W/2 (default
+            the data's W; None there: the outermost valid node at each x).
+        title: the axes' title.
+
+    Returns:
+        The PNG path, or None when there is no stored surface (to pick from).
     """
     data = _data(path_data)
     surfaces = data["surfaces"]

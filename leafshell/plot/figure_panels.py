@@ -15,8 +15,17 @@ from leafshell.plot.render import render_surface
 
 
 def surfaces_at(data: dict, targets, rtol=1e-6) -> list:
-    """The stored surface of a stable state at each eps0 in ``targets`` (None where there is
-    none within rtol): use eps0_stations so the path lands on them."""
+    """The stored surface of a stable state at each eps0 in ``targets``.
+
+    Args:
+        data: the dict of :func:`leafshell.io.read_path`.
+        targets: eps0 values; run with eps0_stations at them so that the path lands on them.
+        rtol: relative tolerance on eps0.
+
+    Returns:
+        One entry per target: the surface dict of ``data["surfaces"]`` (the last one that
+        matches), or None where no stable state's surface lies within ``rtol``.
+    """
     stable = np.asarray(data["stable"], dtype=bool)
     out = []
     for t in targets:
@@ -27,8 +36,17 @@ def surfaces_at(data: dict, targets, rtol=1e-6) -> list:
 
 
 def render_states(data: dict, targets, out_dir, stem: str) -> list:
-    """Render the surfaces at ``targets`` to out_dir/STEM_eps0=....png; PNG paths (None where
-    there was no state or no renderer)."""
+    """Render the surfaces at ``targets`` to out_dir/STEM_eps0=....png.
+
+    Args:
+        data: the dict of :func:`leafshell.io.read_path`.
+        targets: eps0 values (as in :func:`surfaces_at`).
+        out_dir: the folder of the pictures.
+        stem: the start of each file name.
+
+    Returns:
+        One entry per target: the PNG path, or None where there was no state or no renderer.
+    """
     paths = []
     for t, s in zip(targets, surfaces_at(data, targets)):
         png = Path(out_dir) / f"{stem}_eps0={t:g}.png"
@@ -40,7 +58,13 @@ def render_states(data: dict, targets, out_dir, stem: str) -> list:
 
 
 def image(ax, png, title=None) -> None:
-    """Show a PNG in ax without axes (a note instead when png is None)."""
+    """Show a PNG in ``ax`` without axes.
+
+    Args:
+        ax: the matplotlib Axes.
+        png: the picture's path (None: a note "no state / no render" instead).
+        title: the Axes' title.
+    """
     import matplotlib.image as mpimg
 
     ax.set_axis_off()
@@ -53,7 +77,14 @@ def image(ax, png, title=None) -> None:
 
 
 def edge_profiles(ax, data: dict, targets, W) -> None:
-    """Edge profiles z/W against x/W at y = W/2 for the states at ``targets``."""
+    """Edge profiles z/W against x/W at y = W/2 for the states at ``targets``.
+
+    Args:
+        ax: the matplotlib Axes.
+        data: the dict of :func:`leafshell.io.read_path`.
+        targets: eps0 values (as in :func:`surfaces_at`; targets without a state are left out).
+        W: leaf width (length), the scale of both axes.
+    """
     import matplotlib
 
     colours = matplotlib.colormaps["viridis"](np.linspace(0, 0.9, max(1, len(targets))))
@@ -69,7 +100,17 @@ def edge_profiles(ax, data: dict, targets, W) -> None:
 
 
 def curve(ax, data: dict, measure: str, *, label=None, ylabel=None, critical=None, **style) -> None:
-    """A measure against eps0: stable states joined, unstable ones as open red circles."""
+    """A measure against eps0: stable states joined, unstable ones as open red circles.
+
+    Args:
+        ax: the matplotlib Axes.
+        data: the dict of :func:`leafshell.io.read_path`.
+        measure: a key of ``data["measures"]`` (e.g. "kappa_x").
+        label: the legend label of the stable curve.
+        ylabel: the y-axis label (default: ``measure``).
+        critical: eps0 drawn as a dashed vertical line (None: none).
+        **style: matplotlib line keywords of the stable curve.
+    """
     eps = np.asarray(data["parameter"], dtype=float)
     val = np.asarray(data["measures"][measure], dtype=float)
     stable = np.asarray(data["stable"], dtype=bool)

@@ -12,11 +12,22 @@ STYLE = {"flat": ("o", "0.6"), "C-curl": ("s", "tab:blue"), "S-curl": ("D", "tab
 
 
 def plot_phase_diagram(rows, keys, png, *, title="final mode of each run", labels=None) -> Path | None:
-    """Scatter of the rows over keys[0] (x) and keys[1] (y, or a single line): any row field
-    (grid keys or summary columns such as B_v_over_B_l), marker and colour by final mode,
-    hollow when the final state is unstable and a cross for failed runs. Log axes when a
-    key's values are positive and span 10x or more. labels: {key: axis label}. Returns the path,
-    or None when there is nothing to draw."""
+    """Scatter of the rows over keys[0] (x) and keys[1] (y, or a single line). Serial.
+
+    Marker and colour by final mode, hollow when the final state is unstable and a cross for
+    failed runs (where their keys are known). Log axes when a key's values are positive and
+    span 10x or more. Written atomically.
+
+    Args:
+        rows: sweep rows (dicts with the keys, "mode", "stable" and "status").
+        keys: one or two row fields (grid keys or summary columns such as B_v_over_B_l).
+        png: the picture's path.
+        title: the axes' title.
+        labels: {key: axis label} (default: the key).
+
+    Returns:
+        The PNG path, or None when ``rows`` is empty.
+    """
     import matplotlib
 
     matplotlib.use("Agg")

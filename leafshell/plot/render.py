@@ -31,9 +31,12 @@ def _window_class() -> str:
 
 
 def can_render() -> tuple[bool, str]:
-    """(True, "") if off-screen rendering is possible here, else (False, reason).
+    """Whether off-screen rendering is possible here. Serial.
 
     May start Xvfb (once per process) and set DISPLAY. The answer is cached.
+
+    Returns:
+        (True, "") if it is, else (False, reason), reason a sentence for a warning.
     """
     if "ok" in _STATUS:
         return _STATUS["ok"], _STATUS["reason"]
@@ -106,12 +109,26 @@ def _outline(mesh, X):
 
 def render_surface(x, y, X, path_png, *, title=None, W=None, cmap="jet",
                    window_size=(1200, 800)) -> bool:
-    """Render the deformed surface X (nx, ny, 3) (NaN outside the domain) to ``path_png``.
+    """Render the deformed surface X (NaN outside the domain) to ``path_png``. Serial.
 
     Coloured by w = Z (out-of-plane displacement, length; the caller aligns the shape so
     that Z is out of plane), blue = min to red = max, scalar bar "w"; with ``W`` the colour
-    is w / W and the bar says so. Isometric view, white background, ``window_size`` pixels.
-    Returns True if the PNG was written; on any failure warns and returns False.
+    is w / W and the bar says so. Isometric view, white background. The PNG is written
+    atomically (a temporary file, then renamed).
+
+    Args:
+        x: (nx,) parameter coordinates (length).
+        y: (ny,) parameter coordinates (length).
+        X: (nx, ny, 3) deformed positions (length), NaN outside the domain.
+        path_png: the picture's path (its folder is created).
+        title: text at the upper left (None: none).
+        W: leaf width (length) to colour by w / W (None: by w).
+        cmap: a matplotlib colour map name.
+        window_size: (width, height) of the picture in pixels.
+
+    Returns:
+        True if the PNG was written; on any failure it warns (RuntimeWarning) and returns
+        False, never raises: the caller checks the result.
     """
     ok, reason = can_render()
     if not ok:

@@ -21,13 +21,20 @@ def _critical(run_dir: Path):
 
 
 def plot_run(run_dir, *, critical=None) -> list[Path]:
-    """Write shape_final.png, curves.png and edge_profiles.png into ``run_dir``.
+    """Write shape_final.png, curves.png and edge_profiles.png into ``run_dir``. Serial.
 
     Reads ``run_dir``/path.h5. shape_final.png renders the last stored surface of a stable
     state (last stored surface if none is stable); it and edge_profiles.png are skipped
     without stored surfaces, and shape_final.png also when rendering is impossible (warning).
-    ``critical`` (eps0) defaults to summary.json's "critical_parameter". Serial. Returns the
-    files written.
+    With no rows in path.h5 nothing is written (RuntimeWarning).
+
+    Args:
+        run_dir: the run directory.
+        critical: eps0 of the instability drawn on the curves (default summary.json's
+            "critical_parameter", if any).
+
+    Returns:
+        The paths of the files written (the caller checks which are there).
     """
     from leafshell.io.run_files import read_path
 

@@ -75,8 +75,10 @@ class FreeFloating:
     loads its reactions vanish: ShellProblem.support_reactions() reports them (check them).
 
     Args:
-        origin, axis_point, side_point: (x, y) points of the parameter domain (mesh length
-            units); each pin is at the mesh vertex nearest to its point.
+        origin: (x, y) of the point where all three displacements are fixed, in the mesh's
+            length unit; each pin is at the mesh vertex nearest to its point.
+        axis_point: (x, y) where u_y and u_z are fixed (the x axis from ``origin``).
+        side_point: (x, y) where u_z is fixed.
     """
 
     origin: tuple = (0.0, 0.0)

@@ -8,9 +8,21 @@ from leafshell.runtime.compat import dolfinx, expression
 
 
 def evaluate(u, points, *, outside="raise") -> np.ndarray:
-    """Values of Function ``u`` at parameter points (n, 2) -> (n, value_size), on every rank.
+    """Values of Function ``u`` at parameter points, on every rank. Collective.
 
-    Points outside the mesh raise ValueError (outside='raise') or give NaN (outside='nan').
+    Each point is evaluated on the rank that owns a cell containing it and the values are
+    summed over ranks (a point on a boundary between ranks' cells gives the mean).
+
+    Args:
+        u: a dolfinx Function (scalar or vector valued) on a 2D parameter mesh.
+        points: (n, 2) parameter coordinates, in the mesh's length unit (the same on every rank).
+        outside: 'raise' (ValueError for points outside the mesh) or 'nan' (NaN rows for them).
+
+    Returns:
+        (n, value_size) float array of the values, the same on every rank.
+
+    Raises:
+        ValueError: a point outside the mesh with outside='raise'.
     """
     mesh = u.function_space.mesh
     pts = np.zeros((len(points), 3))
@@ -42,7 +54,17 @@ def evaluate(u, points, *, outside="raise") -> np.ndarray:
 
 
 def interpolate_vector(expr, mesh, degree=2, name="u"):
-    """Interpolate a UFL 3-vector expression into a P``degree`` vector Function."""
+    """Interpolate a UFL 3-vector expression into a P``degree`` vector Function. Collective.
+
+    Args:
+        expr: UFL expression of shape (3,) on ``mesh`` (e.g. a shell's displacement ``u``).
+        mesh: the dolfinx mesh.
+        degree: Lagrange degree of the target space.
+        name: the Function's name (what ParaView shows).
+
+    Returns:
+        The dolfinx Function in a ("Lagrange", degree, (3,)) space.
+    """
     V = dolfinx.fem.functionspace(mesh, ("Lagrange", degree, (3,)))
     f = dolfinx.fem.Function(V, name=name)
     f.interpolate(expression(expr, V))

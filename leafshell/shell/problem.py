@@ -48,9 +48,10 @@ class ShellProblem(SupportsMixin):
         model: 'naghdi', 'koiter', 'fvk' or a model instance.
         model_options: keywords of the model named by ``model`` (unused with an instance).
         reference: ReferenceSurface (default: the plane).
-        abar, bbar: target metric and curvature as UFL 2x2 (default: those of the reference).
-        cell_tags, facet_tags: MeshTags of the regions and of the edges (conditions and loads
-            on tagged edges need ``facet_tags``).
+        abar: target metric as a UFL 2x2 (default: the reference's).
+        bbar: target curvature as a UFL 2x2, 1/length (default: the reference's).
+        cell_tags: MeshTags of the regions (cells), for region-wise fields and :meth:`energies`.
+        facet_tags: MeshTags of the edges (conditions and loads on tagged edges need them).
         region_names: {cell tag: name} for :meth:`energies` (default 'region<tag>').
         conditions: boundary conditions (leafshell.shell.conditions).
         loads: loads (leafshell.shell.loads), each scaled by ``load_factor``.
@@ -281,8 +282,12 @@ class ShellProblem(SupportsMixin):
 
     # ---------------------------------------------------------------- evaluation
     def constants_key(self) -> bytes:
-        """Digest of the values of the forms' Constants (load factor, shrinkage, ...): what
-        changes the state-independent blocks of the Hessian (a saddle point's multiplier block)."""
+        """Digest of the values of the forms' Constants (load factor, shrinkage, ...).
+
+        Returns:
+            16 bytes: what changes the state-independent blocks of the Hessian (a saddle
+            point's multiplier block). Local to this rank (the Constants are the same on all).
+        """
         h = hashlib.blake2b(digest_size=16)
         for c in self._constants:
             h.update(np.asarray(c.value).tobytes())

@@ -14,8 +14,19 @@ from leafshell.runtime.compat import dolfinx
 
 
 def transfer_state(source, target) -> None:
-    """Set target.q from source.q (both ShellProblems of the same model; the target's mesh
-    must lie within the source's, up to 1e-8 of its size). Collective on both problems."""
+    """Set ``target.q`` from ``source.q`` by interpolation. Collective on both problems.
+
+    The caller must still solve on the target (and check that solve): the carried state is
+    a start, not a solution.
+
+    Args:
+        source: the ShellProblem holding the state.
+        target: a ShellProblem of the same model whose mesh lies within the source's (up to
+            1e-8 of a cell's size); its ``q`` is overwritten and its ghosts updated.
+
+    Raises:
+        ValueError: the two problems have different models or state layouts.
+    """
     if source.model.name != target.model.name:
         raise ValueError(f"cannot carry a {source.model.name} state into a {target.model.name} problem")
     layouts = zip(source.model.state_layout(source.V), target.model.state_layout(target.V))

@@ -14,8 +14,17 @@ MODEL_NAMES = tuple(MODELS)
 
 
 def get_model(name: str):
-    """The model class (or class with preset options) called ``name``; ValueError listing the
-    choices otherwise."""
+    """The model class (or class with preset options) called ``name``.
+
+    Args:
+        name: one of :data:`MODEL_NAMES`.
+
+    Returns:
+        A callable taking the model's options as keywords and returning a model instance.
+
+    Raises:
+        ValueError: an unknown name (the message lists the choices).
+    """
     try:
         return MODELS[name]
     except KeyError:

@@ -87,7 +87,14 @@ def penalty_constant(mesh, value: float):
 
 
 def default_penalty(degree: int) -> float:
-    """Interior-penalty parameter 5 k (k - 1): 10 (P2), 30 (P3)."""
+    """The default interior-penalty parameter alpha for Lagrange degree k.
+
+    Args:
+        degree: the Lagrange degree k of the displacement (2 or 3).
+
+    Returns:
+        5 k (k - 1), dimensionless: 10 for P2, 30 for P3.
+    """
     return 5.0 * degree * (degree - 1)
 
 
