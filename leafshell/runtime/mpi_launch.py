@@ -9,7 +9,18 @@ from pathlib import Path
 
 
 def mpiexec_command(n: int) -> list[str]:
-    """[mpiexec, -n, N] using the mpiexec next to this Python if there is one."""
+    """The start of a command line that runs ``n`` MPI processes.
+
+    Args:
+        n: the number of processes.
+
+    Returns:
+        [mpiexec, "-n", str(n)]: the mpiexec next to this Python if there is one, else the
+        one on PATH (or mpirun).
+
+    Raises:
+        RuntimeError: no mpiexec found.
+    """
     local = Path(sys.executable).parent / "mpiexec"
     exe = str(local) if local.exists() else shutil.which("mpiexec") or shutil.which("mpirun")
     if exe is None:
@@ -18,7 +29,12 @@ def mpiexec_command(n: int) -> list[str]:
 
 
 def mpi_env() -> dict:
-    """Environment for child MPI runs (Open MPI refuses root without these)."""
+    """The environment for child MPI runs.
+
+    Returns:
+        A copy of os.environ with Open MPI's run-as-root permissions set (Open MPI refuses
+        root without them); values the caller already set are kept.
+    """
     env = dict(os.environ)
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")

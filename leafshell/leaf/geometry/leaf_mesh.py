@@ -61,8 +61,19 @@ def gmsh_to_dolfinx(spec: LeafSpec, comm, build=None):
 class LeafMesh:
     """A distributed leaf mesh with cell tags LAMINA/MIDVEIN and facet tags EDGE/INTERFACE.
 
-    Lengths are in the user's unit. ``R`` is the constant strip half-width (None if ``taper``
-    = (R_base, R_tip) is set). Methods reducing over ranks must be called on every rank.
+    Lengths are in the user's unit. Methods reducing over ranks must be called on every rank.
+
+    Attributes:
+        mesh: the dolfinx mesh (ghost mode shared_facet).
+        cell_tags: MeshTags of the cells, LAMINA=1 and MIDVEIN=2.
+        facet_tags: MeshTags of the facets, EDGE=1 (outer boundary) and INTERFACE=2 (y = +-R(x)).
+        W: width (y).
+        L: length (x).
+        R: the constant strip half-width (None if ``taper`` is set).
+        taper: (R_base, R_tip) of a tapered strip, else None.
+        shape: "rectangle", "ellipse" or "outline".
+        spec: the LeafSpec the mesh was made from.
+        region_names: {cell tag: name} for ShellProblem(region_names=...).
     """
 
     mesh: object
@@ -132,17 +143,27 @@ class LeafMesh:
         return 2.0 / widest if widest > 0 else math.inf
 
     def num_cells(self) -> int:
-        """Global number of cells."""
+        """Global number of cells (no communication).
+
+        Returns:
+            The number of cells over all ranks.
+        """
         return self.mesh.topology.index_map(self.mesh.topology.dim).size_global
 
     def num_vertices(self) -> int:
-        """Global number of vertices."""
+        """Global number of vertices (no communication).
+
+        Returns:
+            The number of vertices over all ranks.
+        """
         return self.mesh.topology.index_map(0).size_global
 
     def describe(self) -> str:
-        """One line: shape and sizes, global cells and vertices, cell size range, cells across the vein.
+        """A one-line description of the mesh. Collective (every rank must call it).
 
-        Collective (every rank must call it; all get the same string).
+        Returns:
+            Shape and sizes, global cells and vertices, cell size range and cells across the
+            vein; the same string on every rank.
         """
         lo, hi = self.cell_size_range()
         width = f"R={self.R:g}" if self.taper is None else f"taper R={self.taper[0]:g}->{self.taper[1]:g}"
@@ -164,9 +185,10 @@ def leaf_mesh(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     midvein).
 
     Args:
-        W, L: width (y) and length (x) of the rectangle, or the axes of the ellipse
-            (shape="ellipse"); with ``outline`` they default to its bounding box and only
-            describe it. Lengths here and below in any consistent unit (e.g. mm).
+        W: width (y) of the rectangle, or the y axis of the ellipse (shape="ellipse"); with
+            ``outline`` it defaults to its bounding box and only describes it. Lengths here and
+            below in any consistent unit (e.g. mm).
+        L: length (x) of the rectangle or the ellipse's x axis (with ``outline``, as ``W``).
         R: constant strip half-width (give R or ``taper``).
         shape: "rectangle" or "ellipse".
         h_lamina: mesh size far from the midvein.

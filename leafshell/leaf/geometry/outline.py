@@ -97,7 +97,10 @@ def segments_intersect(p1, p2, q1, q2, tol: float = 0.0):
     """True where closed segments p1-p2 and q1-q2 share a point (touching counts).
 
     Args:
-        p1, p2, q1, q2: end points, arrays of shape (..., 2) that broadcast together.
+        p1: first end of the segments p, an array of shape (..., 2).
+        p2: second end of the segments p; all four ends broadcast together.
+        q1: first end of the segments q.
+        q2: second end of the segments q.
         tol: a length: a point closer than tol to the other segment's line counts as on it.
 
     Returns:
@@ -216,7 +219,8 @@ def ovate_outline(W: float, L: float, n: int = 64) -> np.ndarray:
     Half-width w(s) = (W/2) * sqrt(s) (1 - s) / max, s = (x + L/2) / L, widest at s = 1/3.
 
     Args:
-        W, L: width and length (any consistent unit, e.g. mm).
+        W: width (any consistent unit, e.g. mm).
+        L: length (same unit).
         n: number of edges along each side (vertices clustered at base and tip).
 
     Returns:

@@ -28,8 +28,24 @@ MIN_ACROSS = 4
 class LeafSpec:
     """Checked leaf parameters (lengths in the user's unit); build one with :func:`leaf_spec`.
 
-    ``x_base``/``x_tip`` are the ends of the midvein on the x-axis, where R(x) equals
-    ``R_base``/``R_tip``; beyond them R(x) stays at the end value.
+    Attributes:
+        shape: "rectangle", "ellipse" or "outline".
+        W: width, across the midvein (y).
+        L: length, along the midvein (x).
+        R_base: midvein half-width at ``x_base``.
+        R_tip: midvein half-width at ``x_tip`` (R_base for a constant strip).
+        tapered: whether R(x) varies (the spec came with ``taper``).
+        x_base: the midvein's end on the x-axis at the base; R(x) stays R_base before it.
+        x_tip: its end at the tip; R(x) stays R_tip beyond it.
+        h_lamina: mesh size far from the midvein.
+        h_vein: mesh size in the strip (resolved, at most h_lamina).
+        cells_across_vein: the least number of cells across the strip asked for (>= 4).
+        vein_layers: the number of layers the strip is split into (>= cells_across_vein).
+        order: geometric order of the triangles (1 or 2).
+        outline: the (n, 2) polygon for shape "outline", else None.
+        mesh_grading: increase of the mesh size per unit distance.
+        vein_cell_aspect: cell length along the strip / across it (>= 1).
+        h_edge: cell size at the outer edge (None: no edge refinement).
     """
 
     shape: str  # "rectangle", "ellipse" or "outline"
@@ -52,6 +68,7 @@ class LeafSpec:
 
     @property
     def R_max(self) -> float:
+        """The largest half-width of the strip, max(R_base, R_tip)."""
         return max(self.R_base, self.R_tip)
 
     @property
@@ -61,6 +78,7 @@ class LeafSpec:
 
     @property
     def taper(self) -> tuple[float, float] | None:
+        """(R_base, R_tip) for a tapered strip, None for a constant one."""
         return (self.R_base, self.R_tip) if self.tapered else None
 
     def radius(self, x):
@@ -157,9 +175,20 @@ def leaf_spec(*, W=None, L=None, R=None, shape="rectangle", h_lamina, h_vein=Non
     """Check the leaf parameters of :func:`leaf_mesh` and return them as a :class:`LeafSpec`. No gmsh call.
 
     Args:
-        W, L, R, shape, h_lamina, h_vein, taper, outline, cells_across_vein, order, mesh_grading,
-            vein_cell_aspect, h_edge: as in :func:`leaf_mesh` (lengths in any consistent unit,
+        W: width (y), as in :func:`leaf_mesh` (lengths here and below in any consistent unit,
             e.g. mm).
+        L: length (x).
+        R: constant strip half-width (give R or ``taper``).
+        shape: "rectangle" or "ellipse" (or "outline" with ``outline``).
+        h_lamina: mesh size far from the midvein.
+        h_vein: mesh size in the strip (None: 2 R_max / cells_across_vein).
+        taper: (R_base, R_tip) of a linearly tapered strip.
+        outline: an (n, 2) closed polyline containing the origin.
+        cells_across_vein: least number of cells across the strip.
+        order: geometric order (1 or 2).
+        mesh_grading: increase of the mesh size per unit distance.
+        vein_cell_aspect: cell length along the strip / across it.
+        h_edge: cell size at the outer edge (None: no edge refinement).
 
     Returns:
         The LeafSpec: the checked values (lengths as floats), h_vein resolved (its default, at most
