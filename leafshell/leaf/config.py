@@ -13,7 +13,7 @@ import math
 import tomllib
 from dataclasses import asdict, field, fields, make_dataclass
 
-from leafshell.leaf.option_table import BY_NAME, OPTIONS, rule_test, rule_text
+from leafshell.leaf.option_table import BY_NAME, OPTIONS, format_value, rule_test, rule_text
 
 _PY_TYPES = {"float": float, "bool": bool, "int": int, "str": str, "floats": list, "points": list}
 
@@ -25,13 +25,27 @@ def _field(o):
 
 
 def _as_dict(self) -> dict:
+    """The options as a flat dict {name: value} (lists copied).
+
+    Returns:
+        The dict, as from_dict reads it back.
+    """
     return asdict(self)
+
+
+def _arg_line(o) -> str:
+    """The Args: entry of option ``o`` in LeafConfig's docstring: doc, default, unit, allowed values."""
+    unit = "" if o.unit == "-" else f" {o.unit}"
+    allowed = o.allowed()
+    return f"    {o.name}: {o.doc} (default {format_value(o.default)}{unit}" + (f"; {allowed})" if allowed else ")")
 
 
 LeafConfig = make_dataclass("LeafConfig", [_field(o) for o in OPTIONS], namespace={"as_dict": _as_dict})
 LeafConfig.__module__ = __name__
 LeafConfig.__doc__ = ("A leaf run's options (defaults: the paper's Fig. 3 leaf); see docs/options.md.\n\n"
-                      + "\n".join(o.help_line() for o in OPTIONS))
+                      "Build one with :func:`from_dict` or :func:`load` (checked); a LeafConfig made directly\n"
+                      "is not checked: pass it to :func:`validate`. Lengths in mm, moduli in MPa.\n\n"
+                      "Args:\n" + "\n".join(_arg_line(o) for o in OPTIONS))
 
 # the choices, by name, for callers that list them
 MODELS, SHAPES, MIDVEINS, PROFILES, SEEDS, SEED_AS, CONTINUATIONS = (
@@ -47,9 +61,22 @@ def _is_number(v) -> bool:
 
 
 def coerce(key: str, value):
-    """``value`` as option ``key``'s type (ValueError naming the key otherwise): a float
-    option takes any finite number but not a bool, an int option an integral number, a str
-    option text, a list option a list of finite numbers (or of [x, y] pairs)."""
+    """``value`` as option ``key``'s type.
+
+    A float option takes any finite number but not a bool, an int option an integral number,
+    a str option text, a list option a list of finite numbers (or of [x, y] pairs). Choices
+    and rules are not checked here (validate does).
+
+    Args:
+        key: an option name (KeyError for an unknown one).
+        value: the value as read (TOML, ``--set`` or Python).
+
+    Returns:
+        The value as a float, bool, int, str, list of floats or list of [x, y] float pairs.
+
+    Raises:
+        ValueError: a value of the wrong type, naming the key.
+    """
     o = BY_NAME[key]
     t = o.type
     if t == "float":
@@ -190,7 +217,17 @@ def from_dict(d: dict):
 
 
 def parse_value(text: str):
-    """A ``--set`` value: a TOML value (number, true/false, "text", [list]), else the bare text."""
+    """A ``--set`` value read as TOML, else as bare text.
+
+    Args:
+        text: the text after '=' of a ``--set KEY=VALUE``.
+
+    Returns:
+        The TOML value (number, true/false, "text", [list]), else ``text`` itself.
+
+    Raises:
+        ValueError: text that starts like a TOML list, table or string but does not parse.
+    """
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
@@ -200,8 +237,17 @@ def parse_value(text: str):
 
 
 def read_toml(path) -> dict:
-    """The options in the TOML file ``path``: the keys of its [leaf] table, or its top-level
-    keys if it has none. Anything else (a key beside [leaf], another table) is an error."""
+    """The options in a TOML file, not yet checked.
+
+    Args:
+        path: the TOML file.
+
+    Returns:
+        {name: value}: the keys of its [leaf] table, or its top-level keys if it has none.
+
+    Raises:
+        ValueError: an unreadable file or invalid TOML, a key beside [leaf], another table.
+    """
     try:
         with open(path, "rb") as f:
             d = tomllib.load(f)
@@ -241,14 +287,32 @@ def load(path=None, overrides=()):
 
 
 def override_keys(overrides) -> set:
-    """The keys named by 'key=value' override strings."""
+    """The keys named by 'key=value' override strings.
+
+    Args:
+        overrides: 'key=value' strings.
+
+    Returns:
+        The set of keys (stripped; not checked).
+    """
     return {item.partition("=")[0].strip() for item in overrides}
 
 
 def apply_overrides(d: dict, overrides=()) -> dict:
-    """``d`` with each 'key=value' of ``overrides`` set in it (values read by parse_value);
-    ValueError for an item without '=' or a value that cannot be read (naming the key).
-    The keys are not checked here (from_dict does)."""
+    """Set each 'key=value' of ``overrides`` in ``d``, values read by :func:`parse_value`.
+
+    The keys are not checked here (from_dict does).
+
+    Args:
+        d: {option name: value}, changed in place.
+        overrides: 'key=value' strings, applied in order.
+
+    Returns:
+        ``d`` itself.
+
+    Raises:
+        ValueError: an item without '=' or a value that cannot be read (naming the key).
+    """
     for item in overrides:
         if "=" not in item:
             raise ValueError(f"--set expects KEY=VALUE, got {item!r}")
@@ -262,15 +326,31 @@ def apply_overrides(d: dict, overrides=()) -> dict:
 
 
 def same_result(a, b) -> bool:
-    """True if LeafConfigs ``a`` and ``b`` give the same run (they differ at most in options
-    that do not change the result, option_table's resume = "any")."""
+    """Whether two LeafConfigs give the same run.
+
+    Args:
+        a: a LeafConfig.
+        b: another LeafConfig.
+
+    Returns:
+        True if they differ at most in options that do not change the result (option_table's
+        resume = "any").
+    """
     return all(getattr(a, o.name) == getattr(b, o.name) for o in OPTIONS if o.resume != "any")
 
 
 def differences(a, b, *, resumable=False) -> list[str]:
-    """The options in which LeafConfigs ``a`` and ``b`` differ, as 'key: a -> b'. With
-    ``resumable``, options that may change on --restart (option_table's ``resume``) are
-    left out: eps0_max only when it is raised."""
+    """The options in which two LeafConfigs differ.
+
+    Args:
+        a: the LeafConfig before (e.g. the run's).
+        b: the LeafConfig after (e.g. a --restart's).
+        resumable: leave out the options that may change on --restart (option_table's
+            ``resume``): eps0_max only when it is raised.
+
+    Returns:
+        'key: a -> b' lines, in the order of the option table.
+    """
     out = []
     for o in OPTIONS:
         va, vb = getattr(a, o.name), getattr(b, o.name)

@@ -9,9 +9,20 @@ TARGET_NEWTON_ITS = 8  # the adaptive step aims at this many Newton iterations p
 
 
 def continuation_options(config: LeafConfig, **overrides) -> ContinuationOptions:
-    """ContinuationOptions for ``config`` (steps, method, stations, bisection tolerance, the
-    Newton step limit, iteration cap, divergence and stall tests, the factor reuses, the descent policy, branch-switch
-    amplitudes from h and W), with ``overrides`` (any ContinuationOptions field) on top."""
+    """The ContinuationOptions of a leaf run.
+
+    Args:
+        config: the LeafConfig: steps, method, stations, bisection tolerance, the Newton step
+            limit (a fraction of W), iteration cap, divergence and stall tests, the factor
+            reuses, the descent policy; the branch-switch amplitudes come from h and W.
+        **overrides: any ContinuationOptions field, set on top.
+
+    Returns:
+        The ContinuationOptions.
+
+    Raises:
+        TypeError: an override that is no ContinuationOptions field.
+    """
     options = dict(step=config.step, max_step=config.max_step, target_its=TARGET_NEWTON_ITS,
                    switch_amplitude=(1e-3 * config.h * 10, 0.5 * config.W), method=config.continuation,
                    switch=config.branch_switch,

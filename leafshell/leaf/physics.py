@@ -26,12 +26,31 @@ from leafshell.shell.tensors import curvature, metric, unit_normal
 
 
 def equivalent_strip(R: float, E_v: float) -> tuple[float, float]:
-    """(thickness, modulus) of the strip of width 2R equivalent to a cylinder (R, E_v)."""
+    """The strip of width 2R with a cylinder's axial and bending stiffness.
+
+    Args:
+        R: the cylinder's radius (length, e.g. mm).
+        E_v: its Young's modulus (e.g. MPa).
+
+    Returns:
+        (thickness, modulus) = (sqrt(3) R, E_v pi / (2 sqrt 3)), in the units of R and E_v.
+    """
     return math.sqrt(3.0) * R, E_v * math.pi / (2.0 * math.sqrt(3.0))
 
 
 def stiffness_ratio(*, R, E_v, E_l, h, W) -> float:
-    """B_v / B_l with B_v = E_v pi R^4 / 4 and B_l = E_l h^3 W / 12."""
+    """The bending stiffness ratio of a cylinder midvein to its lamina.
+
+    Args:
+        R: midvein (cylinder) radius (length; any consistent unit, e.g. mm).
+        E_v: midvein Young's modulus (e.g. MPa).
+        E_l: lamina Young's modulus (same unit).
+        h: lamina thickness (length).
+        W: lamina width (length).
+
+    Returns:
+        B_v / B_l with B_v = E_v pi R^4 / 4 and B_l = E_l h^3 W / 12 (dimensionless).
+    """
     return (E_v * math.pi * R**4 / 4.0) / (E_l * h**3 * W / 12.0)
 
 

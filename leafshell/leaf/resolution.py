@@ -24,7 +24,16 @@ CELLS_PER_WAVE = 4.0
 
 
 def edge_wavelength(h: float, W: float, eps0: float) -> float:
-    """The paper's edge-wave length h^(2/3) eps0^(-1/2) W^(1/3) (prefactor 1)."""
+    """The paper's edge-wave length (prefactor 1, a rough estimate).
+
+    Args:
+        h: lamina thickness (length, e.g. mm).
+        W: lamina width (same unit).
+        eps0: shrinkage (dimensionless, > 0).
+
+    Returns:
+        h^(2/3) eps0^(-1/2) W^(1/3), in the unit of h and W.
+    """
     return h ** (2.0 / 3.0) * eps0 ** -0.5 * W ** (1.0 / 3.0)
 
 
@@ -57,9 +66,15 @@ class Resolution:
 
     @property
     def edge_resolved(self) -> bool:
+        """Whether the edge cells carry CELLS_PER_WAVE cells per edge wave."""
         return self.edge_wavelength >= CELLS_PER_WAVE * self.edge_cell
 
     def warnings(self) -> list[str]:
+        """The warnings to show before a run.
+
+        Returns:
+            One sentence if the edge waves are not resolved, else none.
+        """
         if self.edge_resolved:
             return []
         return [f"edge waves (lambda ~ h^(2/3) eps0^(-1/2) W^(1/3) = {self.edge_wavelength:.3g} at eps0_max) are not "

@@ -22,6 +22,17 @@ ROD_BAND_FRACTION = 40  # a rod midvein's mesh band is W / 40 wide on each side 
 
 @dataclass
 class Leaf:
+    """The built drying leaf: its options, mesh, physics and shell problem.
+
+    Attributes:
+        config: the LeafConfig it was built from.
+        mesh: the LeafMesh (or the line mesh of a rod midvein).
+        physics: the LeafPhysics (targets, material, the eps0 Constant).
+        problem: the free-floating ShellProblem.
+        imperfection: the P2 Function z = w0(x, y) of an imperfect reference (length), or None.
+        seed_eigenvalue: the Hessian eigenvalue of an eigenmode seed, or None.
+    """
+
     config: LeafConfig
     mesh: object  # LeafMesh
     physics: object  # LeafPhysics
@@ -31,6 +42,7 @@ class Leaf:
 
     @property
     def eps0(self):
+        """The shrinkage, a dolfinx Constant: the continuation parameter (set its ``value``)."""
         return self.physics.eps0
 
     @property
@@ -44,6 +56,7 @@ class Leaf:
 
     @property
     def stiffness_formula(self) -> str:
+        """The formula of :attr:`stiffness_ratio`, as text for reports."""
         if self.config.midvein == "strip":
             return "(E_strip t^3 2R/12) / (E_l h^3 W/12)"
         return "(E_v pi R^4/4) / (E_l h^3 W/12)"
@@ -94,7 +107,23 @@ def midvein_joint(c: LeafConfig):
 
 def build_leaf(config: LeafConfig, comm=None, *, rod_options=None) -> Leaf:
     """Mesh the leaf, set up its targets and fields, and the free-floating shell problem.
-    rod_options: fields of leafshell.shell.rod.Rod (penalty, hinges) for a rod midvein."""
+
+    Collective on ``comm`` (gmsh meshes on its rank 0; the forms are compiled). An eigenmode
+    seed also solves the flat leaf at seed_eps0 and resets state and eps0 to zero.
+
+    Args:
+        config: the LeafConfig, already checked (:func:`leafshell.leaf.config.validate`);
+            lengths in mm and moduli in MPa by convention.
+        comm: MPI communicator of the mesh (None: COMM_WORLD).
+        rod_options: fields of leafshell.shell.rod.Rod (penalty, hinges) for a rod midvein.
+
+    Returns:
+        The Leaf, its state zero (plus a state seed, seed_as = "state") and eps0 = 0.
+
+    Raises:
+        ValueError: parameters the mesh recipe or the shell problem cannot take.
+        RuntimeError: gmsh failed (on every rank), or a seed without an out-of-plane part.
+    """
     from mpi4py import MPI
 
     c = config

@@ -40,10 +40,22 @@ COLUMNS = ("eps0_c", "eps0_final", "energy", "kappa_x", "w_max_over_W", "fold_an
 
 @dataclass
 class Sweep:
-    """base: shared LeafConfig keys; grid: {key: [values]} (order kept); out: folder.
-    points: an explicit list of {key: value} runs instead of every combination of the grid
-    (for grids that are not products, e.g. E_v chosen per thickness); grid then only names
-    the keys (see from_points)."""
+    """A checked grid of leaf runs (every run's configuration is checked when it is made).
+
+    Args:
+        base: LeafConfig keys shared by every run.
+        grid: {key: [values]} (order kept): every combination is run, unless ``points``.
+        out: the sweep's folder (one sub-folder per run, sweep.csv, phase_diagram.png).
+        ranks_per_run: the size of the groups the world communicator is split into.
+        runs: leave empty: filled with (point, LeafConfig, run folder) per run.
+        points: an explicit list of {key: value} runs instead of every combination of the
+            grid (for grids that are not products, e.g. E_v chosen per thickness); grid then
+            only names the keys (see :meth:`from_points`).
+
+    Raises:
+        ValueError: an empty grid or grid list, a bad ranks_per_run, a run's bad configuration
+            (naming the key), or two points that share a folder.
+    """
 
     base: dict
     grid: dict
@@ -54,7 +66,20 @@ class Sweep:
 
     @classmethod
     def from_points(cls, base: dict, points: list, out, ranks_per_run: int = 1) -> "Sweep":
-        """A sweep over the given runs (each a dict of the same LeafConfig keys)."""
+        """A sweep over the given runs instead of a product grid.
+
+        Args:
+            base: LeafConfig keys shared by every run.
+            points: the runs, each a dict of the same LeafConfig keys in the same order.
+            out: the sweep's folder.
+            ranks_per_run: the size of each group of ranks.
+
+        Returns:
+            The checked Sweep (its grid lists each key's sorted distinct values).
+
+        Raises:
+            ValueError: no points, points with different keys, or as :class:`Sweep`.
+        """
         if not points:
             raise ValueError("sweep: no points")
         keys = list(points[0])
@@ -94,12 +119,30 @@ def _text(v) -> str:
 
 
 def run_name(point: dict) -> str:
-    """Folder name of a grid point, e.g. 'E_v=1000_h=0.075' (distinct values, distinct names)."""
+    """Folder name of a grid point.
+
+    Args:
+        point: {key: value} of the run.
+
+    Returns:
+        e.g. 'E_v=1000_h=0.075'; a float is written short only where that reads back
+        exactly (distinct values, distinct names).
+    """
     return "_".join(f"{k}={_text(v)}" for k, v in point.items())
 
 
 def load(path) -> Sweep:
-    """A checked Sweep from SWEEP.toml (ValueError on bad content or a file it cannot read)."""
+    """A checked Sweep from SWEEP.toml (the format in the module docstring).
+
+    Args:
+        path: the SWEEP.toml file.
+
+    Returns:
+        The Sweep (out relative to the current folder unless absolute; default results/sweep).
+
+    Raises:
+        ValueError: a file it cannot read, invalid TOML, unknown tables or keys, or bad content.
+    """
     try:
         with open(path, "rb") as f:
             d = tomllib.load(f)
@@ -124,7 +167,16 @@ def load(path) -> Sweep:
 
 
 def finished(run_dir: Path, cfg) -> bool:
-    """True if run_dir holds a summary written for exactly the configuration cfg."""
+    """Whether a run folder holds a finished run of a configuration.
+
+    Args:
+        run_dir: the run folder.
+        cfg: the LeafConfig.
+
+    Returns:
+        True if run_dir holds a readable summary.json written for a configuration that gives
+        the same run as ``cfg`` (:func:`leafshell.leaf.config.same_result`).
+    """
     try:
         saved = json.loads((run_dir / "summary.json").read_text())["config"]
         return leaf_config.same_result(leaf_config.from_dict(saved), cfg)
@@ -147,9 +199,24 @@ def _mode(run_dir: Path, cfg) -> str:
 
 
 def run_point(cfg, run_dir: Path, *, comm=None, progress=False) -> tuple[str, dict]:
-    """Make ``run_dir`` hold a finished run of ``cfg``: ('skipped', summary) if it does,
-    else ('ok', summary) after resuming its checkpoint (same configuration) or running
-    afresh (replacing whatever else is there). Raises what run_leaf raises (collective)."""
+    """Make ``run_dir`` hold a finished run of ``cfg``. Collective on ``comm``.
+
+    A finished run is read; a checkpoint of the same configuration is resumed (a failed
+    resume, e.g. from a damaged checkpoint, runs afresh); anything else in the folder is
+    replaced by a fresh run.
+
+    Args:
+        cfg: the LeafConfig (checked).
+        run_dir: the run folder.
+        comm: the run's communicator (None: COMM_WORLD).
+        progress: print the run's progress.
+
+    Returns:
+        ('skipped', summary) if the run was finished before, else ('ok', summary).
+
+    Raises:
+        UserError, ComputationFailed: what :func:`leafshell.leaf.run_leaf` raises.
+    """
     from leafshell.leaf.run import run_leaf
 
     mode = _mode(run_dir, cfg)
@@ -167,7 +234,23 @@ def run_point(cfg, run_dir: Path, *, comm=None, progress=False) -> tuple[str, di
 
 def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
     """Run every grid point not finished yet, gather the table (sweep.csv) and the picture.
-    Returns one row per grid point on every rank, with 'status' ('ok', 'skipped', 'failed')."""
+
+    Collective on ``comm``, which must span PETSc's world: it is split into groups of
+    ``sweep.ranks_per_run`` ranks, run i going to group i mod (number of groups). A failing
+    run writes its error.json and does not stop the others.
+
+    Args:
+        sweep: the Sweep.
+        comm: the world communicator (None: COMM_WORLD).
+        progress: print one line per run (rank 0 of each group) and the sweep's start and end.
+
+    Returns:
+        One row per grid point on every rank, with 'status' ('ok', 'skipped', 'failed') and
+        the summary's columns; the caller checks each row's status.
+
+    Raises:
+        ValueError: the communicator's size is not a multiple of ranks_per_run.
+    """
     from mpi4py import MPI
 
     from leafshell.solve.factor_clock import start_logging
@@ -238,27 +321,52 @@ def _row(point, run_dir: Path, status) -> dict:
 
 
 def finished_rows(out) -> list[dict]:
-    """Rows like sweep.csv's of every finished run folder under ``out`` (one holding a
-    summary.json): its configuration's keys, the summary's COLUMNS, run and status 'done'.
-    For drawing the results of several sweeps in one table or picture (serial)."""
+    """Rows like sweep.csv's of every finished run folder under ``out``. Serial.
+
+    For drawing the results of several sweeps in one table or picture.
+
+    Args:
+        out: a sweep's folder; each sub-folder holding a summary.json counts.
+
+    Returns:
+        One row per such folder (sorted by name): its configuration's keys, the summary's
+        COLUMNS, run (the folder's name) and status 'done'.
+    """
     return [_row(json.loads(summary.read_text()).get("config", {}), summary.parent, "done")
             for summary in sorted(Path(out).glob("*/summary.json"))]
 
 
 def write_table(rows, keys, path: Path):
-    """sweep.csv: grid keys, run folder, status, then the summary columns (replaced atomically)."""
+    """Write sweep.csv: grid keys, run folder, status, the summary columns, error. Serial.
+
+    Args:
+        rows: the table's rows (dicts; missing or None values are left blank).
+        keys: the grid keys, the first columns.
+        path: the CSV file, replaced atomically (its folder is created).
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
     fields = [*keys, "run", "status", *COLUMNS, "error"]
     atomic.write_text(path, csv_text(rows, fields, blank_none=True))
 
 
 def run_leaves(cases: dict, out: Path, *, comm=None, progress=True) -> dict:
-    """Run each named LeafConfig into out/NAME one after the other on the whole communicator
-    (skipping finished ones, resuming interrupted ones: run_point).
+    """Run each named LeafConfig into out/NAME one after the other on the whole communicator.
+
+    Finished runs are skipped and interrupted ones resumed (:func:`run_point`). Collective.
+
+    Args:
+        cases: {name: LeafConfig}.
+        out: the folder of the run folders.
+        comm: the communicator of every run (None: COMM_WORLD).
+        progress: print the runs' progress (rank 0).
 
     Returns:
         {name: summary}. Every reported state is converged (run_leaf raises otherwise); the
         caller checks summary['stable'] before reading a mode off it.
+
+    Raises:
+        UserError, ComputationFailed: what :func:`leafshell.leaf.run_leaf` raises (the first
+            failing run ends the loop).
     """
     from mpi4py import MPI
 

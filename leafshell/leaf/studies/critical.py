@@ -18,8 +18,15 @@ from leafshell.solve.continuation import Continuation
 
 @dataclass
 class CriticalStrain:
-    """eps0_c (None when the flat state stayed stable up to eps0_max), its bracket, the mesh
-    size (dofs) and wall seconds."""
+    """The critical shrinkage of a leaf.
+
+    Attributes:
+        eps0_c: the critical eps0 (None when the flat state stayed stable up to eps0_max).
+        bracket: (stable eps0, unstable eps0) around it (None with eps0_c).
+        dofs: the mesh's number of unknowns.
+        seconds: wall time of the search.
+        B_v_over_B_l: the leaf's midvein stiffness ratio.
+    """
 
     eps0_c: float | None
     bracket: tuple | None
@@ -32,8 +39,18 @@ def critical_strain(config: LeafConfig, *, comm=None, step=None, rtol=1e-3, prog
                     rod_options=None) -> CriticalStrain:
     """Follow the flat leaf from eps0 = 0 to config.eps0_max and bisect the first instability.
 
-    step: first continuation step (default config.step); rod_options: see build_leaf. The
-    caller must check eps0_c is not None.
+    Collective on ``comm``. No branch switch: the path stops at the first instability.
+
+    Args:
+        config: the LeafConfig (checked).
+        comm: MPI communicator (None: COMM_WORLD).
+        step: first continuation step in eps0 (None: config.step).
+        rtol: relative tolerance of the bisection of eps0_c.
+        progress: print the continuation's progress (rank 0).
+        rod_options: see :func:`leafshell.leaf.build_leaf`.
+
+    Returns:
+        The CriticalStrain; the caller must check that eps0_c is not None.
     """
     t0 = time.perf_counter()
     leaf = build_leaf(config, comm, rod_options=rod_options)

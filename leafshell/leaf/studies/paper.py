@@ -19,19 +19,28 @@ E_RATIO = 1000.0 / E_L
 
 
 def with_ratio(c: LeafConfig, ratio: float) -> LeafConfig:
-    """c with E_v chosen so that its cylinder midvein has B_v/B_l = ratio (R, h, W, E_l kept).
+    """``c`` with E_v chosen so that its cylinder midvein has B_v/B_l = ratio (R, h, W, E_l kept).
 
     Args:
         c: a leaf with midvein = cylinder (or rod: the same B_v).
         ratio: the bending stiffness ratio (E_v pi R^4/4) / (E_l h^3 W/12) wanted.
+
     Returns:
-        the validated LeafConfig.
+        The validated LeafConfig.
+
+    Raises:
+        ValueError: the new configuration fails :func:`leafshell.leaf.validate`.
     """
     return validate(replace(c, E_v=c.E_v * ratio / stiffness_ratio(R=c.R, E_v=c.E_v, E_l=c.E_l, h=c.h, W=c.W)))
 
 
 def cylinder_ratios(R_over_h: float, h_over_W: float, E_ratio: float = E_RATIO) -> tuple[float, float]:
     """Stiffness ratios of a cylinder midvein (radius R, modulus E_v = E_ratio E_l) in a lamina h x W.
+
+    Args:
+        R_over_h: the cylinder's radius over the lamina thickness.
+        h_over_W: the lamina thickness over its width.
+        E_ratio: E_v / E_l (default the paper's 1000 / 30).
 
     Returns:
         (B_v/B_l, S_v/S_l): bending (E_v pi R^4/4)/(E_l h^3 W/12), stretching (E_v pi R^2)/(E_l h W).
@@ -48,8 +57,13 @@ def matched_strip(c: LeafConfig, B_ratio: float, S_ratio: float) -> LeafConfig:
     S_ratio S_l (B_l = E_l h^3 W/12, S_l = E_l h W): a coarse mesh (a wide strip) carries a
     thin cylinder's stiffness; the non-shrinking band is then 2R wide, not the cylinder's.
 
+    Args:
+        c: the leaf (its R, h, W and E_l are kept).
+        B_ratio: the strip's bending stiffness over the lamina's, B_v / B_l.
+        S_ratio: its stretching stiffness over the lamina's, S_v / S_l.
+
     Returns:
-        the validated LeafConfig (midvein = strip).
+        The validated LeafConfig (midvein = strip).
     """
     B_v = B_ratio * c.E_l * c.h ** 3 * c.W / 12
     S_v = S_ratio * c.E_l * c.h * c.W
@@ -64,8 +78,13 @@ def paper_midvein(c: LeafConfig, B_ratio: float, E_ratio: float = E_RATIO) -> Le
     R_cyl/h = (B_ratio / (3 pi E_ratio h/W))^(1/4); the strip gets that cylinder's bending
     and stretching stiffness (matched_strip).
 
+    Args:
+        c: the leaf (its R, h, W and E_l are kept).
+        B_ratio: the cylinder's B_v / B_l.
+        E_ratio: E_v / E_l of the cylinder (default the paper's 1000 / 30).
+
     Returns:
-        the validated LeafConfig (midvein = strip).
+        The validated LeafConfig (midvein = strip).
     """
     hw = c.h / c.W
     return matched_strip(c, *cylinder_ratios(cylinder_r_over_h(B_ratio, hw, E_ratio), hw, E_ratio))
@@ -83,8 +102,13 @@ def paper_rod(c: LeafConfig, B_ratio: float, E_ratio: float = E_RATIO) -> LeafCo
     The rod has the cylinder's radius R = cylinder_r_over_h(...) h and modulus E_v = E_ratio
     E_l; the mesh does not depend on R, so one mesh serves every B_ratio.
 
+    Args:
+        c: the leaf (its h, W and E_l are kept; R and E_v are replaced).
+        B_ratio: the cylinder's B_v / B_l.
+        E_ratio: E_v / E_l (default the paper's 1000 / 30).
+
     Returns:
-        the validated LeafConfig (midvein = rod).
+        The validated LeafConfig (midvein = rod).
     """
     r = cylinder_r_over_h(B_ratio, c.h / c.W, E_ratio) * c.h
     return validate(replace(c, midvein="rod", R=r, E_v=E_ratio * c.E_l))
@@ -97,9 +121,14 @@ def coarse_leaf(**changes) -> LeafConfig:
     cells, mesh grading 1), about 7e3 dofs.
 
     Args:
-        changes: override any LeafConfig key.
+        **changes: override any LeafConfig key.
+
     Returns:
-        the validated LeafConfig.
+        The validated LeafConfig.
+
+    Raises:
+        TypeError: an unknown key.
+        ValueError: a value that fails :func:`leafshell.leaf.validate`.
     """
     base = dict(W=10.0, L=20.0, h=0.1, R=1.0, E_l=E_L, E_v=1000.0, h_lamina=2.0, mesh_grading=1.0,
                 vein_cell_aspect=1.0,

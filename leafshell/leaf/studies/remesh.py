@@ -32,10 +32,24 @@ from leafshell.leaf import config as leaf_config
 
 @dataclass
 class CarriedState:
-    """The relaxed state on the target mesh. energy: N mm (the config's units); converged: the
-    Newton polish converged (else nothing else is meaningful); negative: Hessian's negative
-    directions (-1 when not converged); mode: classify's; kappa_x (1/mm), w_max_over_W: measures;
-    newton_iterations: of the final polish; dofs: the target mesh's."""
+    """The relaxed state on the target mesh.
+
+    Attributes:
+        source: the source run's directory.
+        target: the name of the target mesh (a run directory, or ``carry_onto``'s ``target``).
+        eps0: the shrinkage the state is relaxed at (the source run's final eps0).
+        converged: the Newton polish converged (else nothing below is meaningful).
+        stable: converged, no negative or zero Hessian direction, a finite energy with a
+            non-negative elastic part.
+        negative: the Hessian's negative directions (-1 when not converged).
+        energy: total energy (N mm with the config's units).
+        elastic_energy: its elastic part (N mm).
+        mode: classify's name of the shape (None when not converged).
+        kappa_x: midvein curvature (1/mm; None when not converged).
+        w_max_over_W: cross-section w_max / W (None when not converged).
+        newton_iterations: of the final polish.
+        dofs: the target mesh's number of unknowns.
+    """
 
     source: str
     target: str
@@ -135,10 +149,24 @@ def align_to_pins(problem) -> None:
 
 
 def carry_onto(source_dir, config, comm=None, *, target: str = "config") -> CarriedState:
-    """The final state of the finished run in ``source_dir`` on the mesh of ``config`` (a
-    LeafConfig of the same leaf, koiter, e.g. a finer mesh), relaxed there at the run's final
-    eps0. ``target`` names the mesh in the result. Collective; costs a descent of tens of
-    factorisations on the target mesh. The caller checks ``converged`` and ``stable``."""
+    """The final state of a finished run on another mesh, relaxed there at the run's final eps0.
+
+    Collective on ``comm``; costs a descent of tens of factorisations on the target mesh.
+
+    Args:
+        source_dir: the finished run's directory (summary.json and saved states).
+        config: a LeafConfig of the same leaf (W, L, shape, outline, taper_tip), koiter, on
+            the flat reference, e.g. with a finer mesh.
+        comm: MPI communicator (None: COMM_WORLD).
+        target: the name of the target mesh in the result.
+
+    Returns:
+        The CarriedState; the caller checks ``converged`` and ``stable``.
+
+    Raises:
+        UserError: an unfinished run or an unreadable summary, no saved states, a model other
+            than koiter, an imperfect reference as geometry, or another leaf.
+    """
     return _carry(source_dir, *finished_run(source_dir), config, comm, target)
 
 
@@ -188,9 +216,22 @@ def _carry(source_dir, s_cfg, s_sum, config, comm, target) -> CarriedState:
 
 
 def carry(source_dir, target_dir, comm=None) -> CarriedState:
-    """The final state of the run in ``source_dir`` on the mesh of the run in ``target_dir``
-    (both finished, at the same final eps0), relaxed there: carry_onto with the target run's
-    configuration."""
+    """The final state of one finished run on the mesh of another, relaxed there. Collective.
+
+    :func:`carry_onto` with the target run's configuration.
+
+    Args:
+        source_dir: the run whose final state is carried.
+        target_dir: the run whose mesh (configuration) receives it; both finished at the same
+            final eps0.
+        comm: MPI communicator (None: COMM_WORLD).
+
+    Returns:
+        The CarriedState (target: ``target_dir``); the caller checks ``converged`` and ``stable``.
+
+    Raises:
+        UserError: as :func:`carry_onto`, or runs that end at different eps0.
+    """
     t_cfg, t_sum = finished_run(target_dir)
     s_cfg, s_sum = finished_run(source_dir)
     if not math.isclose(s_sum["eps0_final"], t_sum["eps0_final"], rel_tol=1e-12):

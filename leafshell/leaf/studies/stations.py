@@ -18,8 +18,14 @@ from leafshell.solve.continuation import Continuation
 
 @dataclass
 class ShapeAt:
-    """eps0_c (the first critical strain, None if none), and per station: measures (dict of
-    measure_all), mode (classify) and stable (the state's Hessian check)."""
+    """A leaf's shapes at chosen strains.
+
+    Attributes:
+        eps0_c: the first critical strain on the way (None if none).
+        stations: {eps0: {"measures": dict of measure_all, "mode": classify's name, "stable":
+            the state's Hessian check}}.
+        dofs: the mesh's number of unknowns.
+    """
 
     eps0_c: float | None
     stations: dict
@@ -27,12 +33,22 @@ class ShapeAt:
 
 
 def shape_at(config: LeafConfig, stations, *, sample_R=None, comm=None, rod_options=None) -> ShapeAt:
-    """Follow ``config``'s leaf to max(stations) and measure it at each station (strains).
+    """Follow ``config``'s leaf to max(stations) and measure it at each station. Collective.
 
-    sample_R: the midvein half-width the fold angle's lamina halves start from (|y| > sample_R;
-    default config.R), the same for models whose R means different things (a rod, a strip of
-    another width). rod_options: see build_leaf. Raises ContinuationError if the path cannot
-    reach the last station; the caller checks each station's ``stable``.
+    Args:
+        config: the LeafConfig (checked); its eps0_stations are replaced by ``stations``.
+        stations: the eps0 values (dimensionless strains) to measure at.
+        sample_R: the midvein half-width the fold angle's lamina halves start from (|y| >
+            sample_R; default config.R, length), the same for models whose R means different
+            things (a rod, a strip of another width).
+        comm: MPI communicator (None: COMM_WORLD).
+        rod_options: see :func:`leafshell.leaf.build_leaf`.
+
+    Returns:
+        The ShapeAt; the caller checks each station's ``stable``.
+
+    Raises:
+        ContinuationError: the path cannot reach the last station.
     """
     from leafshell.leaf.run import SurfaceSampler
 
