@@ -18,10 +18,18 @@ FREE_SHIFT = 1e-8  # of the Hessian's diagonal: lifts a free body's rigid modes,
 
 
 def at_rest(case: str, model: str, problem, *, free=False):
-    """CaseResult: the number of negative and zero directions of ``problem``'s Hessian at its
-    current state, which the caller keeps at rest (q = 0 at load factor 0).
-    Passes at 0. free: a body without supports, whose rigid modes are exact null pivots with
-    any sign in LDL^T; then H + FREE_SHIFT diag(H) is counted instead. Collective."""
+    """The negative and zero directions of a problem's Hessian at rest. Collective.
+
+    Args:
+        case: the case's name (the row reads 'CASE: negative or zero directions at rest').
+        model: the model name.
+        problem: the ShellProblem, which the caller keeps at rest (q = 0 at load factor 0).
+        free: a body without supports, whose rigid modes are exact null pivots with any sign
+            in LDL^T; then the negative directions of H + FREE_SHIFT diag(H) are counted.
+
+    Returns:
+        The CaseResult: the count, passed at 0.
+    """
     t0 = time.perf_counter()
     hessian = Hessian(problem)
     try:

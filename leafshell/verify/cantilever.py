@@ -22,16 +22,35 @@ L, B, T, E = 12.0, 1.0, 0.1, 1.2e6
 
 
 def exact_tip(lam: float) -> np.ndarray:
-    """Exact (u_x, u_z) of the tip at M = lam M_max."""
+    """Exact tip displacement of the rolled cantilever.
+
+    Args:
+        lam: M / M_max (> 0).
+
+    Returns:
+        (u_x, u_z) of the tip, an array in the case's length unit (L = 12).
+    """
     th = 2 * np.pi * lam
     return np.array([L * (np.sin(th) / th - 1), L * (1 - np.cos(th)) / th])
 
 
 def problem(model, nx, ny, thickness=T, **model_options):
-    """The clamped strip with its end moment at unit load factor M_max. A thickness other than
-    T keeps the bending stiffness E t^3 (E scaled by (T/t)^3), so the loads and residuals stay
-    of one size and only the membrane/shear to bending ratio changes (the locking test); the
-    exact arcs do not depend on it."""
+    """The clamped strip with its end moment, M_max at unit load factor. Collective on COMM_WORLD.
+
+    A thickness other than T keeps the bending stiffness E t^3 (E scaled by (T/t)^3), so the
+    loads and residuals stay of one size and only the membrane/shear to bending ratio changes
+    (the locking test); the exact arcs do not depend on it.
+
+    Args:
+        model: a model name.
+        nx: cells along the strip.
+        ny: cells across it.
+        thickness: the strip's thickness (default T = 0.1).
+        **model_options: keywords of the model.
+
+    Returns:
+        The ShellProblem, at rest.
+    """
     mesh, ft = rectangle((0.0, 0.0), (L, B), nx, ny)
     modulus = E * (T / thickness) ** 3
     m_max = 2 * np.pi * modulus * (B * thickness**3 / 12) / L
@@ -41,7 +60,20 @@ def problem(model, nx, ny, thickness=T, **model_options):
 
 
 def tip_errors(model, nx, ny, lams, steps_per_unit=20, thickness=T, **model_options):
-    """Tip position error / L at each lam in ``lams`` (increasing). Returns (errors, seconds)."""
+    """Tip position error / L of the rolled cantilever at each load. Collective on COMM_WORLD.
+
+    Args:
+        model: a model name.
+        nx: cells along the strip.
+        ny: cells across it.
+        lams: increasing values of M / M_max.
+        steps_per_unit: load steps per unit of M / M_max.
+        thickness: the strip's thickness.
+        **model_options: keywords of the model.
+
+    Returns:
+        (errors, seconds): |tip - exact| / L at each lam, and the wall time.
+    """
     t0 = time.perf_counter()
     prob = problem(model, nx, ny, thickness=thickness, **model_options)
     errs = []
@@ -56,6 +88,15 @@ def tip_errors(model, nx, ny, lams, steps_per_unit=20, thickness=T, **model_opti
 
 
 def run(model, quick=True):
+    """The rolled cantilever's tip at M/M_max = 0.25, 0.5 and 1, within 1 % of L. Collective on COMM_WORLD.
+
+    Args:
+        model: a model name of :data:`leafshell.shell.MODEL_NAMES`.
+        quick: the coarse meshes of ``leafshell verify`` (False: the finer ones of --full).
+
+    Returns:
+        The CaseResult rows; the caller checks ``passed`` (or ``regressed``).
+    """
     nx, ny = ((48, 2) if model == "koiter" else (24, 2)) if quick else (96, 4)
     lams = (0.25, 0.5, 1.0)
     rest = at_rest("cantilever", model, problem(model, nx, ny))

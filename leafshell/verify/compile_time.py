@@ -27,8 +27,15 @@ def _cpu_seconds() -> float:
 
 
 def cold_compile_seconds(model) -> tuple[float, float]:
-    """(CPU seconds incl. the C compiler, wall seconds) to build a ShellProblem (all forms
-    compiled) with an empty JIT cache. CPU time is what counts on a shared machine."""
+    """The time to build a ShellProblem (all forms compiled) with an empty JIT cache.
+
+    Args:
+        model: a model name.
+
+    Returns:
+        (CPU seconds including the C compiler, wall seconds); the CPU time is what counts on
+        a shared machine.
+    """
     mesh, ft = rectangle((-np.pi / 2, 0.0), (np.pi / 2, 3.0), 4, 4, diagonal="right")
     ref = ReferenceSurface.plane() if model == "fvk" else ReferenceSurface.cylinder(1.0)
     normal = (0, 1, 0) if model == "fvk" else (0, 0, 1)
@@ -42,6 +49,15 @@ def cold_compile_seconds(model) -> tuple[float, float]:
 
 
 def run(model, quick=True):
+    """Cold compilation CPU time against the 60 s budget. Collective on COMM_WORLD.
+
+    Args:
+        model: a model name of :data:`leafshell.shell.MODEL_NAMES`.
+        quick: the coarse meshes of ``leafshell verify`` (False: the finer ones of --full).
+
+    Returns:
+        The CaseResult rows; the caller checks ``passed`` (or ``regressed``).
+    """
     cpu, wall = cold_compile_seconds(model)
     return [CaseResult("cold form compilation, CPU s (budget 60 s)", model, cpu, BUDGET, cpu / BUDGET,
                        bool(cpu <= BUDGET), wall, 1.0, f"empty JIT cache; wall {wall:.1f} s; rel_error = s / budget")]

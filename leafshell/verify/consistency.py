@@ -18,6 +18,15 @@ from leafshell.verify.result import CaseResult
 
 
 def run(model, quick=True):
+    """Residual and Jacobian against finite differences, at a random state. Collective on COMM_WORLD.
+
+    Args:
+        model: a model name of :data:`leafshell.shell.MODEL_NAMES`.
+        quick: the coarse meshes of ``leafshell verify`` (False: the finer ones of --full).
+
+    Returns:
+        The CaseResult rows; the caller checks ``passed`` (or ``regressed``).
+    """
     t0 = time.perf_counter()
     mesh, ft = rectangle((0.0, 0.0), (1.0, 1.0), 3, 3)
     ref = ReferenceSurface.plane() if model == "fvk" else ReferenceSurface.cylinder(1.5)

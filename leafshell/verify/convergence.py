@@ -17,11 +17,28 @@ MIN_ORDER = 1.8  # P2 elements: 2 expected for the displacement at a point, ofte
 
 
 def observed_orders(errors):
+    """The observed orders of errors on meshes halved each time.
+
+    Args:
+        errors: the errors on the successive meshes.
+
+    Returns:
+        log2(e_k / e_{k+1}), one fewer than the errors.
+    """
     e = np.asarray(errors)
     return np.log2(e[:-1] / e[1:])
 
 
 def run(model, quick=True):
+    """The observed order of the cantilever's tip error on three meshes. Collective on COMM_WORLD.
+
+    Args:
+        model: a model name of :data:`leafshell.shell.MODEL_NAMES`.
+        quick: the coarse meshes of ``leafshell verify`` (False: the finer ones of --full).
+
+    Returns:
+        The CaseResult rows (none for fvk); the caller checks ``passed`` (or ``regressed``).
+    """
     if model == "fvk":
         return []  # small-slope model: the rolled cantilever is outside its range
     t0 = time.perf_counter()

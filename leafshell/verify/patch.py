@@ -19,7 +19,14 @@ from leafshell.verify.result import CaseResult
 
 
 def residual_norm(problem):
-    """Euclidean norm of the residual at the current state (collective)."""
+    """Euclidean norm of the residual at the current state. Collective.
+
+    Args:
+        problem: the ShellProblem.
+
+    Returns:
+        ||dE/dq|| over the owned entries of all ranks (force units).
+    """
     b = problem.assemble_residual()
     n = b.norm()
     b.destroy()
@@ -27,6 +34,15 @@ def residual_norm(problem):
 
 
 def run(model, quick=True):
+    """The patch tests, flat and cylindrical (fvk: flat only): energy and residual at phi0. Collective on COMM_WORLD.
+
+    Args:
+        model: a model name of :data:`leafshell.shell.MODEL_NAMES`.
+        quick: the coarse meshes of ``leafshell verify`` (False: the finer ones of --full).
+
+    Returns:
+        The CaseResult rows; the caller checks ``passed`` (or ``regressed``).
+    """
     out = []
     for name, ref in (("flat", ReferenceSurface.plane()), ("cylinder", ReferenceSurface.cylinder(2.0))):
         if model == "fvk" and not ref.flat:

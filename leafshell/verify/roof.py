@@ -18,12 +18,27 @@ RADIUS, HALF, E, NU, P_UNIT = 2540.0, 254.0, 3102.75, 0.3, 1000.0
 
 
 def reference_surface() -> ReferenceSurface:
+    """The roof's cylinder of radius RADIUS, parameterised by arc length x and axial y.
+
+    Returns:
+        The ReferenceSurface.
+    """
     r = RADIUS
     return ReferenceSurface("roof", lambda x: ufl.as_vector([r * ufl.sin(x[0] / r), x[1], r * ufl.cos(x[0] / r)]))
 
 
 def problem(thickness=12.7, n=8, model="koiter", comm=None) -> ShellProblem:
-    """The roof on an n x n (crossed) mesh; the load is P_UNIT * problem.load_factor."""
+    """The hinged roof on an n x n (crossed) mesh. Collective on ``comm``.
+
+    Args:
+        thickness: 12.7 (snap-through) or 6.35 (snap-back), mm.
+        n: cells in each direction.
+        model: a model name.
+        comm: the mesh's communicator (None: COMM_WORLD).
+
+    Returns:
+        The ShellProblem; the load is P_UNIT * problem.load_factor (N).
+    """
     kw = {} if comm is None else {"comm": comm}
     mesh, ft = rectangle((-HALF, -HALF), (HALF, HALF), n, n, diagonal="crossed", **kw)
     return ShellProblem(mesh, material=Material(thickness, E, NU), model=model, reference=reference_surface(),

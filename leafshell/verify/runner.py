@@ -24,7 +24,18 @@ FULL_ONLY = {"compile"}  # run with --full or when asked for by --case
 
 
 def run_cases(*, quick=True, models=None, cases=None, progress=None):
-    """Run the selected cases; returns a list of CaseResult. progress(msg) reports each case."""
+    """Run the selected verification cases. Collective on COMM_WORLD (every rank runs every case).
+
+    Args:
+        quick: the coarse meshes (False: the finer ones); also leaves out the full-only cases
+            (compile) unless ``cases`` names them.
+        models: the model names to run (None: every model a case applies to).
+        cases: the case names to run (None: all of them, see CASE_NAMES).
+        progress: a callable taking one line of text after each case and model (None: quiet).
+
+    Returns:
+        The CaseResult rows in case order; the caller checks ``regressed``.
+    """
     out = []
     for name, (module, applies) in CASES.items():
         if cases and name not in cases:
@@ -44,6 +55,14 @@ def run_cases(*, quick=True, models=None, cases=None, progress=None):
 
 
 def format_table(results) -> str:
+    """The results as the table ``leafshell verify`` prints.
+
+    Args:
+        results: CaseResult rows.
+
+    Returns:
+        One line per row (known failures marked NO*), then a count of passed and failed.
+    """
     head = f"{'case':<52} {'model':<10} {'value':>12} {'reference':>11} {'rel_error':>10} {'pass':>5} {'s':>6}"
     lines = [head, "-" * len(head)]
     for r in results:
@@ -59,6 +78,18 @@ def format_table(results) -> str:
 
 
 def main(quick=True, as_json=False, models=None, cases=None, comm=None):
+    """``leafshell verify``: run the cases and print the table or JSON on rank 0. Collective.
+
+    Args:
+        quick: as :func:`run_cases`.
+        as_json: print JSON rows instead of the table.
+        models: as :func:`run_cases`.
+        cases: as :func:`run_cases`.
+        comm: the communicator whose rank 0 prints (None: COMM_WORLD).
+
+    Returns:
+        The exit code: 0 unless a row regressed (failed without being a known failure), else 1.
+    """
     from mpi4py import MPI
 
     comm = comm or MPI.COMM_WORLD

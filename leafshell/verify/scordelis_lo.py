@@ -30,7 +30,16 @@ LOAD = 1e-4
 
 
 def problem(model, n=16, **model_options):
-    """The quarter roof on an n x n mesh (crown x = 0 is LEFT, free edge RIGHT, diaphragm BOTTOM)."""
+    """The quarter roof, its weight at unit load factor. Collective on COMM_WORLD.
+
+    Args:
+        model: a model name.
+        n: cells in each direction (crown x = 0 is LEFT, free edge RIGHT, diaphragm BOTTOM).
+        **model_options: keywords of the model.
+
+    Returns:
+        The ShellProblem, at rest.
+    """
     mesh, ft = rectangle((0.0, 0.0), (ANGLE, L / 2), n, n, diagonal="right")
     return ShellProblem(mesh, material=Material(T, E, NU), model=model, model_options=model_options,
                         reference=ReferenceSurface.cylinder(R), facet_tags=ft,
@@ -40,13 +49,29 @@ def problem(model, n=16, **model_options):
 
 
 def midside_deflection(prob) -> float:
-    """Downward displacement of the free edge's midpoint per unit weight factor (at LOAD)."""
+    """Solve at load factor LOAD and measure the free edge's midpoint. Collective.
+
+    Args:
+        prob: the problem of :func:`problem` (its state is changed).
+
+    Returns:
+        The downward displacement per unit weight factor (length).
+    """
     load_loop(prob, [LOAD])
     u = interpolate_vector(prob.u, prob.mesh)
     return float(-evaluate(u, [[ANGLE, L / 2]])[0][2] / LOAD)
 
 
 def run(model, quick=True):
+    """The Scordelis-Lo roof's free-edge deflection against 0.3024. Collective on COMM_WORLD.
+
+    Args:
+        model: a model name of :data:`leafshell.shell.MODEL_NAMES`.
+        quick: the coarse meshes of ``leafshell verify`` (False: the finer ones of --full).
+
+    Returns:
+        The CaseResult rows; the caller checks ``passed`` (or ``regressed``).
+    """
     n = 16 if quick else 32
     t0 = time.perf_counter()
     prob = problem(model, n)

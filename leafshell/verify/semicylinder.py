@@ -27,7 +27,11 @@ REFERENCE_CSV = Path(__file__).with_name("data") / "sze2004_clamped_semicylinder
 
 
 def reference_curve():
-    """(P, w) of the reference solution."""
+    """The reference load-deflection curve (Abaqus S4R 40x40).
+
+    Returns:
+        (P, w): arrays of loads (force) and deflections under the load (length).
+    """
     data = np.loadtxt(REFERENCE_CSV, delimiter=",", comments="#", skiprows=0, usecols=(0, 1), dtype=str)
     rows = [r for r in data if r[0].strip().replace(".", "").isdigit()]
     arr = np.array(rows, dtype=float)
@@ -35,8 +39,20 @@ def reference_curve():
 
 
 def problem(model, n=20, stretch=1.0, **model_options):
-    """The semi-cylinder on an n x n mesh of [-s pi/2, s pi/2] x [0, L] (s = stretch: the angle
-    is x / s), at unit load factor P_MAX."""
+    """The semi-cylinder, P_MAX at unit load factor. Collective on COMM_WORLD.
+
+    Args:
+        model: a model name.
+        n: cells in each direction of the n x n mesh of [-s pi/2, s pi/2] x [0, L] (even).
+        stretch: s, the angle being x / s.
+        **model_options: keywords of the model.
+
+    Returns:
+        The ShellProblem, at rest.
+
+    Raises:
+        ValueError: an odd n (the load sits at the crown).
+    """
     if n % 2:
         raise ValueError("the semi-cylinder mesh needs an even number of cells around (load at the crown)")
     s = float(stretch)
@@ -51,7 +67,18 @@ def problem(model, n=20, stretch=1.0, **model_options):
 
 
 def load_deflection(model, n=20, steps=10, **model_options):
-    """Deflection under the load at the reference loads up to P_MAX. Returns (P, w, iterations, seconds)."""
+    """Deflection under the load at the reference loads up to P_MAX. Collective on COMM_WORLD.
+
+    Args:
+        model: a model name.
+        n: cells in each direction.
+        steps: equal load steps to P_MAX (the reference loads are added to them).
+        **model_options: keywords of the model.
+
+    Returns:
+        (P, w, iterations, seconds): the reference loads, the deflections there (length),
+        the total Newton iterations and the wall time.
+    """
     t0 = time.perf_counter()
     prob = problem(model, n, **model_options)
     P_ref, _ = reference_curve()
@@ -68,6 +95,15 @@ def load_deflection(model, n=20, steps=10, **model_options):
 
 
 def run(model, quick=True):
+    """The semi-cylinder's load-deflection curve against the reference. Collective on COMM_WORLD.
+
+    Args:
+        model: a model name of :data:`leafshell.shell.MODEL_NAMES`.
+        quick: the coarse meshes of ``leafshell verify`` (False: the finer ones of --full).
+
+    Returns:
+        The CaseResult rows; the caller checks ``passed`` (or ``regressed``).
+    """
     n = 20 if quick else 32
     rest = at_rest("semi-cylinder", model, problem(model, n))
     P, w, its, secs = load_deflection(model, n)
