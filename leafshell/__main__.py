@@ -1,3 +1,5 @@
+"""``python -m leafshell``: the command line (leafshell.cli)."""
+
 import sys
 
 from leafshell.cli import main

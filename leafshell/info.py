@@ -4,6 +4,11 @@ from __future__ import annotations
 
 
 def main() -> int:
+    """Print the versions of the stack, one per line.
+
+    Returns:
+        The exit code 0.
+    """
     from leafshell.runtime.compat import versions
 
     v = versions()

@@ -31,6 +31,7 @@ class ReferenceSurface:
     smooth: bool = True
 
     def __call__(self, x):
+        """The reference position phi0(x) of the parameter point(s) ``x`` (UFL or arrays)."""
         return self.phi0(x)
 
     @staticmethod

@@ -138,10 +138,12 @@ class KoiterRod:
         return ufl.as_vector([_dot(d1, n) / lam, _dot(d1, g) / lam, _dot(d2, n) / _dot(p2("+"), g)])
 
     def rotation_jumps(self, ctx, q):
+        """The rod frame's rotation jump across the line's facets (less the reference's own kinks on a C0 reference)."""
         j = self.jumps(ctx.phi0 + q)
         return j if ctx.smooth else j - self.jumps(ctx.phi0)  # a C0 reference's own kinks are stress-free
 
     def end_angle(self, ctx, q, axis):
+        """The angle by which the rod's reference tangent turns about ``axis`` into its deformed tangent (rad)."""
         from leafshell.shell.models.koiter import lifted_angle
 
         return lifted_angle(ufl.grad(ctx.phi0 + q)[:, 0], ctx.F0[:, 0], axis, 0.0)
@@ -151,6 +153,7 @@ class FvKRod:
     """The rod's measures for the fvk model (small slopes on a flat reference)."""
 
     def strains(self, ctx, q, side=None):
+        """(stretch of the reference, axial strain, normal, geodesic curvature, twist) of the rod, small slopes."""
         along = "+" if side is not None else None
         gw, H = ufl.grad(q[2]), ufl.grad(ufl.grad(q[2]))
         e = _restrict(ufl.grad(q[0])[0] + gw[0] ** 2 / 2, along)
@@ -158,11 +161,13 @@ class FvKRod:
             -_restrict(H[0, 1], side)
 
     def rotation_jumps(self, ctx, q):
+        """The rod's rotation jump across the line's facets, small slopes."""
         gw, guy = ufl.grad(q[2]), ufl.grad(q[1])
         r = ufl.as_vector([gw[0], guy[0], -gw[1]])
         return r("-") - r("+")
 
     def end_angle(self, ctx, q, axis):
+        """The rod end's rotation angle about ``axis``, small slopes."""
         gw, guy = ufl.grad(q[2]), ufl.grad(q[1])
         return -axis[1] * gw[0] + axis[2] * guy[0]
 

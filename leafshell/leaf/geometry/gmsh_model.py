@@ -113,6 +113,7 @@ def _component_at(surfaces: list[int], point) -> list[int]:
 
 
 def curve_tags(dimtags) -> set[int]:
+    """The curve tags among gmsh (dim, tag) pairs, signs dropped."""
     return {abs(t) for d, t in dimtags if d == 1}
 
 

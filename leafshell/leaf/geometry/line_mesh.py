@@ -65,6 +65,7 @@ class LineLeafMesh(LeafMesh):
     band: float = 0.0
 
     def describe(self) -> str:
+        """One line: shape, sizes, the rod band, global cells and vertices, cell sizes. Collective."""
         lo, hi = self.cell_size_range()
         return (f"{self.shape} leaf W={self.W:g} L={self.L:g}, rod on y=0 (band |y| < {self.band:g}, "
                 f"{self.spec.vein_layers} structured layers): {self.num_cells()} cells, {self.num_vertices()} "

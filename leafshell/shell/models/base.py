@@ -96,5 +96,7 @@ class FacetTerm:
 
 @dataclass
 class ModelTerms:
+    """A model's energy: its CellTerms and FacetTerms, which ShellProblem sums and compiles."""
+
     cells: list = field(default_factory=list)
     facets: list = field(default_factory=list)

@@ -21,6 +21,8 @@ class FvKModel(ip.DisplacementModel):
     has_shear = False
 
     def kinematics(self, ctx, q):
+        """(a, b): the metric a = I + grad u + grad u^T + grad w (x) grad w and the curvature b = grad grad w
+        (u the in-plane displacement, w the deflection)."""
         uin = ufl.as_vector([q[0], q[1]])
         gw = ufl.grad(q[2])
         a = ufl.Identity(2) + ufl.grad(uin) + ufl.grad(uin).T + ufl.outer(gw, gw)
@@ -28,6 +30,7 @@ class FvKModel(ip.DisplacementModel):
         return a, b
 
     def terms(self, ctx, q, conditions) -> ModelTerms:
+        """The energy terms of the plate (cells, interior facets, rotation conditions); ValueError on a curved reference."""
         if not ctx.flat:
             raise ValueError("the fvk model needs a flat reference surface (ReferenceSurface.plane())")
         a, b = self.kinematics(ctx, q)
@@ -48,6 +51,7 @@ class FvKModel(ip.DisplacementModel):
         return out
 
     def rotation_dirichlet(self, V, c, ctx, edge_mean):
+        """No rotation unknowns, so no rotation Dirichlet conditions: []."""
         return []
 
     def edge_rotation(self, ctx, q, axis, theta_ref):

@@ -123,6 +123,7 @@ class DisplacementModel:
                 raise ValueError(f"{self.name}: {name} must be a positive degree, got {value}")
 
     def element(self, mesh):
+        """The basix element of the state: [P_degree]^3."""
         import basix.ufl
 
         return basix.ufl.element("Lagrange", mesh.basix_cell(), self.degree, shape=(3,))
@@ -139,9 +140,11 @@ class DisplacementModel:
         return out, penalty_constant(ctx.mesh, self.penalty)
 
     def displacement(self, q):
+        """The displacement: the whole state q."""
         return q
 
     def displacement_subspace(self, V, i):
+        """The sub-space of displacement component ``i`` (0: x, 1: y, 2: z) of V."""
         return V.sub(i)
 
     def state_layout(self, V):

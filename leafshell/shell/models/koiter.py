@@ -56,6 +56,7 @@ class KoiterModel(ip.DisplacementModel):
 
     # the state: u alone, or (bending = hhj) u and the moment unknown
     def element(self, mesh):
+        """The basix element of the state: [P_degree]^3, with the moment unknown for bending = hhj."""
         if self.bending == "hhj":
             from leafshell.shell.models import hhj
 
@@ -63,9 +64,11 @@ class KoiterModel(ip.DisplacementModel):
         return super().element(mesh)
 
     def displacement(self, q):
+        """The displacement part of the state q (a UFL 3-vector)."""
         return ufl.as_vector([q[0], q[1], q[2]]) if self.bending == "hhj" else q
 
     def displacement_subspace(self, V, i):
+        """The sub-space of displacement component ``i`` (0: x, 1: y, 2: z) of V."""
         return V.sub(0).sub(i) if self.bending == "hhj" else V.sub(i)
 
     def state_layout(self, V):
@@ -96,12 +99,14 @@ class KoiterModel(ip.DisplacementModel):
         return hhj.multipliers(V, extra_bcs, comm)
 
     def kinematics(self, ctx, q):
+        """(phi, F, n, a, b) of the deformed surface phi = phi0 + q: gradient, unit normal, metric, curvature."""
         phi = ctx.phi0 + q
         F = ufl.grad(phi)
         n = unit_normal(F)
         return phi, F, n, metric(F), curvature(phi, n)
 
     def terms(self, ctx, q, conditions) -> ModelTerms:
+        """The energy terms of koiter's shell (cells, interior facets, rotation conditions) for this membrane and bending."""
         u = self.displacement(q)
         phi, F, n, a, b = self.kinematics(ctx, u)
         deg = self.quadrature

@@ -30,6 +30,7 @@ class NaghdiModel:
         self.reduced = int(reduced)
 
     def element(self, mesh):
+        """The basix element of the state: [P2 + B3]^3 displacement and P2^2 rotations."""
         cell = mesh.basix_cell()
         P2 = basix.ufl.element("Lagrange", cell, 2)
         B3 = basix.ufl.element("Bubble", cell, 3)
@@ -37,12 +38,15 @@ class NaghdiModel:
         return basix.ufl.mixed_element([basix.ufl.blocked_element(P2B3, shape=(3,)), basix.ufl.blocked_element(P2, shape=(2,))])
 
     def displacement(self, q):
+        """The displacement part of the state q (a UFL 3-vector)."""
         return ufl.as_vector([q[0], q[1], q[2]])
 
     def rotation(self, q):
+        """The two rotation angles of the director, of the state q."""
         return ufl.as_vector([q[3], q[4]])
 
     def displacement_subspace(self, V, i):
+        """The sub-space of displacement component ``i`` (0: x, 1: y, 2: z) of V."""
         return V.sub(0).sub(i)
 
     def state_layout(self, V):
@@ -50,10 +54,12 @@ class NaghdiModel:
         return [(V.sub(0), 3), (V.sub(1), 2)]
 
     def director(self, ctx, beta):
+        """The unit director for the rotation angles ``beta`` in the reference frame (t1, t2, n0)."""
         t1, t2, n0 = surface_frame(ctx.F0)
         return ufl.cos(beta[0]) * ufl.sin(beta[1]) * t1 - ufl.sin(beta[0]) * t2 + ufl.cos(beta[0]) * ufl.cos(beta[1]) * n0
 
     def kinematics(self, ctx, q):
+        """(metric a, curvature b, shear strain F^T d) of the state q."""
         F = ctx.F0 + ufl.grad(self.displacement(q))
         d = self.director(ctx, self.rotation(q))
         gd = ufl.grad(d)
@@ -61,6 +67,7 @@ class NaghdiModel:
         return metric(F), b, F.T * d
 
     def terms(self, ctx, q, conditions) -> ModelTerms:
+        """The energy terms of naghdi's shell (stretching and shear with PSRI, bending, conditions)."""
         a, b, gamma = self.kinematics(ctx, q)
         mu = ctx.E / (2 * (1 + ctx.nu))
         shear = 0.5 * ctx.shear_factor * mu * ctx.h * ufl.dot(gamma, ctx.abar_inv * gamma) * ctx.J
