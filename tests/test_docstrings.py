@@ -1,12 +1,14 @@
 """Every exported callable documents its arguments and its return value (Google-style sections).
 
-For each name in the ``__all__`` of the packages below that is a function or a class defined in
-leafshell: its docstring exists; it has an ``Args:`` section naming every parameter (for a class,
-in the class docstring or ``__init__``'s, the dataclass fields included; a record's fields may
-be its ``Attributes:`` instead) and a ``Returns:`` (or
-``Yields:``) section where the function returns a value: its return annotation is not None, or
-its body has a ``return <expr>`` with an expr other than None (a generator needs ``Yields:``).
-A class's public methods defined in the class itself are held to the same rules.
+The callables checked: each function or class in the ``__all__`` of a package of PACKAGES that
+is defined in leafshell outside OUT_OF_SCOPE, the public methods a class defines itself, and the
+public functions and classes of an exported module (``leafshell.verify.cantilever``, ...).
+Each has a docstring; an ``Args:`` section naming every parameter but self/cls (for a class in
+its docstring or ``__init__``'s, dataclass fields included; a record may list its fields under
+``Attributes:`` instead); and a ``Returns:`` or ``Yields:`` section if it returns a value: a
+return annotation other than None, or a ``return <expr>`` (expr not None) or a yield in its own
+body (read with ast). A public property needs a docstring. ``ruff check`` (pydocstyle, Google
+convention, pyproject.toml) checks the form of the same docstrings.
 """
 
 import ast
@@ -79,18 +81,19 @@ def _own_nodes(node):
             todo.extend(ast.iter_child_nodes(n))
 
 
-def returns_value(func) -> tuple[bool, bool]:
-    """(returns a value, is a generator) of ``func`` from its source and its return annotation."""
+def _is_none(node) -> bool:
+    return node is None or (isinstance(node, ast.Constant) and node.value is None)
+
+
+def returns_value(func) -> bool:
+    """Whether ``func`` returns (or yields) a value, from its source and its return annotation."""
     node = _function_node(func)
     if node is None:
-        return False, False
+        return False
     own = list(_own_nodes(node))
-    generator = any(isinstance(n, (ast.Yield, ast.YieldFrom)) for n in own)
-    annotated = node.returns is not None and not (isinstance(node.returns, ast.Constant)
-                                                  and node.returns.value is None)
-    returned = any(isinstance(n, ast.Return) and n.value is not None
-                   and not (isinstance(n.value, ast.Constant) and n.value.value is None) for n in own)
-    return annotated or returned or generator, generator
+    return (not _is_none(node.returns)
+            or any(isinstance(n, ast.Return) and not _is_none(n.value) for n in own)
+            or any(isinstance(n, (ast.Yield, ast.YieldFrom)) for n in own))
 
 
 def parameters(func, skip_first: bool) -> list[str]:
@@ -101,7 +104,7 @@ def parameters(func, skip_first: bool) -> list[str]:
 
 def problems_of_function(func, label: str, method: bool = False) -> list[str]:
     """What the docstring of the function or method ``func`` lacks."""
-    doc = inspect.getdoc(func) if not method else func.__doc__
+    doc = func.__doc__
     if not doc:
         return [f"{label}: no docstring"]
     found, bad = sections(doc), []
@@ -113,11 +116,8 @@ def problems_of_function(func, label: str, method: bool = False) -> list[str]:
             missing = [p for p in params if p not in documented_args(found["Args"])]
             if missing:
                 bad.append(f"{label}: Args: does not describe {missing}")
-    value, generator = returns_value(func)
-    if generator and "Yields" not in found and "Returns" not in found:
-        bad.append(f"{label}: a generator without a Yields: section")
-    elif value and not generator and "Returns" not in found:
-        bad.append(f"{label}: returns a value but has no Returns: section")
+    if returns_value(func) and not {"Returns", "Yields"} & found.keys():
+        bad.append(f"{label}: returns a value but has no Returns: (or Yields:) section")
     return bad
 
 
