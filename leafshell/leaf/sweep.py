@@ -242,7 +242,8 @@ def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
     Args:
         sweep: the Sweep.
         comm: the world communicator (None: COMM_WORLD).
-        progress: print one line per run (rank 0 of each group) and the sweep's start and end.
+        progress: print the sweep's first and last lines (rank 0); rank 0 of each group prints
+            one line per run it ends either way.
 
     Returns:
         One row per grid point on every rank, with 'status' ('ok', 'skipped', 'failed') and

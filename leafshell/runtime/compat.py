@@ -76,7 +76,7 @@ def petsc_vector(form):
         form: a compiled (dolfinx.fem.form) linear form.
 
     Returns:
-        The PETSc Vec (ghosted, zero); the caller destroys it.
+        The PETSc Vec (ghosted); the caller destroys it.
     """
     if DOLFINX_VERSION >= (0, 10):
         return dolfinx.fem.petsc.create_vector(form.function_spaces[0])
@@ -123,7 +123,7 @@ def function_vector(u):
         u: a dolfinx Function.
 
     Returns:
-        The PETSc Vec (owned and ghost entries); do not destroy it.
+        The PETSc Vec on the Function's array (ghosted), owned by the Function: do not destroy it.
     """
     return u.x.petsc_vec
 

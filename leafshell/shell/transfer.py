@@ -21,8 +21,9 @@ def transfer_state(source, target) -> None:
 
     Args:
         source: the ShellProblem holding the state.
-        target: a ShellProblem of the same model whose mesh lies within the source's (up to
-            1e-8 of a cell's size); its ``q`` is overwritten and its ghosts updated.
+        target: a ShellProblem of the same model whose mesh lies within the source's (cells'
+            bounding boxes padded by 1e-8, in the mesh's length unit); its ``q`` is overwritten
+            and its ghosts updated.
 
     Raises:
         ValueError: the two problems have different models or state layouts.

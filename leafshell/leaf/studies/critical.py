@@ -46,7 +46,7 @@ def critical_strain(config: LeafConfig, *, comm=None, step=None, rtol=1e-3, prog
         comm: MPI communicator (None: COMM_WORLD).
         step: first continuation step in eps0 (None: config.step).
         rtol: relative tolerance of the bisection of eps0_c.
-        progress: print the continuation's progress (rank 0).
+        progress: print the continuation's progress, a line per state.
         rod_options: see :func:`leafshell.leaf.build_leaf`.
 
     Returns:

@@ -166,6 +166,7 @@ def carry_onto(source_dir, config, comm=None, *, target: str = "config") -> Carr
     Raises:
         UserError: an unfinished run or an unreadable summary, no saved states, a model other
             than koiter, an imperfect reference as geometry, or another leaf.
+        ValueError: no rigid motion puts the carried state on the target's pins.
     """
     return _carry(source_dir, *finished_run(source_dir), config, comm, target)
 
