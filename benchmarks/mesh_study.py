@@ -35,9 +35,8 @@ from pathlib import Path
 import leafshell  # noqa: F401  (FEniCSx import order)
 from mpi4py import MPI
 
-from leafshell.io import states, write_csv
-from leafshell.leaf import build_leaf, refined_config, relax_onto
-from leafshell.leaf.remesh import finished_run
+from leafshell.io import write_csv
+from leafshell.leaf import finished_leaf, refined_config, relax_onto
 
 MODELS = {"koiter": dict(bending="penalty", membrane="full"), "koiter-regge": dict(bending="penalty", membrane="regge"),
           "koiter-hhj": dict(bending="hhj", membrane="blend")}
@@ -60,16 +59,6 @@ def variant_config(base, model: str, variant: str, level: int):
     raise ValueError(f"unknown variant {variant!r}")
 
 
-def source_problem(run_dir: Path, comm):
-    """The finished run's leaf with its end state, and its (config, summary)."""
-    config, summary = finished_run(run_dir)
-    leaf = build_leaf(config, comm)
-    leaf.eps0.value = summary["eps0_final"]
-    leaf.problem.q.x.array[:] = states.load_row(run_dir, summary["steps"] - 1, leaf.problem)
-    leaf.problem.q.x.scatter_forward()
-    return leaf.problem, config, summary
-
-
 def read_rows(path: Path) -> list[dict]:
     if not path.exists():
         return []
@@ -82,7 +71,8 @@ def run(args, comm) -> list[dict]:
     rows = read_rows(table) if comm.rank == 0 else None
     rows = comm.bcast(rows, root=0)
     done = {(r["model"], r["variant"], int(r["level"])) for r in rows}
-    problem, config, summary = source_problem(Path(args.source), comm)
+    leaf, config, summary = finished_leaf(args.source, comm)
+    problem = leaf.problem
     eps0 = float(summary["eps0_final"])
     todo = [(m, v, k) for m in args.models for v in args.variants for k in args.levels
             if (m, v, k) not in done and not (v != "uniform" and k == 0)]

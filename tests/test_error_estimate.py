@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from leafshell.leaf import LeafConfig, refined_config, relax_onto, run_leaf
+from leafshell.leaf import LeafConfig, finished_leaf, refined_config, relax_onto, run_leaf
 from leafshell.leaf.error_estimate import relative_error
 from leafshell.shell import evaluate, interpolate_vector
 from leafshell.solve import load_loop
@@ -56,14 +56,7 @@ def test_leaf_run_states_its_error_and_a_finer_mesh_agrees(tmp_path):
     assert json.loads((tmp_path / "run" / "summary.json").read_text())["error_estimate"] == est
     assert est["same_state"] and est["refined"]["dofs"] > 3 * summary["dofs"]
     assert summary["self_intersecting_from"] is None
-    from leafshell.leaf import build_leaf
-
-    leaf = build_leaf(config)
-    leaf.eps0.value = summary["eps0_final"]
-    from leafshell.io import states
-
-    leaf.problem.q.x.array[:] = states.load_row(tmp_path / "run", summary["steps"] - 1, leaf.problem)
-    leaf.problem.q.x.scatter_forward()
+    leaf, _, _ = finished_leaf(tmp_path / "run")
     twice = relax_onto(leaf.problem, refined_config(refined_config(config)), summary["eps0_final"], newton_first=True)
     assert twice.converged and twice.stable and twice.mode == summary["mode"]
     for key, limit in (("energy", twice.energy), ("kappa_x", twice.kappa_x)):

@@ -1,4 +1,4 @@
-"""Does a sampled deformed surface pass through itself? (pure numpy, bounded cost)
+"""Does a sampled deformed surface pass through itself? Pure numpy, bounded cost.
 
 The valid grid quads of a :class:`SurfaceSample` are split into two triangles each (a
 triangle with a NaN corner is dropped). Triangle pairs whose bounding boxes meet in a

@@ -87,7 +87,14 @@ def penalty_constant(mesh, value: float):
 
 
 def default_penalty(degree: int) -> float:
-    """Interior-penalty parameter 5 k (k - 1): 10 (P2), 30 (P3)."""
+    """The default interior-penalty parameter alpha for Lagrange degree k.
+
+    Args:
+        degree: the Lagrange degree k of the displacement (2 or 3).
+
+    Returns:
+        5 k (k - 1), dimensionless: 10 for P2, 30 for P3.
+    """
     return 5.0 * degree * (degree - 1)
 
 
@@ -116,6 +123,7 @@ class DisplacementModel:
                 raise ValueError(f"{self.name}: {name} must be a positive degree, got {value}")
 
     def element(self, mesh):
+        """The basix element of the state: [P_degree]^3."""
         import basix.ufl
 
         return basix.ufl.element("Lagrange", mesh.basix_cell(), self.degree, shape=(3,))
@@ -132,9 +140,11 @@ class DisplacementModel:
         return out, penalty_constant(ctx.mesh, self.penalty)
 
     def displacement(self, q):
+        """The displacement: the whole state q."""
         return q
 
     def displacement_subspace(self, V, i):
+        """The sub-space of displacement component ``i`` (0: x, 1: y, 2: z) of V."""
         return V.sub(i)
 
     def state_layout(self, V):
