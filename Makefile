@@ -15,7 +15,7 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM ?= 1
 PYTEST_FLAGS ?= -q -p no:cacheprovider
 OUT ?= results/leaf
 # the demo runs on both cores of a 2-core machine (one rank where there is one core); the
-# same states as serially (tests/test_parallel.py); DEMO_RANKS=1 runs it serially
+# same states as serially (a coarse leaf checks it: tests/test_parallel.py); DEMO_RANKS=1 runs it serially
 DEMO_RANKS ?= $(shell n=$$(nproc 2>/dev/null || echo 1); [ $$n -ge 2 ] && echo 2 || echo 1)
 
 .PHONY: setup demo demo-run demo-cantilever lint test test-serial test-mpi verify info clean

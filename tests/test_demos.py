@@ -64,3 +64,21 @@ def test_full_mode_configurations_are_valid(tmp_path):
         leaf_spec(**mesh_arguments(c))
     assert len(configs) == 1 + 4 + 2 + 7 + 36 + 24
     assert sum(c.midvein == "rod" for c in configs) == 2 + 4 + 24  # Fig. 4, Fig. 5 C-D and Fig. 6 as the paper
+
+
+CANTILEVER = DEMOS / "cantilever_rollup.py"
+
+
+def _tip_rows(folder):
+    return list(csv.DictReader((folder / "tip.csv").open()))
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_cantilever_rollup_demo_meets_the_exact_arcs(tmp_path, mpirun, ranks):
+    """The roll-up demo on its default 48 cells closes the strip into the exact circle: every
+    tip within 1 % of L of the exact arc (verify's cantilever tolerance), on one and two ranks."""
+    mpirun(ranks, str(CANTILEVER), "--steps", "8", "--out", str(tmp_path))
+    rows = _tip_rows(tmp_path)
+    assert [float(r["M_over_Mmax"]) for r in rows] == pytest.approx([k / 8 for k in range(1, 9)])
+    assert max(float(r["err_over_L"]) for r in rows) < 0.01
+    assert (tmp_path / "rollup.png").stat().st_size > 0

@@ -40,3 +40,20 @@ def test_arclength_path_serial_equals_two_ranks(mpirun):
         (vs, oks), (vp, okp) = lim(serial, kind)[0], lim(parallel, kind)[0]
         assert vp == pytest.approx(vs, rel=1e-8 if (oks and okp) else 1e-3)
     assert lim(serial, "limit (maximum)")[0][1]  # the load maximum is located, not estimated
+
+
+def test_leaf_serial_equals_two_ranks(tmp_path, mpirun):
+    """A coarse leaf through its bifurcation to a folded state: the same states, the same
+    critical strain to the bisection tolerance, and the same end state to solver tolerance on
+    one and two ranks (the README's claim for `make demo`, on a leaf the tests can afford)."""
+    args = ["-m", "leafshell", "run", "--set", "R=0.5", "--set", "h_lamina=2.0", "--set", "eps0_max=0.02",
+            "--set", "error_estimate=none", "--overwrite"]
+    runs = {}
+    for n in (1, 2):
+        mpirun(n, *args, "--out", str(tmp_path / str(n)))
+        runs[n] = json.loads((tmp_path / str(n) / "summary.json").read_text())
+    s, p = runs[1], runs[2]
+    assert p["steps"] == s["steps"] and p["mode"] == s["mode"] and p["stable"] and s["stable"]
+    assert p["eps0_c"] == pytest.approx(s["eps0_c"], rel=s["config"]["bisect_rtol"])
+    assert p["energy"] == pytest.approx(s["energy"], rel=1e-8)
+    assert p["kappa_x"] == pytest.approx(s["kappa_x"], rel=1e-6, abs=1e-9)
