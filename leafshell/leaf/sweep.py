@@ -35,7 +35,8 @@ from leafshell.io.tables import csv_text
 from leafshell.leaf import config as leaf_config
 
 COLUMNS = ("eps0_c", "eps0_final", "energy", "kappa_x", "w_max_over_W", "fold_angle", "mode", "stable", "B_v_over_B_l",
-           "dofs", "steps", "failed_switch_attempts", "seconds")
+           "dofs", "steps", "failed_switch_attempts", "seconds", "energy_error", "kappa_x_error",
+           "self_intersecting_from")
 
 
 @dataclass
@@ -313,6 +314,8 @@ def _row(point, run_dir: Path, status) -> dict:
     summary = run_dir / "summary.json"
     if status != "failed" and summary.exists():
         s = json.loads(summary.read_text())
+        est = s.get("error_estimate") or {}
+        s.update({f"{k}_error": est.get(k) if est.get("same_state") else None for k in ("energy", "kappa_x")})
         row.update({k: s.get(k) for k in COLUMNS})
     else:
         row["status"] = "failed"

@@ -51,7 +51,7 @@ def _w_over_W(data, W):
     return np.asarray(base, dtype=float) / W
 
 
-def plot_curves(path_data, path_png, *, W=None, critical=None, title=None) -> Path:
+def plot_curves(path_data, path_png, *, W=None, critical=None, title=None, errors=None) -> Path:
     """Two panels against eps0: w_max / W (left) and midvein curvature kappa_x (right). Serial.
 
     Stable states filled markers, unstable ones open red markers, rows joined in order by a
@@ -64,6 +64,8 @@ def plot_curves(path_data, path_png, *, W=None, critical=None, title=None) -> Pa
             w_max_overall / W; default the data's W).
         critical: eps0 of the instability, drawn dashed (None or NaN: not drawn).
         title: the figure's title.
+        errors: summary.json's ``error_estimate`` (its relative errors of w_max_over_W and
+            kappa_x are drawn as error bars on the last state), or None.
 
     Returns:
         The PNG path.
@@ -77,6 +79,7 @@ def plot_curves(path_data, path_png, *, W=None, critical=None, title=None) -> Pa
     panels = [("$w_{max}/W$", _w_over_W(data, W)),
               (r"$\kappa_x$", np.asarray(data["measures"].get("kappa_x", np.full(eps.size, np.nan)),
                                          dtype=float))]
+    crossing = np.asarray(data["measures"].get("self_intersecting", np.zeros(eps.size)), dtype=float) == 1.0
     fig = Figure(figsize=(10, 4.2), layout="constrained")
     for k, (label, val) in enumerate(panels):
         ax = fig.add_subplot(1, 2, k + 1)
@@ -85,13 +88,19 @@ def plot_curves(path_data, path_png, *, W=None, critical=None, title=None) -> Pa
         if (~stable).any():
             ax.plot(eps[~stable], val[~stable], "o", mfc="none", mec="red", ms=6, mew=1.2,
                     label="unstable", zorder=2)
+        if crossing.any():
+            ax.plot(eps[crossing], val[crossing], "x", color="darkorange", ms=8, mew=1.5, zorder=4,
+                    label="passes through itself")
+        rel = (errors or {}).get(("w_max_over_W", "kappa_x")[k])
+        if rel is not None and eps.size and np.isfinite(val[-1]):
+            ax.errorbar(eps[-1:], val[-1:], yerr=[abs(val[-1]) * rel], fmt="none", ecolor="k", capsize=4, zorder=5,
+                        label=f"estimated mesh error {rel:.1%}")
         if critical is not None and np.isfinite(critical):
             ax.axvline(critical, ls="--", color="k", lw=1, label=rf"$\epsilon_0^c$ = {critical:.4g}")
         ax.set_xlabel(r"$\epsilon_0$")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-        if k == 0:
-            ax.legend(frameon=False, fontsize=9)
+        ax.legend(frameon=False, fontsize=8)
     if title:
         fig.suptitle(title)
     return save_figure(fig, path_png)

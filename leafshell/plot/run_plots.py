@@ -12,11 +12,16 @@ from .curves import plot_curves, plot_edge_profiles
 from .render import render_surface
 
 
-def _critical(run_dir: Path):
+def _summary(run_dir: Path) -> dict:
     try:
-        value = json.loads((run_dir / "summary.json").read_text()).get("critical_parameter")
-    except (OSError, ValueError, AttributeError):
-        return None
+        summary = json.loads((run_dir / "summary.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    return summary if isinstance(summary, dict) else {}
+
+
+def _critical(summary: dict):
+    value = summary.get("critical_parameter")
     return float(value) if isinstance(value, (int, float)) else None
 
 
@@ -56,9 +61,11 @@ def plot_run(run_dir, *, critical=None) -> list[Path]:
         png = run_dir / "shape_final.png"
         if render_surface(data["x"], data["y"], s["X"], png, title=title):
             written.append(png)
+    summary = _summary(run_dir)
     if critical is None:
-        critical = _critical(run_dir)
-    written.append(plot_curves(data, run_dir / "curves.png", critical=critical))
+        critical = _critical(summary)
+    errors = summary.get("error_estimate") if summary.get("error_estimate", {}).get("same_state") else None
+    written.append(plot_curves(data, run_dir / "curves.png", critical=critical, errors=errors))
     if surfaces:
         png = plot_edge_profiles(data, run_dir / "edge_profiles.png", stable_only=bool(stable.any()))
         if png is not None:
