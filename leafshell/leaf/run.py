@@ -184,6 +184,7 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
         tell(f"warning: {w}")
     extra["error_estimate"] = estimate
     extra["self_intersecting_from"] = on_rank0(comm, first_crossing, out)
+    extra["peak_memory_mb"] = comm.allreduce(peak_memory_mb(), op=MPI.MAX)
     times = {"seconds": time.perf_counter() - t0, "solve_seconds": solve_seconds,
              "factorisation_seconds": factor_seconds, "error_estimate_seconds": time.perf_counter() - t_est}
     summary = _summary(config, leaf, path, state["last"], check, plan.estimate, times, extra)
@@ -205,6 +206,13 @@ def passes_through_itself(sample) -> float:
         return float(self_intersection(sample).intersects)
     except ValueError:
         return float("nan")
+
+
+def peak_memory_mb() -> float:
+    """This process's peak resident memory so far (MB; Linux's ru_maxrss is in kB)."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
 def first_crossing(out) -> float | None:
