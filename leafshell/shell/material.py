@@ -19,9 +19,10 @@ class Material:
     responsibility. A dict needs the cell tags of the ShellProblem it is used in.
 
     Args:
-        thickness: h, a length (any consistent unit, e.g. mm).
-        young: Young's modulus E, force / length^2 (e.g. MPa = N/mm^2).
-        poisson: Poisson ratio nu in (-1, 0.5].
+        h: the thickness, a length (any consistent unit, e.g. mm).
+        E: Young's modulus, force / length^2 (e.g. MPa = N/mm^2). A leaf's E_l and E_v
+            become the E of its lamina and midvein here (leafshell.leaf.physics).
+        nu: Poisson ratio in (-1, 0.5].
         shear_factor: transverse shear correction factor (used by naghdi only).
 
     Raises:
@@ -29,17 +30,17 @@ class Material:
             outside (-1, 0.5].
     """
 
-    thickness: Any
-    young: Any
-    poisson: Any
+    h: Any
+    E: Any
+    nu: Any
     shear_factor: float = 5.0 / 6.0
 
     def __post_init__(self):
-        for name, lo, hi in (("thickness", 0.0, None), ("young", 0.0, None)):
+        for name, lo, hi in (("h", 0.0, None), ("E", 0.0, None)):
             for v in _numbers(getattr(self, name)):
                 if not v > lo:
-                    raise ValueError(f"{name} must be positive, got {v}")
-        for v in _numbers(self.poisson):
+                    raise ValueError(f"{'thickness h' if name == 'h' else 'Young modulus E'} must be positive, got {v}")
+        for v in _numbers(self.nu):
             if not -1.0 < v <= 0.5:
                 raise ValueError(f"poisson ratio must lie in (-1, 0.5], got {v}")
 

@@ -12,25 +12,22 @@ import hashlib
 
 import numpy as np
 import ufl
-from mpi4py import MPI
-from petsc4py import PETSc
 
 from leafshell.runtime.compat import dolfinx
 from leafshell.runtime.compat import jit_options as compat_jit_options
 from leafshell.shell import fields
-from leafshell.shell.loads import EdgeForce, EdgeMoment, PointForce, Pressure, RodMoment, SurfaceForce
 from leafshell.shell.material import Material
 from leafshell.shell.models import get_model
 from leafshell.shell.models.base import ShellContext
 from leafshell.shell.reference import ReferenceSurface
+from leafshell.shell.evaluation import KINDS, EvaluationMixin
+from leafshell.shell.load_work import load_work
 from leafshell.shell.supports import SupportsMixin
 from leafshell.shell.tensors import curvature, metric, unit_normal
 
-KINDS = ("stretching", "bending", "shear", "external")
 
 
-
-class ShellProblem(SupportsMixin):
+class ShellProblem(SupportsMixin, EvaluationMixin):
     """The discrete shell: state ``q``, load factor ``load_factor`` and compiled forms.
 
     Construction is collective (every rank of ``mesh.comm``) and compiles the forms. Units are
@@ -92,22 +89,7 @@ class ShellProblem(SupportsMixin):
         jit_options = compat_jit_options(comm=mesh.comm, **(jit_options or {}))
         self.jit_options = jit_options
 
-        x = ufl.SpatialCoordinate(mesh)
-        phi0 = self.reference(x)
-        F0 = ufl.grad(phi0)
-        self.phi0 = phi0
-        abar = metric(F0) if abar is None else abar
-        bbar = curvature(phi0, unit_normal(F0)) if bbar is None else bbar
-        self.ctx = ShellContext(
-            mesh=mesh, x=x, phi0=phi0, F0=F0, abar=abar, bbar=bbar,
-            h=fields.as_field(material.thickness, mesh, cell_tags, name="thickness"),
-            E=fields.as_field(material.young, mesh, cell_tags, name="young"),
-            nu=fields.as_field(material.poisson, mesh, cell_tags, name="poisson"),
-            shear_factor=material.shear_factor, flat=self.reference.flat, smooth=self.reference.smooth,
-            reference=self.reference)
-        if joint is not None:
-            self.ctx.joint = self._joint_terms(joint)
-
+        self.ctx = self._context(material, abar, bbar, joint)
         self.V = dolfinx.fem.functionspace(mesh, self.model.element(mesh))
         self.q = dolfinx.fem.Function(self.V, name="state")
         self.load_factor = dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(0.0))
@@ -125,19 +107,7 @@ class ShellProblem(SupportsMixin):
         self._term_regions = {t.region: dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(1.0))
                               for t in terms.facets if t.region is not None}
         self._moment_refs = []
-        total, split = self._energy(terms)
-        v, dq = ufl.TestFunction(self.V), ufl.TrialFunction(self.V)
-        residual = ufl.derivative(total, self.q, v)
-        jacobian = ufl.derivative(residual, self.q, dq)
-        compile_ = lambda f: dolfinx.fem.form(f, jit_options=jit_options)  # noqa: E731
-        self.energy_form = compile_(total)
-        self.split_form = compile_(split)
-        self.residual_form = compile_(residual)
-        self.jacobian_form = compile_(jacobian)
-        self._jacobian_ufl = jacobian
-        self._constants = ufl.algorithms.analysis.extract_constants(jacobian)
-        self._action_forms = {}
-        self._scale_form = compile_(self.ctx.E * self.ctx.h * self.ctx.J * self.measure("dx", 2))
+        self._compile(terms)
         self.bcs = self._dirichlet()
         extra = getattr(self.model, "extra_dirichlet", None)
         extra = extra(self.V, mesh, self.facet_tags, self.conditions, self.loads) if extra is not None else []
@@ -147,6 +117,43 @@ class ShellProblem(SupportsMixin):
         self._point_dofs = self._locate_point_forces()
 
     # ---------------------------------------------------------------- construction
+    def _context(self, material, abar, bbar, joint):
+        """The model's ShellContext: reference surface, targets, material fields, joint."""
+        mesh, cell_tags = self.mesh, self.cell_tags
+        x = ufl.SpatialCoordinate(mesh)
+        phi0 = self.reference(x)
+        F0 = ufl.grad(phi0)
+        self.phi0 = phi0
+        abar = metric(F0) if abar is None else abar
+        bbar = curvature(phi0, unit_normal(F0)) if bbar is None else bbar
+        ctx = ShellContext(
+            mesh=mesh, x=x, phi0=phi0, F0=F0, abar=abar, bbar=bbar,
+            h=fields.as_field(material.h, mesh, cell_tags, name="h"),
+            E=fields.as_field(material.E, mesh, cell_tags, name="E"),
+            nu=fields.as_field(material.nu, mesh, cell_tags, name="nu"),
+            shear_factor=material.shear_factor, flat=self.reference.flat, smooth=self.reference.smooth,
+            reference=self.reference)
+
+        if joint is not None:
+            ctx.joint = self._joint_terms(joint)
+        return ctx
+
+    def _compile(self, terms):
+        """Compile the energy, its split, residual and Jacobian forms of ``terms``."""
+        total, split = self._energy(terms)
+        v, dq = ufl.TestFunction(self.V), ufl.TrialFunction(self.V)
+        residual = ufl.derivative(total, self.q, v)
+        jacobian = ufl.derivative(residual, self.q, dq)
+        compile_ = lambda f: dolfinx.fem.form(f, jit_options=self.jit_options)  # noqa: E731
+        self.energy_form = compile_(total)
+        self.split_form = compile_(split)
+        self.residual_form = compile_(residual)
+        self.jacobian_form = compile_(jacobian)
+        self._jacobian_ufl = jacobian
+        self._constants = ufl.algorithms.analysis.extract_constants(jacobian)
+        self._action_forms = {}
+        self._scale_form = compile_(self.ctx.E * self.ctx.h * self.ctx.J * self.measure("dx", 2))
+
     def _check_tags(self):
         need = {c.tag for c in self.conditions if hasattr(c, "tag")} | {ld.tag for ld in self.loads if hasattr(ld, "tag")}
         if need and self.facet_tags is None:
@@ -213,49 +220,11 @@ class ShellProblem(SupportsMixin):
             if not (isinstance(shown, (int, float)) and shown == 0):
                 split += w[k] * where * shown * m
         k = KINDS.index("external")
-        for integrand, m in self._load_work():
+        for integrand, m in load_work(self):
             total -= self.load_factor * integrand * m
             where = ufl.avg(chi) if m.integral_type() == "interior_facet" else chi
             split -= w[k] * self.load_factor * where * integrand * m
         return total, split
-
-    def _load_work(self):
-        """(integrand, measure) of the distributed loads' work at unit load factor (point forces
-        are added to vectors instead)."""
-        deg = getattr(self.model, "quadrature", 4)
-        area = ufl.sqrt(ufl.det(metric(self.ctx.F0)))  # reference surface area per parameter area
-        work = []
-        for ld in self.loads:
-            if isinstance(ld, EdgeForce):
-                w = ufl.dot(self._constant(ld.force), self.u), self.measure("ds", deg, ld.tag)
-            elif isinstance(ld, Pressure):
-                w = self._constant(ld.value) * ufl.dot(unit_normal(self.ctx.F0), self.u) * area, self.measure("dx", deg)
-            elif isinstance(ld, SurfaceForce):
-                w = ufl.dot(self._constant(ld.force), self.u) * area, self.measure("dx", deg)
-            elif isinstance(ld, EdgeMoment):
-                ref = dolfinx.fem.Constant(self.mesh, dolfinx.default_scalar_type(0.0))
-                angle = self.model.edge_rotation(self.ctx, self.q, ld.axis, ref)
-                self._moment_refs.append((ref, self._edge_mean_forms(angle, ld.tag)))
-                w = self._constant(ld.moment) * angle, self.measure("ds", deg, ld.tag)
-            elif isinstance(ld, RodMoment):
-                if self.rod_line is None:
-                    raise ValueError("a RodMoment needs a rod (ShellProblem(..., rod=...))")
-                from leafshell.shell.rod import end_moment_work
-                from leafshell.shell.rod_line import ROD_LINE
-
-                angle, degree = end_moment_work(self.model, self.ctx, self.q, self.rod_line, ld.point, ld.axis)
-                w = self._constant(ld.moment) * angle, self.measure("dS", degree, ROD_LINE)
-            elif isinstance(ld, PointForce):
-                continue
-            else:
-                raise TypeError(f"unsupported load {ld!r}")
-            work.append(w)
-        return work
-
-    def _constant(self, value):
-        """A load's number(s) as a dolfinx Constant: problems that differ only in their loads
-        share compiled forms."""
-        return dolfinx.fem.Constant(self.mesh, np.asarray(value, dtype=dolfinx.default_scalar_type))
 
     def _edge_mean_forms(self, expr, tag, degree=4):
         ds = self.measure("ds", degree, tag)
@@ -320,134 +289,6 @@ class ShellProblem(SupportsMixin):
             self._action_forms[key] = (w, dolfinx.fem.form(ufl.action(self._jacobian_ufl, w),
                                                             jit_options=self.jit_options))
         return self._action_forms[key][1]
-
-    def force_scale(self) -> float:
-        """The problem's own force scale. Collective.
-
-        Returns:
-            The membrane stiffness integrated over the reference surface, int E h dS, divided by
-            the mesh's bounding-box diagonal (force units). Absolute tolerances on the residual
-            are relative to it, so they hold in any units.
-        """
-        stiffness = self.comm.allreduce(dolfinx.fem.assemble_scalar(self._scale_form))
-        return abs(stiffness) / self._size()
-
-    def elastic_energy(self) -> float:
-        """The stored elastic energy at the current state. Collective.
-
-        Returns:
-            Stretching + bending + shear (no load work), force x length; never negative for a
-            coercive discretisation.
-        """
-        self._weights.value[:] = 1.0
-        self._weights.value[KINDS.index("external")] = 0.0
-        try:
-            return self.comm.allreduce(dolfinx.fem.assemble_scalar(self.split_form))
-        finally:
-            self._weights.value[:] = 1.0
-
-    def point_work(self) -> float:
-        """Work of the point forces at unit load factor (collective).
-
-        Returns:
-            sum of force . displacement over the point forces (force x length).
-        """
-        x = self.q.x.array
-        return self.comm.allreduce(sum(f * x[d] for d, f in self._point_dofs))
-
-    def add_point_forces(self, b):
-        """Subtract load_factor * point forces from an assembled residual (owned entries).
-
-        Args:
-            b: PETSc vector of the residual, changed in place.
-        """
-        if self._point_dofs:
-            lam = float(self.load_factor.value)
-            arr = b.getArray()
-            for d, f in self._point_dofs:
-                arr[d] -= lam * f
-
-    def assemble_residual(self, b=None):
-        """Residual vector dE/dq at the current state, point forces included. Collective.
-
-        Args:
-            b: PETSc vector to assemble into (None: a new one).
-
-        Returns:
-            The vector (force units), Dirichlet rows not touched. The caller destroys it.
-        """
-        from leafshell.runtime.compat import petsc_vector
-
-        b = petsc_vector(self.residual_form) if b is None else b
-        with b.localForm() as bl:
-            bl.set(0.0)
-        dolfinx.fem.petsc.assemble_vector(b, self.residual_form)
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        self.add_point_forces(b)
-        return b
-
-    def support_reactions(self) -> tuple[float, float]:
-        """Reactions of the free-floating support at the current state. Collective.
-
-        Returns:
-            (max |reaction| at the support dofs, max |residual| over all dofs), both in force
-            units. At a true equilibrium of a free body the first is at round-off level of the
-            second's scale: the caller compares them.
-        """
-        b = self.assemble_residual()
-        arr = b.getArray(readonly=True)
-        n = len(arr)
-        local = max([float(np.max(np.abs(arr[d[d < n]]))) for d in self.support_dofs if np.any(d < n)] or [0.0])
-        scale = self.comm.allreduce(float(np.max(np.abs(arr))) if n else 0.0, op=MPI.MAX)
-        b.destroy()
-        return self.comm.allreduce(local, op=MPI.MAX), scale
-
-    def energy(self) -> float:
-        """Total potential energy at the current state (collective; ghosts must be up to date).
-
-        Returns:
-            Elastic energy minus load_factor times the work of the loads (force x length).
-        """
-        e = self.comm.allreduce(dolfinx.fem.assemble_scalar(self.energy_form))
-        return e - float(self.load_factor.value) * self.point_work()
-
-    def energies(self) -> dict:
-        """The energy split by kind and region at the current state. Collective.
-
-        Returns:
-            {kind: {region: value, 'total': value}} (force x length), kinds stretching, bending,
-            shear (naghdi only) and external (minus the work of the loads, point forces as
-            region 'points'); regions named by ``region_names`` ('all' without cell tags), and
-            'midvein' for a rod.
-        """
-        out = {}
-        kinds = [k for k in KINDS if k != "shear" or self.model.has_shear]
-        saved_chi = self._chi.x.array.copy()
-        regions = [(r, tag, None) for r, tag in self._region_tags.items()] + [(r, None, r) for r in self._term_regions]
-        try:
-            for region, tag, term_region in regions:
-                if term_region is None:
-                    self._chi.x.array[:] = fields.indicator(self.mesh, self.cell_tags, tag).x.array
-                else:
-                    self._chi.x.array[:] = 0.0
-                for name, c in self._term_regions.items():
-                    c.value = 1.0 if name == term_region else 0.0
-                for k in kinds:
-                    self._weights.value[:] = 0.0
-                    self._weights.value[KINDS.index(k)] = 1.0
-                    val = self.comm.allreduce(dolfinx.fem.assemble_scalar(self.split_form))
-                    part = out.setdefault(k, {})
-                    part[region] = part.get(region, 0.0) + val
-        finally:
-            self._weights.value[:] = 1.0
-            self._chi.x.array[:] = saved_chi
-            for c in self._term_regions.values():
-                c.value = 1.0
-        if self._point_dofs:
-            out["external"]["points"] = -float(self.load_factor.value) * self.point_work()
-        for k in out:
-            out[k]["total"] = sum(out[k].values())
-        return out
 
     def after_step(self):
         """Call after each accepted step: re-centres the branch of the edge-moment angles (collective)."""
