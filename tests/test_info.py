@@ -25,3 +25,37 @@ def test_setup_without_a_suitable_python_says_so(tmp_path):
     assert "no Python >= 3.12 found" in res.stderr
     assert "Traceback" not in res.stderr
     assert not (tmp_path / "venv").exists()
+
+
+def test_blas_detection_names_a_library_mapped_into_this_process():
+    import os
+
+    import pytest
+    from petsc4py import PETSc  # noqa: F401  (loads MUMPS and its BLAS/LAPACK)
+
+    from leafshell.blas import blas_libraries, blas_line, kind
+
+    if not os.path.exists("/proc/self/maps"):
+        pytest.skip("no /proc/self/maps")
+    info = blas_libraries()
+    assert info["libraries"], info
+    mapped = {os.path.realpath(line.split(maxsplit=5)[5].strip())
+              for line in open("/proc/self/maps") if len(line.split(maxsplit=5)) == 6}
+    for lib in info["libraries"]:
+        assert os.path.isfile(lib["path"]), lib
+        assert lib["path"] in mapped, lib
+        assert "scalapack" not in os.path.basename(lib["path"]).lower()
+    assert info["kinds"] == list(dict.fromkeys(lib["kind"] for lib in info["libraries"]))
+    assert blas_line(info).startswith("/".join(info["kinds"]) + ": ")
+    # Debian's alternatives: the reference BLAS against OpenBLAS's and BLIS's
+    assert kind("/usr/lib/x86_64-linux-gnu/blas/libblas.so.3") == "reference"
+    assert kind("/usr/lib/x86_64-linux-gnu/lapack/liblapack.so.3") == "reference"
+    assert kind("/usr/lib/x86_64-linux-gnu/openblas-serial/liblapack.so.3") == "openblas"
+    assert kind("/usr/lib/x86_64-linux-gnu/blis-serial/libblas.so.3") == "blis"
+
+
+def test_info_names_the_blas():
+    out = subprocess.run([sys.executable, "-m", "leafshell", "info"], capture_output=True, text=True, check=True).stdout
+    line = [line for line in out.splitlines() if line.split()[:1] == ["blas"]]
+    assert line, out
+    assert "unknown" in line[0] or "/" in line[0].split(":", 1)[-1], line
