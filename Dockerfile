@@ -13,14 +13,27 @@ RUN apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-ins
         python3-dolfinx-real python3-petsc4py-real python3-slepc4py-real python3-gmsh \
         python3-mpi4py python3-h5py python3-matplotlib python3-numpy python3-pytest python3-pyvista \
         python3-setuptools python3-pip openmpi-bin xvfb xauth tini make git ca-certificates \
+        libopenblas0-serial \
     && rm -rf /var/lib/apt/lists/*
+
+# MUMPS's dense kernels on OpenBLAS, not on the reference BLAS/LAPACK (libblas3, liblapack3)
+# that Debian's packages pull in: select OpenBLAS's libblas.so.3 and liblapack.so.3 for this
+# architecture. The serial build: one thread per MPI rank, so ranks never oversubscribe cores.
+RUN for lib in libblas.so.3 liblapack.so.3; do \
+        name=$(update-alternatives --get-selections | awk -v l="$lib" 'index($1, l "-") == 1 { print $1 }') \
+        && update-alternatives --set "$name" "$(update-alternatives --list "$name" | grep /openblas-serial/)" \
+        || exit 1; \
+    done
 
 WORKDIR /opt/leafshell
 COPY . /opt/leafshell
 RUN python3 -m pip install --no-deps --no-build-isolation --break-system-packages -e /opt/leafshell
 
-# Use Debian's python3 (no venv); Open MPI needs these to run as root in a container.
+# Use Debian's python3 (no venv); one BLAS/OpenMP thread per rank (as the PyPI wheel's
+# single-threaded OpenBLAS); Open MPI needs the rest to run as root in a container.
 ENV LEAFSHELL_PYTHON=python3 \
+    OPENBLAS_NUM_THREADS=1 \
+    OMP_NUM_THREADS=1 \
     OMPI_ALLOW_RUN_AS_ROOT=1 \
     OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 \
     OMPI_MCA_rmaps_base_oversubscribe=1

@@ -6,9 +6,11 @@ from __future__ import annotations
 import os
 import re
 
-# A shared library's file name that marks it as a BLAS or LAPACK (ScaLAPACK, its distributed
-# layer, is left out: it calls the BLAS it names).
-_NAME = re.compile(r"(open)?blas|lapack|blis|mkl_|flexiblas|atlas", re.IGNORECASE)
+# The file names of BLAS/LAPACK libraries (libblas, libopenblas..., numpy's libscipy_openblas,
+# liblapack, BLIS, MKL, FlexiBLAS, ATLAS); not ScaLAPACK (its distributed layer, which calls the
+# BLAS it names) nor CombBLAS (graph algorithms).
+_NAME = re.compile(r"^lib(scipy_)?(open|c|ref)?blas|^liblapack|^libblis|^libmkl_|^libflexiblas|^lib[st]?atlas",
+                   re.IGNORECASE)
 _KINDS = ("mkl", "flexiblas", "openblas", "blis", "atlas")  # first match wins
 _THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS")
 
@@ -43,7 +45,7 @@ def blas_libraries() -> dict:
         if len(fields) < 6 or not fields[5].startswith("/"):
             continue
         name = os.path.basename(fields[5])
-        if ".so" not in name or not _NAME.search(name) or "scalapack" in name.lower():
+        if ".so" not in name or not _NAME.search(name):
             continue
         path = os.path.realpath(fields[5].removesuffix(" (deleted)"))
         if path not in seen:

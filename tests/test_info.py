@@ -44,7 +44,7 @@ def test_blas_detection_names_a_library_mapped_into_this_process():
     for lib in info["libraries"]:
         assert os.path.isfile(lib["path"]), lib
         assert lib["path"] in mapped, lib
-        assert "scalapack" not in os.path.basename(lib["path"]).lower()
+        assert not any(other in os.path.basename(lib["path"]).lower() for other in ("scalapack", "combblas"))
     assert info["kinds"] == list(dict.fromkeys(lib["kind"] for lib in info["libraries"]))
     assert blas_line(info).startswith("/".join(info["kinds"]) + ": ")
     # Debian's alternatives: the reference BLAS against OpenBLAS's and BLIS's
