@@ -3,9 +3,11 @@
 #   docker build --build-arg DEBIAN=sid -t leafshell .   (Debian unstable; not checked)
 #   docker run leafshell              -> the demo (results in /opt/leafshell/results/leaf)
 #   docker run leafshell make test    -> the test suite
-# scripts/check-image builds this with podman and runs both commands: PASS on a shared 2-core
-# machine, build 6 min 19 s, image 3.84 GB, demo 14 min 40 s, make test 89 min 27 s (211 serial
-# and 38 MPI tests passed). scripts/check-image-recipe replays the steps in a chroot instead.
+# scripts/check-image builds this with podman and runs both commands (its last result:
+# docs/reliability.md); scripts/check-image-recipe replays the steps in a chroot instead.
+# On a shared 2-core machine: a build from the bare base image 2 min 23 s, image 3.91 GB, the
+# demo 2 min 36 s (solve 120.7 s on 2 ranks); `scripts/check-image --beside`: the leaf to
+# eps0 = 0.02 serially solves in 1.01 times the PyPI wheel's time (OpenBLAS; docs/performance.md).
 ARG DEBIAN=trixie
 FROM debian:${DEBIAN}
 
