@@ -7,7 +7,8 @@
 # docs/reliability.md); scripts/check-image-recipe replays the steps in a chroot instead.
 # On a shared 2-core machine: a build from the bare base image 2 min 23 s, image 3.91 GB, the
 # demo 2 min 36 s (solve 120.7 s on 2 ranks); `scripts/check-image --beside`: the leaf to
-# eps0 = 0.02 serially solves in 1.01 times the PyPI wheel's time (OpenBLAS; docs/performance.md).
+# eps0 = 0.02 serially solves in 1.01 (and 0.90) times the PyPI wheel's time (OpenBLAS;
+# docs/performance.md).
 ARG DEBIAN=trixie
 FROM debian:${DEBIAN}
 
