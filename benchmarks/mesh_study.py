@@ -21,7 +21,7 @@ the conservative bound of leafshell.leaf.error_estimate) of the two finest unifo
 (rerun to resume: rows present are kept) and OUT/mesh_study.png (error in energy and kappa_x
 against unknowns and against seconds).
 
-    python benchmarks/mesh_study.py SOURCE --out docs/data/mesh_study_fig4 [--models ...] [--levels 0 1 2]
+    python benchmarks/mesh_study.py SOURCE --out docs/data/mesh_study_fig4 [--models ...] [--levels 0 1 2] [--eps0 X]
 """
 
 from __future__ import annotations
@@ -71,9 +71,9 @@ def run(args, comm) -> list[dict]:
     rows = read_rows(table) if comm.rank == 0 else None
     rows = comm.bcast(rows, root=0)
     done = {(r["model"], r["variant"], int(r["level"])) for r in rows}
-    leaf, config, summary = finished_leaf(args.source, comm)
+    leaf, config, summary = finished_leaf(args.source, comm, eps0=args.eps0)
     problem = leaf.problem
-    eps0 = float(summary["eps0_final"])
+    eps0 = float(leaf.eps0.value)
     todo = [(m, v, k) for m in args.models for v in args.variants for k in args.levels
             if (m, v, k) not in done and not (v != "uniform" and k == 0)]
     for model, variant, level in todo:
@@ -148,6 +148,8 @@ def main(argv=None) -> int:
     ap.add_argument("--models", nargs="+", choices=list(MODELS), default=list(MODELS))
     ap.add_argument("--variants", nargs="+", choices=("uniform", "vein", "far"), default=["uniform"])
     ap.add_argument("--levels", nargs="+", type=int, default=[0, 1, 2])
+    ap.add_argument("--eps0", type=float, default=None, help="the state of SOURCE's row at this eps0 (a station; "
+                    "default: its end state)")
     ap.add_argument("--reference-model", default="koiter-hhj", choices=list(MODELS))
     args = ap.parse_args(argv)
     comm = MPI.COMM_WORLD

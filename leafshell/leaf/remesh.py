@@ -91,38 +91,51 @@ def _leaf_at(config, eps0, comm):
     return leaf
 
 
-def _final_leaf(run_dir, config, summary, comm):
+def _final_leaf(run_dir, config, summary, comm, eps0=None):
     """The leaf of the finished run in ``run_dir`` (its config and summary) with its final state
-    loaded at its final eps0."""
-    leaf = _leaf_at(config, summary["eps0_final"], comm)
-    last = states.rows_present(run_dir) - 1 if comm.rank == 0 else 0
-    last = comm.bcast(last, root=0)
-    if last < 0:
+    loaded at its final eps0, or the state of its row at ``eps0``."""
+    row, at = -1, summary["eps0_final"]
+    if comm.rank == 0:
+        row = states.rows_present(run_dir) - 1
+        if eps0 is not None:
+            from leafshell.io.run_files import read_path
+
+            params = np.asarray(read_path(run_dir)["parameter"], dtype=float)
+            hits = np.flatnonzero(np.isclose(params, eps0, rtol=1e-9, atol=0.0))
+            row = int(hits[-1]) if len(hits) and hits[-1] <= row else -2
+            at = eps0
+    row = comm.bcast(row, root=0)
+    if row == -2:
+        raise UserError(f"{run_dir}: no saved state at eps0 = {eps0} (a station of the run lands on it exactly)")
+    if row < 0:
         raise UserError(f"{run_dir}: no saved states")
-    leaf.problem.q.x.array[:] = states.load_row(run_dir, last, leaf.problem)
+    leaf = _leaf_at(config, at, comm)
+    leaf.problem.q.x.array[:] = states.load_row(run_dir, row, leaf.problem)
     leaf.problem.q.x.scatter_forward()
     return leaf
 
 
-def finished_leaf(run_dir, comm=None) -> tuple:
+def finished_leaf(run_dir, comm=None, *, eps0=None) -> tuple:
     """The leaf of a finished run with its end state loaded, at its final eps0. Collective.
 
     Args:
         run_dir: a finished run folder (summary.json and states/).
         comm: MPI communicator (default COMM_WORLD).
+        eps0: load the state of the run's row at this shrinkage instead (e.g. one of its
+            eps0_stations, which the path lands on exactly).
 
     Returns:
-        (leaf, config, summary): the built leaf (leafshell.leaf.scenario.Leaf) holding the end
-        state, the run's LeafConfig and its summary dict.
+        (leaf, config, summary): the built leaf (leafshell.leaf.scenario.Leaf) holding the
+        state, with its eps0 set, the run's LeafConfig and its summary dict.
 
     Raises:
-        UserError: the run is not finished or has no saved states.
+        UserError: the run is not finished, has no saved states, or none at ``eps0``.
     """
     from mpi4py import MPI
 
     comm = comm or MPI.COMM_WORLD
     config, summary = finished_run(run_dir)
-    return _final_leaf(Path(run_dir), config, summary, comm), config, summary
+    return _final_leaf(Path(run_dir), config, summary, comm, eps0), config, summary
 
 
 def _frame(e1, side):
