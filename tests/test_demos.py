@@ -1,4 +1,4 @@
-"""The figure demos' coarse modes: each runs and its qualitative checks hold (one under -n 2)."""
+"""The figure demos' coarse modes: each runs and its qualitative checks hold, serially and on two ranks."""
 
 import csv
 import importlib.util
@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 DEMOS = Path(__file__).resolve().parents[1] / "demos"
-SERIAL = ["fig1d_four_leaves", "fig4_curl_and_fold", "fig5_scaling", "fig6_phase_diagram", "fig7_s_against_c"]
-TWO_RANKS = "fig3_fem_leaf"
+FIGURES = ["fig1d_four_leaves", "fig3_fem_leaf", "fig4_curl_and_fold", "fig5_scaling", "fig6_phase_diagram",
+           "fig7_s_against_c"]
 FIGURE = {"fig1d_four_leaves": "fig1d.png", "fig3_fem_leaf": "fig3.png", "fig4_curl_and_fold": "fig4.png",
           "fig5_scaling": "fig5.png", "fig6_phase_diagram": "fig6.png", "fig7_s_against_c": "fig7.png"}
 
@@ -24,10 +24,10 @@ def load(name):
 
 
 def test_every_figure_demo_is_tested():
-    assert sorted(p.stem for p in DEMOS.glob("fig*.py")) == sorted([*SERIAL, TWO_RANKS])
+    assert sorted(p.stem for p in DEMOS.glob("fig*.py")) == sorted(FIGURES)
 
 
-@pytest.mark.parametrize("name", SERIAL)
+@pytest.mark.parametrize("name", FIGURES)
 def test_coarse_demo_checks_hold(name, tmp_path, capsys):
     status = load(name).main(["--coarse", "--quiet", "--out", str(tmp_path)])
     printed = capsys.readouterr().out
@@ -40,10 +40,11 @@ def test_coarse_demo_checks_hold(name, tmp_path, capsys):
         assert got == pytest.approx([0.01, 0.3, 100.0, 30**0.5]) and row["ordered"] == "True", row
 
 
-def test_coarse_demo_on_two_ranks(tmp_path, mpirun):
-    printed = mpirun(2, str(DEMOS / f"{TWO_RANKS}.py"), "--coarse", "--quiet", "--out", str(tmp_path))
-    assert "check FAILED" not in printed and printed.count("check ok") >= 4, printed
-    assert (tmp_path / FIGURE[TWO_RANKS]).stat().st_size > 0
+@pytest.mark.parametrize("name", FIGURES)
+def test_coarse_demo_on_two_ranks(name, tmp_path, mpirun):
+    printed = mpirun(2, str(DEMOS / f"{name}.py"), "--coarse", "--quiet", "--out", str(tmp_path))
+    assert "check FAILED" not in printed and "check ok" in printed, printed
+    assert (tmp_path / FIGURE[name]).stat().st_size > 0
 
 
 def test_full_mode_configurations_are_valid(tmp_path):
