@@ -70,7 +70,9 @@ def split_petsc_args(argv):
     return ours, petsc
 
 
-def main(argv=None) -> int:
+def main(argv=None, *, observers=()) -> int:
+    """The command line on ``argv`` (default sys.argv[1:]); returns the exit code. ``observers``:
+    ContinuationObservers (leafshell.solve.observer) given to every run of ``run`` and ``sweep``."""
     argv = sys.argv[1:] if argv is None else argv
     ours, petsc = split_petsc_args(argv)
     args = _parser().parse_args(ours)
@@ -88,15 +90,15 @@ def main(argv=None) -> int:
 
         return runner.main(quick=args.quick, as_json=args.json, models=args.model, cases=args.case)
     if args.command == "run":
-        return _guarded("leafshell run", _run, args)
+        return _guarded("leafshell run", lambda a: _run(a, observers), args)
     if args.command == "sweep":
-        return _guarded("leafshell sweep", _sweep, args)
+        return _guarded("leafshell sweep", lambda a: _sweep(a, observers), args)
     if args.command == "plot":
         return _guarded("leafshell plot", _plot, args)
     return 2
 
 
-def _run(args) -> int:
+def _run(args, observers=()) -> int:
     from mpi4py import MPI
 
     from leafshell.errors import EXIT_STABLE, EXIT_UNSTABLE, agree
@@ -104,18 +106,19 @@ def _run(args) -> int:
     from leafshell.leaf.run import run_leaf
 
     cfg = agree(MPI.COMM_WORLD, leaf_config.load, args.config, args.set)
-    summary = run_leaf(cfg, args.out, restart=args.restart, overwrite=args.overwrite, progress=not args.quiet)
+    summary = run_leaf(cfg, args.out, restart=args.restart, overwrite=args.overwrite, progress=not args.quiet,
+                       observers=observers)
     return EXIT_STABLE if summary["stable"] else EXIT_UNSTABLE
 
 
-def _sweep(args) -> int:
+def _sweep(args, observers=()) -> int:
     from mpi4py import MPI
 
     from leafshell.leaf import sweep
     from leafshell.errors import EXIT_FAILED, agree
 
     sw = agree(MPI.COMM_WORLD, sweep.load, args.sweep_file)
-    rows = sweep.run_sweep(sw, progress=not args.quiet)
+    rows = sweep.run_sweep(sw, progress=not args.quiet, observers=observers)
     return 0 if all(r["status"] != "failed" for r in rows) else EXIT_FAILED
 
 

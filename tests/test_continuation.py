@@ -5,6 +5,7 @@ import pytest
 
 from leafshell.leaf import config as lc
 from leafshell.leaf.scenario import build_leaf
+from leafshell.solve import ContinuationObserver
 from leafshell.solve.continuation import Continuation, ContinuationOptions, max_deflection
 from leafshell.solve.newton import NewtonSolver
 from leafshell.solve.stability import Hessian
@@ -116,11 +117,11 @@ def test_a_failed_step_leaves_the_accepted_state(monkeypatch, method):
     advance = stepper.advance
 
     def checked(self, stop):
-        n = len(self.c.path.records)
-        advance(self, stop)
-        if len(self.c.path.records) == n:  # the step failed and was halved
-            value, state = self.c._last
+        value, state = self.c.value, prob.q.x.array.copy()  # the last reported state
+        result = advance(self, stop)
+        if result.record is None:  # the step failed and was halved
             halvings.append((self.c.value - value, float(np.abs(prob.q.x.array - state).max())))
+        return result
 
     monkeypatch.setattr(stepper, "advance", checked)
     path = cont.run(0.5)
@@ -144,7 +145,7 @@ def test_tangent_reuse_solves_the_predictor_with_the_last_newton_factor():
         path = cont.run(0.5)
         assert path.records[-1].parameter == pytest.approx(0.5)
         steps = len(path.records) - 1
-        runs[reuse] = (steps, cont.hessian.factorisations, cont.solver.iterations_total, cont.tangent_reuses,
+        runs[reuse] = (steps, cont.hessian.factorisations, cont.solver.iterations_total, cont.context.tangent_reuses,
                        prob.q.x.array.copy())
     (s1, f1, i1, r1, q1), (s0, f0, i0, r0, q0) = runs[True], runs[False]
     assert r1 == s1 - 1 and r0 == 0  # a tangent at every step past the first (which starts from q)
@@ -155,33 +156,72 @@ def test_tangent_reuse_solves_the_predictor_with_the_last_newton_factor():
     assert np.abs(q1 - q0).max() <= 1e-7 * np.abs(q0).max()
 
 
-def test_tangent_reuse_survives_a_restart(tmp_path, monkeypatch):
+def test_tangent_reuse_survives_a_restart(tmp_path):
     """A run with tangent_reuse stopped after the checkpoint of record 2 and resumed takes the same steps as
     the uninterrupted run: the checkpoint holds the last Newton iterate, and the resumed run
     factors there (the converged state's own factor gives tangents 0.2 % off on this strip,
     and other steps)."""
-    from leafshell.runtime import kill_points
-
-    def follow(folder, restart=False):
-        prob = rolled_strip()
-        opts = ContinuationOptions(step=0.1, max_step=0.2, target_its=5, stability=False, switch=False,
-                                   progress=False, checkpoint_dir=str(folder))
-        path = Continuation(prob, prob.load_factor, options=opts, name="M").run(0.5, restart=restart)
-        return [(r.parameter, r.newton_its) for r in path.records], prob.q.x.array.copy()
-
-    whole, q_whole = follow(tmp_path / "whole")
 
     class Killed(Exception):
         pass
 
-    def kill(point):
-        if point == "checkpoint:2":
-            raise Killed
+    class StopAfterCheckpoint(ContinuationObserver):
+        def on_checkpoint(self, index, then):
+            if index == 2:
+                raise Killed
 
-    monkeypatch.setattr(kill_points, "reached", kill)
+    def follow(folder, restart=False, observers=()):
+        prob = rolled_strip()
+        opts = ContinuationOptions(step=0.1, max_step=0.2, target_its=5, stability=False, switch=False,
+                                   progress=False, checkpoint_dir=str(folder))
+        path = Continuation(prob, prob.load_factor, options=opts, observers=observers, name="M").run(
+            0.5, restart=restart)
+        return [(r.parameter, r.newton_its) for r in path.records], prob.q.x.array.copy()
+
+    whole, q_whole = follow(tmp_path / "whole")
     with pytest.raises(Killed):
-        follow(tmp_path / "cut")
-    monkeypatch.undo()
+        follow(tmp_path / "cut", observers=[StopAfterCheckpoint()])
     resumed, q_resumed = follow(tmp_path / "cut", restart=True)
     assert resumed == whole
     assert np.abs(q_resumed - q_whole).max() <= 1e-12 * np.abs(q_whole).max()
+
+
+def test_observers_see_each_state_before_its_checkpoint(tmp_path):
+    """The observer's events in order, on a leaf path with a bisection and a branch switch:
+    each state (on_state) before the checkpoint that holds it (the kill points of
+    tests/scripts/kill_at.py, row:N and checkpoint:N, lie between them), the switch past the
+    critical point checkpointed with the last stable state and then made (on_decision)."""
+    events = []
+
+    class Log(ContinuationObserver):
+        def on_run(self, problem, start, stop, name):
+            events.append(("run", name))
+
+        def on_state(self, problem, record):
+            events.append(("state", record.step))
+            return {"seen": True}
+
+        def on_checkpoint(self, index, then):
+            events.append(("checkpoint", index, then.action if then else None))
+
+        def on_decision(self, decision):
+            events.append(("decision", decision.action))
+
+        def on_end(self, path):
+            events.append(("end", len(path.records)))
+
+    cfg = lc.load(None, COARSE)
+    leaf = build_leaf(cfg)
+    opts = ContinuationOptions(step=0.002, max_step=0.01, target_its=8, switch_amplitude=(1e-3, 5.0), progress=False,
+                               checkpoint_dir=str(tmp_path), stop_at_instability=False)
+    path = Continuation(leaf.problem, leaf.eps0, options=opts, observers=[Log()], name="eps0").run(0.015)
+    n = len(path.records)
+    assert events[0] == ("run", "eps0") and events[-1] == ("end", n)
+    states = [e for e in events if e[0] == "state"]
+    assert states == [("state", i) for i in range(n)] and all(r.extra["seen"] for r in path.records)
+    for i in range(n):  # every state right before its own checkpoint
+        k = events.index(("state", i))
+        assert events[k + 1][:2] == ("checkpoint", i)
+    bisect = next(r.step for r in path.records if r.kind == "bisect")
+    k = events.index(("state", bisect))
+    assert events[k + 1:k + 3] == [("checkpoint", bisect, "switch_past"), ("decision", "switch_past")]

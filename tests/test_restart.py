@@ -9,6 +9,7 @@ import json
 import struct
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,18 +19,16 @@ from leafshell.io.run_files import read_path
 # the coarse leaf to eps0 = 0.04; Newton capped at 8 iterations, so a long step on the buckled
 # branch is reached by energy descent: start, steps, bisect, switch, steps, descent, steps
 ARGS = ["--set", "R=0.5", "--set", "h_lamina=2.0", "--set", "eps0_max=0.04", "--set", "newton_max_it=8", "--quiet"]
-KILL = "LEAFSHELL_KILL_AT"  # the test-only hook of leafshell.runtime.kill_points
+KILL_AT = str(Path(__file__).with_name("scripts") / "kill_at.py")  # leafshell's command line, killed at a point
 
 
 def leafshell_run(out, *extra, kill_at=None, args=ARGS, ranks=1):
     from leafshell.runtime.mpi_launch import mpi_env, mpiexec_command
 
-    env = {k: v for k, v in mpi_env().items() if k != KILL}
-    if kill_at:
-        env[KILL] = kill_at
-    cmd = [sys.executable, "-m", "leafshell", "run", *args, "--out", str(out), *extra]
+    launch = [KILL_AT, kill_at, "--"] if kill_at else ["-m", "leafshell"]
+    cmd = [sys.executable, *launch, "run", *args, "--out", str(out), *extra]
     return subprocess.run(mpiexec_command(ranks) + cmd if ranks > 1 else cmd, capture_output=True, text=True,
-                          timeout=900, env=env)
+                          timeout=900, env=mpi_env())
 
 
 def label(kind, note):
@@ -129,12 +128,3 @@ def test_raising_eps0_max_continues_like_a_station(tmp_path):
     assert leafshell_run(station, "--set", "eps0_max=0.025", "--set", "eps0_stations=[0.018]", args=short).returncode == 0
     assert_same_run(out, station)
     assert summary(out)["config"]["eps0_max"] == 0.025
-
-
-def test_kill_hook_is_inert_without_the_variable(monkeypatch):
-    from leafshell.runtime import kill_points
-
-    monkeypatch.delenv(KILL, raising=False)
-    kill_points.reached("checkpoint:0")  # returns: nothing happens
-    monkeypatch.setenv(KILL, "row:3")
-    kill_points.reached("checkpoint:3")  # another point: nothing happens

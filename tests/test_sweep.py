@@ -2,9 +2,9 @@
 
 import csv
 import json
-import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -102,8 +102,8 @@ def test_killed_sweep_resumes_its_point_from_the_checkpoint(tmp_path):
     cut = tmp_path / "cut"
     cut.mkdir()
     sweep_file = write(cut, text=SWEEP.format(out=cut / "out"))
-    env = dict(os.environ, LEAFSHELL_KILL_AT="checkpoint:1")  # test-only hook (leafshell.runtime.kill_points)
-    res = subprocess.run([sys.executable, "-m", "leafshell", "sweep", str(sweep_file), "--quiet"], env=env,
+    kill_at = Path(__file__).with_name("scripts") / "kill_at.py"  # leafshell's command line, killed at a point
+    res = subprocess.run([sys.executable, str(kill_at), "checkpoint:1", "--", "sweep", str(sweep_file), "--quiet"],
                          capture_output=True, text=True, timeout=600)
     assert res.returncode == -9, res.stderr
     first = cut / "out" / "E_v=500"

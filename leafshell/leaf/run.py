@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 
-from leafshell.runtime import kill_points
 from leafshell.analysis import SurfaceSample, classify, measure_all
 from leafshell.errors import ComputationFailed, on_rank0
 from leafshell.io import states
@@ -29,6 +28,7 @@ from leafshell.leaf.scenario import build_leaf
 from leafshell.shell.probe import evaluate
 from leafshell.solve.continuation import Continuation
 from leafshell.solve.factor_clock import FactorClock
+from leafshell.solve.observer import ContinuationObserver
 
 
 class SurfaceSampler:
@@ -67,7 +67,33 @@ class SurfaceSampler:
         return SurfaceSample(self.x, self.y, X, self.W, self.L, self.R)
 
 
-def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, comm=None, progress=True) -> dict:
+class RunOutput(ContinuationObserver):
+    """The output of every reported state of a run into OUT: its row in path.h5 (the record,
+    measurements, energies, mode; the surface sample every ``surfaces_every`` rows), its state
+    in states/, a step of the field output. Keeps ``last`` = (record, measures, mode) and
+    ``seconds``, the time it took."""
+
+    def __init__(self, files: RunFiles, sampler: SurfaceSampler, out: Path, surfaces_every: int):
+        self.files, self.sampler, self.out, self.every = files, sampler, out, max(1, surfaces_every)
+        self.last = None
+        self.seconds = 0.0
+
+    def on_state(self, problem, rec):
+        t_out = time.perf_counter()
+        sample = self.sampler.sample()
+        m = measure_all(sample)
+        mode = classify(m, sample)
+        record = {**rec.__dict__, "measures": m, "energies": problem.energies(), "mode": mode}
+        self.files.append_state(record, sample if rec.step % self.every == 0 else None)
+        states.save_row(self.out, rec.step, problem)
+        self.files.write_vtx(float(rec.parameter))
+        self.last = (rec, m, mode)
+        self.seconds += time.perf_counter() - t_out
+        return {"mode": mode, "kappa_x": m["kappa_x"], "w_max_over_W": m["w_max_over_W"]}
+
+
+def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, comm=None, progress=True,
+             observers=()) -> dict:
     """Run the leaf scenario; returns the summary (also written to OUT/summary.json).
 
     Everything is checked before anything is written (leafshell.leaf.run_folder.plan).
@@ -82,6 +108,9 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
         overwrite: replace a run in OUT.
         comm: MPI communicator (default COMM_WORLD).
         progress: print progress on rank 0 (notes go to stderr either way).
+        observers: ContinuationObservers (leafshell.solve.observer) of the continuation, told
+            of each state after the run's own output of it (its row is in path.h5 and
+            states/) and before its checkpoint.
 
     Returns:
         The summary dict (eps0_c, critical, eps0_final, energy, kappa_x, w_max_over_W,
@@ -101,14 +130,78 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
     t0 = time.perf_counter()
     out = Path(out_dir)
     say = print if comm.rank == 0 and progress else (lambda *a, **k: None)
+    plan = _plan(config, out, restart, overwrite, comm)
+    if plan.finished is not None:
+        return plan.finished
+    leaf = build_leaf(config, comm)
+    res = _describe(leaf, config, plan, say)
+    output = _open_output(leaf, config, plan, out, comm)
+    opts = continuation_options(config, checkpoint_dir=str(out), progress=progress)
+    leaf.eps0.value = config.eps0_start
+    cont = Continuation(leaf.problem, leaf.eps0, options=opts, observers=[output, *observers], name="eps0")
+    path, times = _follow(cont, config.eps0_max, plan.restart, output)
+    last = output.last or _measured(path.records[-1], output.sampler)  # None: resumed at the end
+    extra = _extra(cont, path, res)  # the continuation's counts, before the re-check's solve
+    check = final_check(cont)
+    cont.destroy()
+    _refuse_unchecked(check, last[0])
+    times = {"seconds": time.perf_counter() - t0, **times}
+    summary = _summary(config, leaf, path, last, check, plan.estimate, times, extra)
+    output.files.write_summary(summary)
+    written = on_rank0(comm, _pictures, out)
+    say(f"results in {out}: " + ", ".join(written) + ", path.h5, summary.json, displacement.bp")
+    _report(say, summary, last, times)
+    return summary
+
+
+def _measured(rec, sampler):
+    """(rec, measures, mode) of the current state, the one of ``rec``."""
+    sample = sampler.sample()
+    m = measure_all(sample)
+    return rec, m, classify(m, sample)
+
+
+def _extra(cont, path, res) -> dict:
+    """The summary's entries on the work done: switch attempts, the edge resolution, the
+    continuation's counts and the work by record kind."""
+    return {"switch_attempts": len(path.switches),
+            "failed_switch_attempts": sum(not s.accepted for s in path.switches),
+            "edge_wavelength_estimate": res.edge_wavelength, "edge_cell_size": res.edge_cell, **cont.counts(),
+            "work_by_kind": path.work_by_kind()}
+
+
+def _refuse_unchecked(check, rec):
+    """ComputationFailed unless the final state ``rec`` passed its re-check ``check`` (final_check)."""
+    if not check["converged"]:
+        raise ComputationFailed(f"the final state at eps0 = {rec.parameter:.6g} fails its re-check: Newton from it "
+                                f"{check['reason']} after {check['iterations']} iterations, changing it by "
+                                f"{check['change']:.2e} of max |q| (residual {check['residual']:.3e}); "
+                                f"no summary written")
+
+
+def _report(say, summary, last, times):
+    """The closing lines: the result and the solve time."""
+    rec, m, mode = last
+    say(f"eps0_c = {summary['eps0_c']}, final eps0 = {rec.parameter:.4g}: mode {mode}, "
+        f"kappa_x = {m['kappa_x']:.4g} /mm, w_max/W = {m['w_max_over_W']:.4g}, stable = {rec.stable}")
+    solve, factor = times["solve_seconds"], times["factorisation_seconds"]
+    say(f"solve time {solve:.1f} s (measurements and output excluded), of it factorisations "
+        f"{factor:.1f} s: ratio {solve / max(factor, 1e-300):.2f}")
+
+
+def _plan(config, out, restart, overwrite, comm):
+    """run_folder.plan, its notes told on stderr (rank 0, also with progress off)."""
     tell = (lambda text: print(text, file=sys.stderr, flush=True)) if comm.rank == 0 else (lambda text: None)
     plan = run_folder.plan(config, out, restart=restart, overwrite=overwrite, comm=comm)
-    for note in plan.notes:  # also with progress off
+    for note in plan.notes:
         tell(f"note: {note}")
     if plan.finished is not None:
         tell(f"note: {out}: the run is finished (eps0 = {plan.finished.get('eps0_final')}); nothing to resume")
-        return plan.finished
-    leaf = build_leaf(config, comm)
+    return plan
+
+
+def _describe(leaf, config, plan, say):
+    """Print what is run (mesh, model, sizes, resolution warnings); returns the mesh resolution."""
     prob = leaf.problem
     say(f"leaf: {leaf.mesh.describe()}")
     say(f"      model {config.model}, {prob.num_dofs} dofs (estimated {plan.estimate}); "
@@ -116,6 +209,13 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
     res = mesh_resolution(leaf)
     for w in res.warnings():
         say(f"      warning: {w}")
+    return res
+
+
+def _open_output(leaf, config, plan, out, comm) -> RunOutput:
+    """OUT's files made ready for the run (cut back to the checkpoint's rows on a restart,
+    cleared on a replacement), the configuration written, the field output opened (its
+    kept rows replayed on a restart); the run's output observer."""
     files = RunFiles(out, comm)
     if plan.restart:
         files.cut_back(plan.rows)
@@ -125,63 +225,24 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
     sampler = SurfaceSampler(leaf, config.sample_nx, config.sample_ny)
     files.open_vtx([sampler.u])
     if plan.restart:
-        _replay(files, sampler, prob, plan)
-    state = {"last": None, "output_seconds": 0.0}
+        _replay(files, sampler, leaf.problem, plan)
+    return RunOutput(files, sampler, out, config.surfaces_every)
 
-    def on_state(problem, rec):
-        t_out = time.perf_counter()
-        sample = sampler.sample()
-        m = measure_all(sample)
-        mode = classify(m, sample)
-        energies = problem.energies()
-        record = {**rec.__dict__, "measures": m, "energies": energies, "mode": mode}
-        keep = rec.step % max(1, config.surfaces_every) == 0
-        files.append_state(record, sample if keep else None)
-        kill_points.reached(f"row:{rec.step}")
-        states.save_row(out, rec.step, problem)
-        files.write_vtx(float(rec.parameter))
-        state["last"] = (rec, m, mode)
-        state["output_seconds"] += time.perf_counter() - t_out
-        return {"mode": mode, "kappa_x": m["kappa_x"], "w_max_over_W": m["w_max_over_W"]}
 
-    opts = continuation_options(config, checkpoint_dir=str(out), progress=progress)
-    leaf.eps0.value = config.eps0_start
-    cont = Continuation(prob, leaf.eps0, options=opts, on_state=on_state, name="eps0")
+def _follow(cont, eps0_max, restart, output: RunOutput):
+    """Run the continuation to eps0_max (the output closed afterwards); returns (path,
+    {"solve_seconds": without the output's, "factorisation_seconds"}), the maxima over ranks."""
+    from mpi4py import MPI
+
+    comm = cont.problem.comm
     factor_clock = FactorClock(comm)
     t_run = time.perf_counter()
     try:
-        path = cont.run(config.eps0_max, restart=plan.restart)
+        path = cont.run(eps0_max, restart=restart)
     finally:
-        files.close()
-    solve_seconds = comm.allreduce(time.perf_counter() - t_run - state["output_seconds"], op=MPI.MAX)
-    factor_seconds = factor_clock.seconds()
-    if state["last"] is None:  # resumed at the end: the checkpoint's state is the last one
-        sample = sampler.sample()
-        m = measure_all(sample)
-        state["last"] = (path.records[-1], m, classify(m, sample))
-    rec, m, mode = state["last"]
-    extra = {"switch_attempts": len(path.switches),
-             "failed_switch_attempts": sum(not s.accepted for s in path.switches),
-             "edge_wavelength_estimate": res.edge_wavelength, "edge_cell_size": res.edge_cell, **cont.counts(),
-             "work_by_kind": path.work_by_kind()}  # the continuation's counts, before the re-check's solve
-    check = final_check(cont)
-    cont.destroy()
-    if not check["converged"]:
-        raise ComputationFailed(f"the final state at eps0 = {rec.parameter:.6g} fails its re-check: Newton from it "
-                                f"{check['reason']} after {check['iterations']} iterations, changing it by "
-                                f"{check['change']:.2e} of max |q| (residual {check['residual']:.3e}); "
-                                f"no summary written")
-    times = {"seconds": time.perf_counter() - t0, "solve_seconds": solve_seconds,
-             "factorisation_seconds": factor_seconds}
-    summary = _summary(config, leaf, path, state["last"], check, plan.estimate, times, extra)
-    files.write_summary(summary)
-    written = on_rank0(comm, _pictures, out)
-    say(f"results in {out}: " + ", ".join(written) + ", path.h5, summary.json, displacement.bp")
-    say(f"eps0_c = {summary['eps0_c']}, final eps0 = {rec.parameter:.4g}: mode {mode}, "
-        f"kappa_x = {m['kappa_x']:.4g} /mm, w_max/W = {m['w_max_over_W']:.4g}, stable = {rec.stable}")
-    say(f"solve time {solve_seconds:.1f} s (measurements and output excluded), of it factorisations "
-        f"{factor_seconds:.1f} s: ratio {solve_seconds / max(factor_seconds, 1e-300):.2f}")
-    return summary
+        output.files.close()
+    solve_seconds = comm.allreduce(time.perf_counter() - t_run - output.seconds, op=MPI.MAX)
+    return path, {"solve_seconds": solve_seconds, "factorisation_seconds": factor_clock.seconds()}
 
 
 def _summary(config, leaf, path, last, check, estimate, times, extra) -> dict:

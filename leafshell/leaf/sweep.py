@@ -146,10 +146,11 @@ def _mode(run_dir: Path, cfg) -> str:
     return "restart" if same and checkpoint.exists(run_dir) else "overwrite"
 
 
-def run_point(cfg, run_dir: Path, *, comm=None, progress=False) -> tuple[str, dict]:
+def run_point(cfg, run_dir: Path, *, comm=None, progress=False, observers=()) -> tuple[str, dict]:
     """Make ``run_dir`` hold a finished run of ``cfg``: ('skipped', summary) if it does,
     else ('ok', summary) after resuming its checkpoint (same configuration) or running
-    afresh (replacing whatever else is there). Raises what run_leaf raises (collective)."""
+    afresh (replacing whatever else is there; ``observers`` as run_leaf's). Raises what
+    run_leaf raises (collective)."""
     from leafshell.leaf.run import run_leaf
 
     mode = _mode(run_dir, cfg)
@@ -157,17 +158,19 @@ def run_point(cfg, run_dir: Path, *, comm=None, progress=False) -> tuple[str, di
         return "skipped", json.loads((run_dir / "summary.json").read_text())
     try:
         summary = run_leaf(cfg, run_dir, comm=comm, progress=progress, restart=mode == "restart",
-                           overwrite=mode == "overwrite")
+                           overwrite=mode == "overwrite", observers=observers)
     except UserError:
         if mode != "restart":
             raise
-        summary = run_leaf(cfg, run_dir, comm=comm, progress=progress, overwrite=True)  # e.g. a damaged checkpoint
+        summary = run_leaf(cfg, run_dir, comm=comm, progress=progress, overwrite=True,  # e.g. a damaged checkpoint
+                           observers=observers)
     return "ok", summary
 
 
-def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
-    """Run every grid point not finished yet, gather the table (sweep.csv) and the picture.
-    Returns one row per grid point on every rank, with 'status' ('ok', 'skipped', 'failed')."""
+def run_sweep(sweep: Sweep, *, comm=None, progress=True, observers=()) -> list[dict]:
+    """Run every grid point not finished yet, gather the table (sweep.csv) and the picture
+    (``observers``: ContinuationObservers given to every run, see run_leaf). Returns one row
+    per grid point on every rank, with 'status' ('ok', 'skipped', 'failed')."""
     from mpi4py import MPI
 
     from leafshell.solve.factor_clock import start_logging
@@ -187,7 +190,7 @@ def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
         if i % n_groups != group:
             continue
         try:
-            status[i], _ = run_point(cfg, run_dir, comm=sub)
+            status[i], _ = run_point(cfg, run_dir, comm=sub, observers=observers)
             if sub.rank == 0:
                 (run_dir / "error.json").unlink(missing_ok=True)
         except Exception as exc:  # one bad point must not end the others

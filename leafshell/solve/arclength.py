@@ -26,7 +26,8 @@ import numpy as np
 
 from leafshell.runtime.compat import function_vector, petsc_vector
 from leafshell.solve.newton import NewtonResult, NotConverged
-from leafshell.solve.path import ContinuationError, step_factor
+from leafshell.solve.path import step_factor
+from leafshell.solve.stepping import StepResult
 
 
 @dataclass
@@ -179,13 +180,14 @@ class ArclengthSolver:
 
 
 class ArclengthStepper:
-    """The pseudo-arclength steps of ``driver`` (a Continuation with method 'arclength'): limit
+    """The pseudo-arclength steps on ``context`` (a StepContext; method 'arclength'): limit
     points are passed and located, states past one are reported unstable, and critical points
-    are recorded but not switched at. It keeps the tangent and the arclength step."""
+    are recorded but not switched at. It keeps the tangent and the arclength step; every move
+    returns a StepResult for the driver to apply."""
 
-    def __init__(self, driver):
-        self.c = driver
-        self.solver = ArclengthSolver(driver.problem, driver.parameter, driver.solver)
+    def __init__(self, context):
+        self.c = context
+        self.solver = ArclengthSolver(context.problem, context.parameter, context.solver)
         self.tangent = self.ds = self.ds0 = None
 
     # ------------------------------------------------------------- driver hooks
@@ -205,44 +207,44 @@ class ArclengthStepper:
             self.ds, self.ds0, self.solver.c2 = a["ds"], a["ds0"], a["c2"]
             self.tangent = Tangent(meta["extra"]["tangent"], a["t_lam"])
 
-    def start(self, rec):
-        """Accept the start state (no branch switch in arclength mode)."""
-        self.c.accept(rec)
+    def destroy(self):
+        """Free the corrector's PETSc vectors (collective)."""
+        self.solver.destroy()
+
+    def start(self, rec) -> StepResult:
+        """Report the start state (no branch switch in arclength mode)."""
+        return StepResult(record=rec)
 
     # ------------------------------------------------------------- steps
-    def advance(self, stop):
+    def advance(self, stop) -> StepResult:
         """One pseudo-arclength step; lands exactly on ``stop`` with a Newton solve at fixed parameter."""
-        c, o, al = self.c, self.c.opts, self.solver
+        c, o, al = self.c, self.c.options, self.solver
         if self.tangent is None:
             self.tangent = al.tangent(None)
             self.ds = self.ds0 = al.parameter_length(self.tangent, c.step)
         # step bounds in arclength, in the ratio of the parameter bounds to the first step
         ds_min, ds_max = self.ds0 * o.min_step / o.step, self.ds0 * o.max_step / o.step
         lam0, q0, t = c.value, c.problem.q.x.array.copy(), self.tangent
-        prev = c.path.records[-1]
+        prev = c.last
         if t.lam > 0 and lam0 + self.ds * t.lam >= stop:
             s = (stop - lam0) / t.lam
             try:
                 res = c.solve_at(stop, q0 + s * t.q)
-                self.finish(res, lam0, t, prev, s, q0)
-                return
             except NotConverged as exc:
                 c.set_state(lam0, q0)  # back to the accepted state (solve_at left its predictor)
                 self.ds = 0.5 * s
-                c.progress.message(f"      final step to {stop:.6g} failed ({exc.result.reason_name}); "
-                                   f"arclength step halved")
-                return
+                c.message(f"      final step to {stop:.6g} failed ({exc.result.reason_name}); arclength step halved")
+                return StepResult()
+            return self.finish(res, lam0, t, prev, s, q0)
         res = al.correct(q0, lam0, t, self.ds)
         if not res.converged:
             self.ds *= 0.5
-            c.progress.message(f"      arclength step from {c.name} = {lam0:.6g} failed ({res.reason_name}); "
-                               f"step halved")
-            if self.ds < ds_min:
-                raise ContinuationError(f"minimum arclength step reached at {c.name} = {lam0:.6g}", c.path)
-            return
+            c.message(f"      arclength step from {c.name} = {lam0:.6g} failed ({res.reason_name}); step halved")
+            return StepResult(failure=f"minimum arclength step reached at {c.name} = {lam0:.6g}"
+                              if self.ds < ds_min else None)
         ds = self.ds
         self.ds = float(np.clip(ds * step_factor(res.iterations, o.target_its), ds_min, ds_max))
-        self.finish(res, lam0, t, prev, ds, q0)
+        return self.finish(res, lam0, t, prev, ds, q0)
 
     def locate_limit(self, lam0, q0, t, ds, t_end, tol=1e-9, max_it=12):
         """(parameter, located) at the limit point between (lam0, q0) and the current state: the
@@ -272,24 +274,22 @@ class ArclengthStepper:
         c.set_state(lam_end, q_end)
         return best, refined
 
-    def finish(self, res, lam0, t, prev, ds, q0):
-        """Inertia, new tangent, limit-point and stability-change bookkeeping; accept the state."""
+    def finish(self, res, lam0, t, prev, ds, q0) -> StepResult:
+        """Inertia, new tangent, limit-point and stability-change bookkeeping; report the state."""
         c = self.c
         inertia = c.inertia()
         new_t = self.solver.tangent(t)
         lam = c.value
-        notes = []
+        notes, critical = [], []
         if new_t.lam * t.lam < 0:
             lam_star, refined = self.locate_limit(lam0, q0, t, ds, new_t)
             kind = "limit (maximum)" if t.lam > 0 else "limit (minimum)"
-            c.path.critical.append({"parameter": lam_star, "bracket": sorted([lam0, lam]), "kind": kind,
-                                    "located": refined})
+            critical.append({"parameter": lam_star, "bracket": sorted([lam0, lam]), "kind": kind, "located": refined})
             notes.append(f"{kind} passed near {c.name} = {lam_star:.6g}")
         elif inertia is not None and prev.negative >= 0 and inertia.negative != prev.negative:
-            c.path.critical.append({"parameter": 0.5 * (lam0 + lam), "bracket": sorted([lam0, lam]),
-                                    "kind": "bifurcation"})
+            critical.append({"parameter": 0.5 * (lam0 + lam), "bracket": sorted([lam0, lam]), "kind": "bifurcation"})
             notes.append("stability changed without a limit point (bifurcation; not switched in arclength mode)")
         if inertia is not None and inertia.negative > 0:
             notes.append("UNSTABLE")
         self.tangent = new_t
-        c.accept(c.record("step", res.iterations, inertia, note="; ".join(notes)))
+        return StepResult(critical=critical, record=c.record("step", res.iterations, inertia, note="; ".join(notes)))

@@ -17,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 
-from leafshell.runtime import kill_points
 from leafshell.errors import UserError, on_rank0
 from leafshell.io import states
 
@@ -48,7 +47,6 @@ def save(directory, problem, meta: dict, extra: dict | None = None, state=None):
         directory.mkdir(parents=True, exist_ok=True)
         _keep_previous(directory)
     states.save(directory / CHECKPOINT, problem, arrays, header=json.dumps(info).encode())
-    kill_points.reached(f"checkpoint:{len(meta.get('path', {}).get('records', [])) - 1}")
 
 
 def _read(path: Path) -> dict:

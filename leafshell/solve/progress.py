@@ -4,16 +4,32 @@ from __future__ import annotations
 
 import sys
 
+from leafshell.solve.observer import ContinuationObserver
 
-class Progress:
-    """print(record) writes a line; the bar (stderr, terminals only) shows parameter / stop."""
 
-    def __init__(self, comm, start, stop, *, name="parameter", stream=None, enabled=True):
+class Progress(ContinuationObserver):
+    """Prints a line per reported state and the progress notes on rank 0 of ``comm`` (when
+    ``enabled``); the bar (stderr, terminals only) shows parameter / stop."""
+
+    def __init__(self, comm, *, stream=None, enabled=True):
         self.rank0 = comm.rank == 0 and enabled
-        self.start, self.stop, self.name = start, stop, name
+        self.start = self.stop = 0.0
+        self.name = "parameter"
         self.stream = stream or sys.stdout
         self.bar = self.rank0 and sys.stderr.isatty()
         self.header_done = False
+
+    def on_run(self, problem, start, stop, name):
+        self.start, self.stop, self.name = start, stop, name
+
+    def on_state(self, problem, record):
+        self.line(record)
+
+    def on_message(self, text):
+        self.message(text)
+
+    def on_end(self, path):
+        self.close()
 
     def line(self, rec):
         if not self.rank0:
