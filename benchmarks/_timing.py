@@ -22,10 +22,8 @@ def newton_pieces(problem, repeat=3, hessian=None) -> dict:
     """Seconds of the pieces of one exact Newton iteration at the problem's current state, as
     the solver does them: residual assembly, Hessian (Jacobian) assembly, MUMPS LDL^T
     refactorisation (numeric, the symbolic analysis kept, as every refactorisation of a run)
-    and the triangular solves; 'iteration' is their sum; 'jacobian action' is one Krylov
-    product of Newton on the lagged factor (the action form assembled)."""
+    and the triangular solves; 'iteration' is their sum."""
     from leafshell.runtime import function_vector
-    from leafshell.solve import JacobianAction
     from leafshell.solve import Hessian, setup_factor
 
     comm = problem.comm
@@ -44,17 +42,13 @@ def newton_pieces(problem, repeat=3, hessian=None) -> dict:
         h.A.setDiagonal(diag)  # the same values, a new state for PETSc: a numeric refactorisation
         setup_factor(h.ksp, h.A)
 
-    action = JacobianAction(problem, h)
-    action.point = problem.q.x.array.copy()
-    y = x.duplicate()
     out = {"residual assembly": timed(lambda: problem.assemble_residual(b), repeat, comm),
            "jacobian assembly": timed(assemble, repeat, comm)}
     h.factor()  # (the assemblies forgot the factor's state)
     out["LDL^T factorisation (MUMPS)"] = timed(refactor, repeat, comm)
     out["triangular solves"] = timed(lambda: h.solve(b, x), repeat, comm)
     out["iteration"] = sum(out.values())
-    out["jacobian action"] = timed(lambda: action.mult(None, b, y), repeat, comm)
-    for v in (b, x, y, action.b, diag):
+    for v in (b, x, diag):
         v.destroy()
     if hessian is None:
         h.destroy()

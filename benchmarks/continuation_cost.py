@@ -2,7 +2,7 @@
 
 Default mode: runs the leaf (the default Fig. 3 leaf, or --set key=value overrides) to
 eps0_max with the stability check at every state and prints the work by record kind
-(assemblies, factorisations, Jacobian actions per accepted state: regular steps, the critical
+(assemblies and factorisations per accepted state: regular steps, the critical
 point's search, branch switches, energy descents), the time split into MUMPS factorisations
 and the rest, and the ratio of the solve to the floor (one assembly + one factorisation per
 accepted state, timed on the run's own mesh); writes OUT/continuation_cost.csv and .png.
@@ -83,11 +83,10 @@ def own(args):
         n = w["states"]
         rows.append({"kind": kind, "states": n, "assemblies_per_state": w.get("assemblies", 0) / n,
                      "factorisations_per_state": w.get("factorisations", 0) / n,
-                     "shifted_per_state": w.get("shifted_factorisations", 0) / n,
-                     "actions_per_state": w.get("jacobian_actions", 0) / n})
+                     "shifted_per_state": w.get("shifted_factorisations", 0) / n})
         say(f"  {kind:9s} {n:3d} states: {rows[-1]['assemblies_per_state']:5.2f} assemblies, "
-            f"{rows[-1]['factorisations_per_state']:5.2f} LDL^T, {rows[-1]['shifted_per_state']:5.2f} shifted LDL^T, "
-            f"{rows[-1]['actions_per_state']:6.1f} Jacobian actions per state")
+            f"{rows[-1]['factorisations_per_state']:5.2f} LDL^T, {rows[-1]['shifted_per_state']:5.2f} shifted LDL^T "
+            f"per state")
     n = summary["accepted_states"]
     say(f"  whole run: {summary['assemblies'] / n:.2f} assemblies and "
         f"{(summary['factorisations'] + summary['shifted_factorisations']) / n:.2f} factorisations per accepted state")

@@ -1,13 +1,12 @@
 """Where a Newton iteration's time goes on the drying leaf: assembly (by integral kind),
-factorisation, solves, a Jacobian action.
+factorisation, solves.
 
 Times (median of --repeat) of each piece of one exact Newton iteration as the solver does it
 (residual, Hessian assembly, MUMPS LDL^T refactorisation with the analysis kept, triangular
-solves), of one Jacobian action (a Krylov product of Newton on the lagged factor), of the
-energy, and of the Jacobian's integrals of each kind assembled alone, on the default leaf (or
---set key=value overrides) at eps0 = --eps0 on the flat branch (the cost of each piece does
-not depend on the state). Prints a table and the ratios that decide between exact Newton and
-Newton-Krylov on the lagged factor, and writes OUT/newton_split.csv and .png.
+solves), of the energy, and of the Jacobian's integrals of each kind assembled alone, on the
+default leaf (or --set key=value overrides) at eps0 = --eps0 on the flat branch (the cost of
+each piece does not depend on the state). Prints a table and the iteration's ratios to its
+factorisation, and writes OUT/newton_split.csv and .png.
 
     python benchmarks/newton_split.py [--set h_lamina=2] [--repeat 5] [--out results/benchmarks]
 """
@@ -51,10 +50,9 @@ def main():
     say(f"leaf: {prob.num_dofs} dofs, {comm.size} rank(s), median of {r}")
     for k, v in rows.items():
         say(f"  {k:34s} {v:8.4f} s")
-    fac, jac, act = rows["LDL^T factorisation (MUMPS)"], rows["jacobian assembly"], rows["jacobian action"]
+    fac, jac = rows["LDL^T factorisation (MUMPS)"], rows["jacobian assembly"]
     say(f"one exact Newton iteration (residual + Hessian + LDL^T + solve): {newton_it:.4f} s, "
-        f"{newton_it / fac:.2f} times its factorisation; the Hessian's assembly is {jac / fac:.2f} of it; "
-        f"an assembly and a factorisation cost {(jac + fac) / act:.1f} Jacobian actions")
+        f"{newton_it / fac:.2f} times its factorisation; the Hessian's assembly is {jac / fac:.2f} of it")
     if comm.rank == 0:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)

@@ -9,8 +9,7 @@ missing). Each run is a fresh Python process in a scratch folder (the peer write
 results into the working folder); the clock covers the script's body, after the imports.
 leafshell's rows are benchmarks/work_precision.py's naghdi cases on the same 20x20 mesh
 (one capped Newton solve; that solve on the 10x10 mesh, then one on the 20x20 mesh from its
-interpolated state; the adaptive continuation), each in its own process too, with exact
-Newton (the default) and with Newton-Krylov on the lagged factor (`newton_reuse`).
+interpolated state; the adaptive continuation), each in its own process too.
 
 Warm runs (the form cache filled by an untimed first run of each variant) are repeated
 --repeat times, the variants taking turns, and the median is reported; --cold adds one run
@@ -61,9 +60,8 @@ OURS_RUNNER = """
 import json, sys
 sys.path.insert(0, sys.argv[1])
 import work_precision as wp
-reuse = sys.argv[3:] == ["lagged"]  # "lagged": newton_reuse on (Newton-Krylov on the lagged factor)
-r = (wp.semicylinder_sequenced("naghdi", 20, newton_reuse=reuse) if sys.argv[2] == "2 meshes"
-     else wp.semicylinder_case("naghdi", 20, one_step=sys.argv[2] == "1 step", newton_reuse=reuse))
+r = (wp.semicylinder_sequenced("naghdi", 20) if sys.argv[2] == "2 meshes"
+     else wp.semicylinder_case("naghdi", 20, one_step=sys.argv[2] == "1 step"))
 print(json.dumps(dict(seconds=r["seconds"], w=r["value"], newton_its=r["newton_its"], steps=r["steps"],
                       dofs=r["dofs"])))
 """
@@ -123,10 +121,9 @@ def main():
         path.write_text(peer_variant(source, s))
         variants[f"FEniCSx-Shells, {s} steps"] = ["-c", PEER_RUNNER, str(path)]
     peers = set(variants)
-    for newton, extra in (("", []), (", lagged factor", ["lagged"])):
-        for label, kind in (("1 capped Newton solve", "1 step"), ("10x10 then 20x20", "2 meshes"),
-                            ("adaptive continuation", "continuation")):
-            variants[f"leafshell naghdi, {label}{newton}"] = ["-c", OURS_RUNNER, str(HERE), kind, *extra]
+    for label, kind in (("1 capped Newton solve", "1 step"), ("10x10 then 20x20", "2 meshes"),
+                        ("adaptive continuation", "continuation")):
+        variants[f"leafshell naghdi, {label}"] = ["-c", OURS_RUNNER, str(HERE), kind]
 
     def run(name, cache=None):
         return run_json(variants[name], work, cache)

@@ -49,14 +49,12 @@ def follow(prob, step, max_step, newton_options=None, **options):
 ONE_STEP = dict(newton_max_it=60, descent=False, newton_max_update=0.5 * semicylinder.R, newton_options={})
 
 
-def semicylinder_case(model, n, one_step=False, newton_reuse=False, **opts):
+def semicylinder_case(model, n, one_step=False, **opts):
     """The semi-cylinder to P = 2000: one capped Newton solve (one_step) or the adaptive
-    continuation; newton_reuse True: Newton-Krylov on the lagged factor (default: exact Newton,
-    a factorisation per iteration)."""
+    continuation (exact Newton, a factorisation per iteration)."""
     t0 = time.perf_counter()
     prob = semicylinder.problem(model, n, **opts)
-    its, steps = (follow(prob, 1.0, 1.0, **ONE_STEP, newton_reuse=newton_reuse) if one_step
-                  else follow(prob, 0.25, 1.0, newton_reuse=newton_reuse))
+    its, steps = follow(prob, 1.0, 1.0, **ONE_STEP) if one_step else follow(prob, 0.25, 1.0)
     return _semicylinder_row(prob, model + (" 1 step" if one_step else ""), n, steps, its, t0, **opts)
 
 
@@ -68,18 +66,17 @@ def _semicylinder_row(prob, label, n, steps, its, t0, **opts):
                 seconds=time.perf_counter() - t0, value=w, error=abs(w - W_REF) / W_REF, **opts)
 
 
-def semicylinder_sequenced(model, n, newton_reuse=False):
+def semicylinder_sequenced(model, n):
     """The semi-cylinder by mesh sequencing: one capped Newton solve at the full load on a
     mesh half as fine (m x m, m the even number nearest n/2: the load sits at the crown), its
     state interpolated onto the n x n mesh, one capped Newton solve there."""
     t0 = time.perf_counter()
     coarse = semicylinder.problem(model, 2 * max(1, round(n / 4)))
-    its, _ = follow(coarse, 1.0, 1.0, **ONE_STEP, newton_reuse=newton_reuse)
+    its, _ = follow(coarse, 1.0, 1.0, **ONE_STEP)
     prob = semicylinder.problem(model, n)
     prob.load_factor.value = 1.0
     transfer_state(coarse, prob)
-    res = NewtonSolver(prob, options=ONE_STEP["newton_options"], max_update=ONE_STEP["newton_max_update"],
-                       reuse=newton_reuse).solve()
+    res = NewtonSolver(prob, options=ONE_STEP["newton_options"], max_update=ONE_STEP["newton_max_update"]).solve()
     return _semicylinder_row(prob, model + " 2 meshes", n, 2, its + res.iterations, t0)
 
 

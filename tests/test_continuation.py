@@ -132,35 +132,25 @@ def test_a_failed_step_leaves_the_accepted_state(monkeypatch, method):
 
 def test_tangent_reuse_solves_the_predictor_with_the_last_newton_factor():
     """With the stability check off, the tangent predictor solves with the factor of the last
-    Newton iterate (tangent_reuse, the default) instead of factoring the converged state: every
-    factorisation is then a Newton iteration's, none is added per step, and the end state is
-    the same within Newton's tolerance. On this strip the lagged tangent is 0.2 % off, so the
-    steps differ a little (one more, 64 factorisations against 68)."""
-    runs = {}
-    for reuse in (True, False):
-        prob = rolled_strip()
-        opts = ContinuationOptions(step=0.1, max_step=0.2, target_its=5, stability=False, switch=False,
-                                   progress=False, tangent_reuse=reuse)
-        cont = Continuation(prob, prob.load_factor, options=opts, name="M")
-        path = cont.run(0.5)
-        assert path.records[-1].parameter == pytest.approx(0.5)
-        steps = len(path.records) - 1
-        runs[reuse] = (steps, cont.hessian.factorisations, cont.solver.iterations_total, cont.context.tangent_reuses,
-                       prob.q.x.array.copy())
-    (s1, f1, i1, r1, q1), (s0, f0, i0, r0, q0) = runs[True], runs[False]
-    assert r1 == s1 - 1 and r0 == 0  # a tangent at every step past the first (which starts from q)
-    assert f1 == i1  # every factorisation a Newton iteration's
-    assert f0 == i0 + s0 - 1  # without the reuse one more per tangent
-    assert f1 < f0
-    # Newton converged at 1e-9 of the first residual: both ends the same equilibrium
-    assert np.abs(q1 - q0).max() <= 1e-7 * np.abs(q0).max()
+    Newton iterate instead of factoring the converged state: every factorisation is then a
+    Newton iteration's, none is added per step (factoring each converged state instead took
+    68 factorisations against these 64; the lagged tangent is 0.2 % off)."""
+    prob = rolled_strip()
+    opts = ContinuationOptions(step=0.1, max_step=0.2, target_its=5, stability=False, switch=False, progress=False)
+    cont = Continuation(prob, prob.load_factor, options=opts, name="M")
+    path = cont.run(0.5)
+    assert path.records[-1].parameter == pytest.approx(0.5)
+    steps = len(path.records) - 1
+    assert cont.context.tangent_reuses == steps - 1  # a tangent at every step past the first (which starts from q)
+    assert cont.hessian.factorisations == cont.solver.iterations_total  # every factorisation a Newton iteration's
+    assert (steps, cont.hessian.factorisations) == (11, 64)
 
 
 def test_tangent_reuse_survives_a_restart(tmp_path):
-    """A run with tangent_reuse stopped after the checkpoint of record 2 and resumed takes the same steps as
-    the uninterrupted run: the checkpoint holds the last Newton iterate, and the resumed run
-    factors there (the converged state's own factor gives tangents 0.2 % off on this strip,
-    and other steps)."""
+    """A run with the tangent's factor reused (stability off) stopped after the checkpoint of
+    record 2 and resumed takes the same steps as the uninterrupted run: the checkpoint holds
+    the last Newton iterate, and the resumed run factors there (the converged state's own
+    factor gives tangents 0.2 % off on this strip, and other steps)."""
 
     class Killed(Exception):
         pass

@@ -145,11 +145,9 @@ def test_branch_switch_reaches_the_continuation():
 
     assert continuation_options(lc.load(None, [])).switch is True
     assert continuation_options(lc.load(None, ["branch_switch=false"])).switch is False
-    # the factor reuses: exact Newton and the shared mode-search factor by default, each switchable
-    o = continuation_options(lc.load(None, []))
-    assert (o.newton_reuse, o.mode_search_reuse) == (False, True)
-    o = continuation_options(lc.load(None, ["newton_reuse=true", "mode_search_reuse=false"]))
-    assert (o.newton_reuse, o.mode_search_reuse) == (True, False)
+    # the mode search shares the Hessian's factor by default, switchable
+    assert continuation_options(lc.load(None, [])).mode_search_reuse is True
+    assert continuation_options(lc.load(None, ["mode_search_reuse=false"])).mode_search_reuse is False
 
 
 def test_cli_reports_bad_input_and_writes_nothing(tmp_path):

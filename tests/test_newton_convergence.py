@@ -15,14 +15,13 @@ from leafshell.verify import cantilever, semicylinder
 ])
 def test_the_default_criteria_take_petscs_own_path(load, options, reason):
     # the same solve under PETSc's built-in test and under ours: same reason, iterations, state
-    # (exact Newton, a factorisation per iteration: a Krylov solve that stalls and resumes
-    # would restart PETSc's test from the resumed residual)
+    # (exact Newton, a factorisation per iteration)
     prob = cantilever.problem("naghdi", 8, 1)
     prob.load_factor.value = load
     results, states = [], []
     for builtin in (True, False):
         prob.q.x.array[:] = 0.0
-        solver = NewtonSolver(prob, options=options, reuse=False)
+        solver = NewtonSolver(prob, options=options)
         if builtin:
             solver.snes.setConvergenceTest("default")
         results.append(solver.solve(check=False))

@@ -1,7 +1,6 @@
 """NewtonSolver's PETSc options: per-solver overrides take effect, the user's settings win, and
-the Krylov-with-a-lagged-factor path agrees with exact Newton."""
+every Newton iteration factors the Hessian."""
 
-import numpy as np
 import pytest
 from petsc4py import PETSc
 
@@ -36,18 +35,11 @@ def test_the_users_option_wins_over_overrides(problem):
     assert _max_it(NewtonSolver(problem)) == 40
 
 
-def test_lagged_factor_and_exact_newton_reach_the_same_state(problem):
-    # the Jacobian is symmetric (an energy Hessian): both paths solve with its LDL^T
+def test_exact_newton_factors_the_hessian_once_per_iteration(problem):
+    # the Jacobian is symmetric (an energy Hessian): every Newton iteration solves with its LDL^T
     problem.load_factor.value = 0.05
-    exact = NewtonSolver(problem)  # the default
-    assert exact.snes.getKSP().getType() == "preonly"
-    assert exact.hessian.ksp.getPC().getType() == "cholesky"
-    res = exact.solve()
-    assert exact.hessian.factorisations == res.iterations  # one LDL^T per Newton iteration
-    q_exact = problem.q.x.array.copy()
-    problem.q.x.array[:] = 0.0
-    lagged = NewtonSolver(problem, reuse=True)
-    assert lagged.snes.getKSP().getType() == "gmres"
-    lagged.solve()
-    assert lagged.hessian.factorisations < exact.hessian.factorisations
-    assert np.abs(problem.q.x.array - q_exact).max() <= 1e-8 * np.abs(q_exact).max()
+    solver = NewtonSolver(problem)
+    assert solver.snes.getKSP().getType() == "preonly"
+    assert solver.hessian.ksp.getPC().getType() == "cholesky"
+    res = solver.solve()
+    assert res.iterations > 1 and solver.hessian.factorisations == res.iterations

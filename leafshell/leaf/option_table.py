@@ -154,8 +154,6 @@ OPTIONS: tuple[Option, ...] = (
       "below none before them (0: off)", ">= 0"),
     _O("descent_step", "float", 0.0, "-", "0: energy descent on any failed step; > 0: only on failed steps up to this "
       "size in eps0 (longer ones are halved first)", ">= 0"),
-    _O("newton_reuse", "bool", False, "-", "true: Newton preconditions GMRES with the last Hessian factor, refactoring "
-       "when it stalls; false: a factorisation per Newton iteration (measured faster, docs/solver.md)"),
     _O("mode_search_reuse", "bool", True, "-", "the critical-mode search (SLEPc shift-invert at 0) solves with the "
        "state's Hessian factor; false: it factors on its own"),
     # seeds

@@ -10,7 +10,7 @@ TARGET_NEWTON_ITS = 8  # the adaptive step aims at this many Newton iterations p
 
 def continuation_options(config: LeafConfig, **overrides) -> ContinuationOptions:
     """ContinuationOptions for ``config`` (steps, method, stations, bisection tolerance, the
-    Newton step limit, iteration cap, divergence and stall tests, the factor reuses, the descent policy, branch-switch
+    Newton step limit, iteration cap, divergence and stall tests, the mode search's factor, the descent policy, branch-switch
     amplitudes from h and W), with ``overrides`` (any ContinuationOptions field) on top."""
     options = dict(step=config.step, max_step=config.max_step, target_its=TARGET_NEWTON_ITS,
                    switch_amplitude=(1e-3 * config.h * 10, 0.5 * config.W), method=config.continuation,
@@ -20,6 +20,6 @@ def continuation_options(config: LeafConfig, **overrides) -> ContinuationOptions
                    newton_max_it=config.newton_max_it, newton_divergence=config.newton_divergence or None,
                    newton_stall=config.newton_stall or None,
                    descent_step=config.descent_step or None, max_step_rel=config.max_step_rel or None,
-                   newton_reuse=config.newton_reuse, mode_search_reuse=config.mode_search_reuse)
+                   mode_search_reuse=config.mode_search_reuse)
     options.update(overrides)
     return ContinuationOptions(**options)

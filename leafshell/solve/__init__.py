@@ -11,11 +11,11 @@ from leafshell.solve import checkpoint
 from leafshell.solve.continuation import Continuation, ContinuationError, ContinuationOptions, Path
 from leafshell.solve.factor_clock import FactorClock
 from leafshell.solve.load_loop import load_loop
+from leafshell.solve.newton import NewtonResult, NewtonSolver, NotConverged
 from leafshell.solve.observer import ContinuationObserver
-from leafshell.solve.newton import JacobianAction, NewtonResult, NewtonSolver, NotConverged
 from leafshell.solve.path import StepRecord
 from leafshell.solve.stability import Hessian, Inertia, setup_factor
 
-__all__ = ["Continuation", "ContinuationError", "ContinuationOptions", "ContinuationObserver", "Path", "StepRecord", "NewtonResult",
-           "NewtonSolver", "NotConverged", "JacobianAction", "Hessian", "Inertia", "setup_factor", "FactorClock",
+__all__ = ["Continuation", "ContinuationError", "ContinuationOptions", "ContinuationObserver", "Path", "StepRecord",
+           "NewtonResult", "NewtonSolver", "NotConverged", "Hessian", "Inertia", "setup_factor", "FactorClock",
            "load_loop", "checkpoint"]

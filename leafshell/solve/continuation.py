@@ -71,8 +71,7 @@ class Continuation:
             newton["snes_divergence_tolerance"] = self.opts.newton_divergence
         self.hessian = Hessian(problem, reuse_for_modes=self.opts.mode_search_reuse)
         self.solver = NewtonSolver(problem, hessian=self.hessian, options={**newton, **(newton_options or {})},
-                                   max_update=self.opts.newton_max_update, reuse=self.opts.newton_reuse,
-                                   stall=self.opts.newton_stall)
+                                   max_update=self.opts.newton_max_update, stall=self.opts.newton_stall)
         scale = problem.force_scale() * mesh_size(problem.mesh)
         self.energy_tol = ENERGY_TOL_REL * scale  # elastic energies below -energy_tol are not coercive
         self.path = Path()
@@ -109,13 +108,12 @@ class Continuation:
     # --------------------------------------------------------------- state
     def counts(self) -> dict:
         """Work done so far: accepted states, Hessian assemblies and LDL^T factorisations (those
-        of the energy descents' shifted matrices apart), Jacobian actions (Krylov products) and
-        Newton iterations. Every rank has the same numbers."""
-        h, s = self.hessian, self.solver
+        of the energy descents' shifted matrices apart) and Newton iterations. Every rank has
+        the same numbers."""
+        h = self.hessian
         return {"accepted_states": len(self.path.records), "assemblies": h.assemblies,
                 "factorisations": h.factorisations, "shifted_factorisations": h.shifted_factorisations,
-                "jacobian_actions": s.action.count if s.action is not None else 0,
-                "newton_iterations": s.iterations_total}
+                "newton_iterations": self.solver.iterations_total}
 
     @property
     def value(self) -> float:
@@ -278,7 +276,7 @@ class Continuation:
         # the uninterrupted run's next Newton solve preconditions with this state's
         # factor (its stability check): factor it again, so the resumed path is the same
         self.context.inertia()
-        if "tangent_iterate" in meta["extra"] and self.opts.tangent_reuse:
+        if "tangent_iterate" in meta["extra"]:
             self.context.restore_tangent_factor(meta["extra"]["tangent_iterate"])
         if then is not None:
             self._apply(self._take(then))

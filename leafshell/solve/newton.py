@@ -2,11 +2,9 @@
 
 Every linear solve goes through the problem's Hessian (leafshell.solve.stability): its MUMPS
 LDL^T factorisation is both Newton's solver and the stability check of the converged state.
-By default every Newton iteration assembles and factors (exact Newton). With ``reuse`` the
-factor of an earlier state preconditions GMRES on the exact Jacobian action (an assembled
-action form, no matrix), and the Hessian is refactored only when the Krylov solve stalls: on
-the default leaf and on the semi-cylinder its Jacobian actions cost more than the
-factorisations they save (docs/performance.md), so it is an option, not the default.
+Every Newton iteration assembles and factors (exact Newton): Newton-Krylov preconditioned by
+the factor of an earlier state cost more in Jacobian actions than the factorisations it saved
+on the default leaf and on the semi-cylinder (docs/performance.md).
 Options live under a prefix (default ``leafshell_``): any ``-leafshell_snes_*`` or
 ``-leafshell_ksp_*`` option given on the command line or in PETSc.Options() overrides the
 defaults set here; the factorisation's options are the Hessian's (``-leafshell_hessian_*``).
@@ -35,12 +33,6 @@ ROUNDOFF_STEP = 1e-12
 # force_scale: int E h dS over the mesh size): a residual at this level is round-off of the
 # membrane forces in any units (an absolute 1e-10 "converged" an E = 1 shell after one step)
 ATOL_REL = 1e-15
-
-# Krylov with a lagged factor: the Hessian is refactored at the next Newton iteration once a
-# linear solve took more than REFACTOR_ITS iterations, or at once when one failed
-KRYLOV_MAX_IT = 12
-KRYLOV_RTOL = 1e-9
-REFACTOR_ITS = 12
 
 DEFAULTS = {
     "snes_type": "newtonls",
@@ -104,45 +96,12 @@ class _FactorPC:
         self.hessian.solve(x, y)
 
 
-class JacobianAction:
-    """PETSc python Mat: y = H(q) x by assembling the Jacobian's action form at the
-    linearisation point (the iterate SNES last asked a Jacobian at), with the Hessian's
-    Dirichlet rows and columns (its diagonal on the diagonal)."""
-
-    def __init__(self, problem, hessian):
-        self.problem, self.hessian = problem, hessian
-        self.w = dolfinx.fem.Function(problem.V)
-        self.form = problem.action_form(self.w)
-        self.b = petsc_vector(problem.residual_form)
-        self.n = problem.V.dofmap.index_map.size_local * problem.V.dofmap.index_map_bs
-        self.point = None
-        self.count = 0
-
-    def mult(self, mat, x, y):
-        q = self.problem.q
-        q.x.array[:] = self.point
-        w = self.w.x.array
-        w[: self.n] = x.getArray(readonly=True)
-        rows = self.hessian.dirichlet_rows
-        w[rows] = 0.0  # Dirichlet columns (ghost entries follow their owners)
-        self.w.x.scatter_forward()
-        with self.b.localForm() as bl:
-            bl.set(0.0)
-        dolfinx.fem.petsc.assemble_vector(self.b, self.form)
-        self.b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        out = y.getArray()
-        out[:] = self.b.getArray(readonly=True)
-        out[rows] = self.hessian.diag * x.getArray(readonly=True)[rows]
-        self.count += 1
-
-
 class NewtonSolver:
     """SNES Newton on ``problem`` (a ShellProblem), solving with ``hessian`` (a
     leafshell.solve.stability.Hessian of the same problem; a private one if None).
 
     options: overrides of DEFAULTS (PETSc names without the prefix); command-line options
-    under ``prefix`` win over both. reuse: Krylov with the last factor (see the module
-    docstring); False (default): a new LDL^T factorisation at every iteration.
+    under ``prefix`` win over both. Every iteration is a new LDL^T factorisation.
 
     max_update: if given, every Newton update is scaled down so that its largest entry is at
     most max_update (in the units of the unknowns: mm for displacements): a step-length limit
@@ -161,7 +120,7 @@ class NewtonSolver:
     divergence_test=False, like the divergence tolerance."""
 
     def __init__(self, problem, *, hessian=None, prefix: str = "leafshell_", options: dict | None = None,
-                 max_update: float | None = None, reuse: bool = False, stall: int | None = None):
+                 max_update: float | None = None, stall: int | None = None):
         from leafshell.solve.stability import Hessian
 
         self.problem = problem
@@ -173,7 +132,6 @@ class NewtonSolver:
         self.stalled = False  # the last solve ended by the stall test (per-solve state: see solve)
         self.limited_updates = 0
         self.prefix = prefix
-        self.reuse = reuse
         self.b = petsc_vector(problem.residual_form)
         self.x = function_vector(problem.q).duplicate()
         self.snes = PETSc.SNES().create(problem.comm)
@@ -186,13 +144,7 @@ class NewtonSolver:
             opts["snes_atol"] = ATOL_REL * problem.force_scale()
         ours = place_defaults(prefix, opts)
         self.snes.setFunction(_weak(self._residual), self.b)
-        if reuse:
-            self.action = JacobianAction(problem, self.hessian)
-            n = self.action.n
-            self.J = PETSc.Mat().createPython(((n, None), (n, None)), self.action, comm=problem.comm)
-            self.J.setUp()
-        else:
-            self.action, self.J = None, self.hessian.A
+        self.J = self.hessian.A
         self.snes.setJacobian(_weak(self._jacobian), self.J, self.J)
         self.snes.setObjective(_weak(self._objective))
         self.roundoff_step = ROUNDOFF_STEP * mesh_size(problem.mesh)
@@ -202,13 +154,7 @@ class NewtonSolver:
                 raise ValueError(f"max_update must be positive, got {max_update!r}")
             self.snes.setLineSearchPreCheck(_weak(self._limit_update))
         ksp = self.snes.getKSP()
-        if reuse:
-            ksp.setType("gmres")
-            ksp.setGMRESRestart(KRYLOV_MAX_IT)
-            ksp.setPCSide(PETSc.PC.Side.RIGHT)
-            ksp.setTolerances(rtol=KRYLOV_RTOL, atol=0.0, max_it=KRYLOV_MAX_IT)
-        else:
-            ksp.setType("preonly")
+        ksp.setType("preonly")
         pc = ksp.getPC()
         pc.setType("python")
         pc.setPythonContext(_FactorPC(self.hessian))
@@ -217,8 +163,6 @@ class NewtonSolver:
         # this solver's SNES settings must not leak into the next one's
         remove_placed(prefix, ours)
         self._fnorm0 = None
-        self._refactor = False
-        self.refactors = 0
         self.iterations_total = 0  # Newton iterations over every solve
 
     # SNES callbacks ---------------------------------------------------------
@@ -229,25 +173,24 @@ class NewtonSolver:
         reason = PETSc.SNES.ConvergedReason
         if it == 0 and self._fnorm0 is None:
             self._fnorm0 = fnorm
-        it_total = it + self._its_before
         if self._fmin is None or fnorm < self._fmin:
-            self._fmin, self._it_fmin = fnorm, it_total
+            self._fmin, self._it_fmin = fnorm, it
         if not math.isfinite(fnorm):
             return reason.DIVERGED_FNORM_NAN
         if fnorm < atol:
             return reason.CONVERGED_FNORM_ABS
-        if it_total > 0:
+        if it > 0:
             if fnorm <= rtol * self._fnorm0:
                 return reason.CONVERGED_FNORM_RELATIVE
-            if it > 0 and (ynorm < stol * xnorm or ynorm <= self.roundoff_step):
+            if ynorm < stol * xnorm or ynorm <= self.roundoff_step:
                 return reason.CONVERGED_SNORM_RELATIVE
             dtol = snes.getDivergenceTolerance()
             if 0 < dtol < UNLIMITED_DIVERGENCE and fnorm > dtol * self._fnorm0:
                 return reason.DIVERGED_DTOL
-            if self._stall_on and it_total - self._it_fmin >= self.stall:
+            if self._stall_on and it - self._it_fmin >= self.stall:
                 self.stalled = True
                 return reason.DIVERGED_MAX_IT
-        return reason.DIVERGED_MAX_IT if it_total >= max_it else reason.ITERATING
+        return reason.DIVERGED_MAX_IT if it >= max_it else reason.ITERATING
 
     def _update(self, x):
         u = self.problem.q
@@ -276,21 +219,7 @@ class NewtonSolver:
 
     def _jacobian(self, snes, x, J, P):
         self._update(x)
-        h = self.hessian
-        if not self.reuse:
-            h.factor()
-            return
-        last_its = snes.getKSP().getIterationNumber() if self._solves_done else 0
-        self._factored_here = False
-        if self._refactor or not h.has_factor or last_its > REFACTOR_ITS:
-            if not h.factor_is_current:
-                self.refactors += 1
-            h.factor()
-            self._refactor = False
-            self._factored_here = True  # a Krylov solve with this iterate's own factor cannot stall
-        self.action.point = self.problem.q.x.array.copy()
-        self._solves_done += 1
-
+        self.hessian.factor()  # assembles and factors this iterate's Hessian
 
     # ------------------------------------------------------------------------
     def solve(self, *, check: bool = True, divergence_test: bool = True) -> NewtonResult:
@@ -307,21 +236,12 @@ class NewtonSolver:
             self.snes.setDivergenceTolerance(UNLIMITED_DIVERGENCE)
         self._stall_on = self.stall is not None and divergence_test
         self.stalled = False
-        self._fmin = self._it_fmin = None
-        self._fnorm0, self._its_before, self._solves_done, self._factored_here = None, 0, 0, False
-        its = linear = 0
+        self._fmin = self._it_fmin = self._fnorm0 = None
         try:
-            max_it = self.snes.getTolerances()[3]
-            while True:  # a stalled Krylov solve: refactor here and go on from this iterate
-                self.snes.solve(None, self.x)
-                its += self.snes.getIterationNumber()
-                linear += self.snes.getLinearSolveIterations()
-                reason = self.snes.getConvergedReason()
-                stalled = reason == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE
-                if not (self.reuse and stalled and not self._factored_here and its < max_it):
-                    break
-                self._refactor = True
-                self._its_before = its
+            self.snes.solve(None, self.x)
+            its = self.snes.getIterationNumber()
+            linear = self.snes.getLinearSolveIterations()
+            reason = self.snes.getConvergedReason()
         finally:
             self.snes.setDivergenceTolerance(dtol)
         self._update(self.x)
@@ -341,6 +261,3 @@ class NewtonSolver:
     def destroy(self):
         for obj in (self.snes, self.b, self.x):
             obj.destroy()
-        if self.action is not None:
-            self.J.destroy()
-            self.action.b.destroy()

@@ -39,16 +39,10 @@ class ContinuationOptions:
             below none before them (None: off; see NewtonSolver).
         newton_max_update: limit on the largest entry of each Newton update (units of the
             unknowns; None: off; see NewtonSolver).
-        newton_reuse: Newton preconditions with the last Hessian factor (False, the default:
-            a factorisation per Newton iteration, measured faster on the leaf and the semi-cylinder).
         mode_search_reuse: SLEPc's shift-invert at 0 uses the Hessian's factor (False: its own).
-        tangent_reuse: with the stability check off, the tangent predictor solves with the
-            factor of the last Newton iterate (one update from the converged state) instead of
-            factoring the converged state: one assembly and factorisation fewer per step; the
-            tangent is that much off (the semi-cylinder: the same steps, 90 assemblies against
-            98; the rolled strip of tests/test_continuation.py: tangents 0.2 % off, one step
-            more, 64 against 68). False: the converged state's own factor. With the check on,
-            the converged state's factor is there anyway (no change).
+        (With the stability check off, the tangent predictor solves with the factor of the
+            last Newton iterate, one update from the converged state, instead of factoring the
+            converged state: one assembly and factorisation fewer per step; docs/solver.md.)
         checkpoint_dir: where to write a checkpoint after every accepted state (and before
             every move that is not a regular step from it, see Decision); None: none.
         progress: print a line per state.
@@ -78,6 +72,4 @@ class ContinuationOptions:
     newton_max_update: float | None = None
     switch_offset: float = 0.25
     max_step_rel: float | None = None
-    newton_reuse: bool = False
     mode_search_reuse: bool = True
-    tangent_reuse: bool = True

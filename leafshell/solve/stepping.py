@@ -128,8 +128,7 @@ class StepContext:
         except NotConverged:
             self.problem.q.x.array[:] = q_start
             raise
-        if res.iterations > 0 and not self.solver.reuse and self.options.tangent_reuse:
-            # exact Newton factored at every iterate: the factor is the last one's
+        if res.iterations > 0:  # exact Newton factored at every iterate: the factor is the last one's
             self._solved = (self.problem.state_key(), self.hessian.factor_key)
         return res
 
@@ -158,8 +157,8 @@ class StepContext:
 
     def factor_for_tangent(self):
         """Have a factor for the tangent predictor at the current state: the Hessian's there
-        (no work after a stability check), or, with options.tangent_reuse, the one of the last
-        iterate of the Newton solve that ended here, if nothing changed since (one update,
+        (no work after a stability check), or the one of the last iterate of the Newton solve
+        that ended here, if nothing changed since (one update,
         within Newton's tolerance, away: a predictor, never an inertia). Collective."""
         if not self.hessian.factor_is_current and self.tangent_factor_valid():
             self.tangent_reuses += 1
