@@ -6,9 +6,10 @@ import pytest
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from leafshell.solve import stability
+from leafshell.solve import factorisation
 from leafshell.solve.direct import mumps_ksp
-from leafshell.solve.stability import FactorisationFailed, Hessian, factor_inertia
+from leafshell.solve.factorisation import FactorisationFailed, factor_inertia
+from leafshell.solve.stability import Hessian
 from leafshell.verify import cantilever
 
 
@@ -48,11 +49,11 @@ def test_a_workspace_failure_is_redone_with_a_doubled_margin(problem, monkeypatc
     b.set(1.0)
     x0, x = b.duplicate(), b.duplicate()
     h.solve(b, x0)
-    monkeypatch.setattr(stability, "WORKSPACE_ERRORS", (0,))
+    monkeypatch.setattr(factorisation, "WORKSPACE_ERRORS", (0,))
     h.A.stateIncrease()
     again = factor_inertia(h.ksp, h.A)
     F = _factor_matrix(h)
-    assert F.getMumpsIcntl(14) == 80 * 2 ** stability.WORKSPACE_RETRIES
+    assert F.getMumpsIcntl(14) == 80 * 2 ** factorisation.WORKSPACE_RETRIES
     assert PETSc.Options().getString("leafshell_hessian_mat_mumps_icntl_14") == "80"
     assert again == first
     h.solve(b, x)
@@ -84,17 +85,17 @@ def test_the_mode_search_redoes_a_short_shift_invert_factorisation(problem, monk
     h = Hessian(problem)
     h.assemble()
     plain = [v for v, _ in h._nearest(3, 1e-10, target=-1.0)]
-    monkeypatch.setattr(stability, "WORKSPACE_ERRORS", (0,))
+    monkeypatch.setattr(factorisation, "WORKSPACE_ERRORS", (0,))
     margins = []
-    factor_again = stability._factor_again
+    factor_again = factorisation._factor_again
 
     def counted(ksp, A, margin):
         margins.append(margin)
         return factor_again(ksp, A, margin)
 
-    monkeypatch.setattr(stability, "_factor_again", counted)
+    monkeypatch.setattr(factorisation, "_factor_again", counted)
     redone = [v for v, _ in h._nearest(3, 1e-10, target=-1.0)]
-    assert len(margins) == stability.WORKSPACE_RETRIES  # (SLEPc's factor starts at MUMPS's 20 %)
-    assert margins == [margins[0] * 2 ** k for k in range(stability.WORKSPACE_RETRIES)]
+    assert len(margins) == factorisation.WORKSPACE_RETRIES  # (SLEPc's factor starts at MUMPS's 20 %)
+    assert margins == [margins[0] * 2 ** k for k in range(factorisation.WORKSPACE_RETRIES)]
     assert len(plain) >= 3
     assert np.allclose(redone, plain, rtol=1e-8, atol=0.0)

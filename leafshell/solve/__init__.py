@@ -14,7 +14,8 @@ from leafshell.solve.load_loop import load_loop
 from leafshell.solve.newton import NewtonResult, NewtonSolver, NotConverged
 from leafshell.solve.observer import ContinuationObserver
 from leafshell.solve.path import StepRecord
-from leafshell.solve.stability import Hessian, Inertia, setup_factor
+from leafshell.solve.factorisation import Inertia, setup_factor
+from leafshell.solve.stability import Hessian
 
 __all__ = ["Continuation", "ContinuationError", "ContinuationOptions", "ContinuationObserver", "Path", "StepRecord",
            "NewtonResult", "NewtonSolver", "NotConverged", "Hessian", "Inertia", "setup_factor", "FactorClock",

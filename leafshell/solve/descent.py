@@ -66,6 +66,27 @@ def _shift_until_definite(hessian, sigma):
     return sigma, d
 
 
+def _line_search(problem, hessian, x, dx, energy, slope):
+    """Backtracking (Armijo) along dx from the current state (x: its PETSc vector): returns
+    (alpha, energy there) with the state moved by alpha dx, or (None, None) with the state
+    restored when 30 halvings found no sufficient decrease (collective)."""
+    q = problem.q
+    q0 = q.x.array.copy()
+    alpha = 1.0
+    for _ in range(30):
+        q.x.array[:] = q0
+        x.axpy(alpha, dx)
+        q.x.scatter_forward()
+        hessian.relax_multipliers()
+        e_new = problem.energy()
+        if np.isfinite(e_new) and e_new <= energy + 1e-4 * alpha * slope:
+            return alpha, e_new
+        alpha *= 0.5
+    q.x.array[:] = q0
+    q.x.scatter_forward()
+    return None, None
+
+
 def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=SHRINK, report=None) -> DescentResult:
     """Decrease the energy of ``problem`` from its current state (collective). ``hessian``: the
     problem's leafshell.solve.stability.Hessian (its shifted factorisation keeps one
@@ -95,23 +116,9 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=S
         _gradient(problem, b)
         b.scale(-1.0)
         hessian.solve_shifted(b, dx)
-        slope = -b.dot(dx)  # g . dx < 0
-        q0 = q.x.array.copy()
-        alpha, accepted = 1.0, False
-        for _ in range(30):
-            q.x.array[:] = q0
-            x.axpy(alpha, dx)
-            q.x.scatter_forward()
-            hessian.relax_multipliers()
-            e_new = problem.energy()
-            if np.isfinite(e_new) and e_new <= energy + 1e-4 * alpha * slope:
-                accepted = True
-                break
-            alpha *= 0.5
+        alpha, e_new = _line_search(problem, hessian, x, dx, energy, slope=-b.dot(dx))  # g . dx < 0
         d.destroy()
-        if not accepted:
-            q.x.array[:] = q0
-            q.x.scatter_forward()
+        if alpha is None:
             sigma *= 10.0
             continue
         energy = e_new
