@@ -110,7 +110,6 @@ def python_env() -> dict:
 
     env = mpi_env()
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [env.get("PYTHONPATH")])])
-    env.pop("LEAFSHELL_KILL_AT", None)
     return env
 
 

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from leafshell.solve.continuation import Continuation, ContinuationError, ContinuationOptions
+from leafshell.solve.continuation import Continuation, ContinuationError, ContinuationOptions, max_deflection
+from leafshell.solve.newton import NewtonSolver
 from leafshell.verify import roof
 
 STOP = 3.0
@@ -36,6 +37,34 @@ def test_passes_the_limit_points(arclength_path):
     # deflection grows monotonically along the path (snap-through in w, not in the load)
     w = np.array([r.max_deflection for r in path.records])
     assert np.all(np.diff(w) > 0)
+
+
+def test_limit_load_is_where_the_load_controlled_branch_ends(arclength_path):
+    """The located load maximum against an independent estimate on the same mesh: the largest
+    load at which Newton in the load alone, from the branch below, still finds an equilibrium
+    on that branch (bisected to 1e-7: past the maximum Newton fails or jumps onto the far
+    branch, with more than 1.5 times the deflection). Measured: [2.2451319, 2.2451321]
+    around the located 2.2451320 (2245 N)."""
+    _, path = arclength_path
+    lim = next(c for c in path.critical if c["kind"] == "limit (maximum)")
+    assert lim["located"]
+    prob = roof.problem()
+    solver = NewtonSolver(prob)
+    for load in (0.5, 1.0, 1.5, 2.0, 2.2):  # up the pre-snap branch
+        prob.load_factor.value = load
+        solver.solve()
+    lo, hi = 2.2, 2.3
+    q_lo, w_lo = prob.q.x.array.copy(), max_deflection(prob)
+    while hi - lo > 1e-7 * hi:
+        mid = 0.5 * (lo + hi)
+        prob.q.x.array[:] = q_lo
+        prob.load_factor.value = mid
+        on_branch = solver.solve(check=False).converged and max_deflection(prob) < 1.5 * w_lo
+        if on_branch:
+            lo, q_lo, w_lo = mid, prob.q.x.array.copy(), max_deflection(prob)
+        else:
+            hi = mid
+    assert lo * (1 - 1e-6) <= lim["parameter"] <= hi * (1 + 1e-6), (lo, lim["parameter"], hi)
 
 
 def test_stability_along_the_snap_through(arclength_path):

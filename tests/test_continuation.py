@@ -28,7 +28,10 @@ def test_instability_detected_bisected_and_switched(followed):
     crit = path.critical[0]
     lo, hi = crit["bracket"]
     assert (hi - lo) <= 1e-3 * hi  # bisected to the requested relative tolerance
-    assert 1e-4 < crit["parameter"] < 0.02
+    # against an independent estimate: the flat state's inertia, bisected to 1e-7
+    ref_lo, ref_hi = flat_branch_critical_strain(cfg, 0.0, 0.02, rtol=1e-7)
+    assert lo <= ref_lo and ref_hi <= hi  # the located bracket holds it ...
+    assert crit["parameter"] == pytest.approx(0.5 * (ref_lo + ref_hi), rel=0.5e-3)  # ... to its midpoint's accuracy
     switches = [r for r in path.records if r.kind == "switch"]
     assert switches and switches[0].stable
     accepted = [s for s in path.switches if s.accepted]
@@ -38,6 +41,25 @@ def test_instability_detected_bisected_and_switched(followed):
     last_stable_energy = [r.energy for r in path.records if r.kind == "bisect"][0]
     assert accepted[0].energy > 0 and switches[0].energy == pytest.approx(accepted[0].energy)
     assert last_stable_energy < accepted[0].energy
+
+
+def flat_branch_critical_strain(cfg, lo, hi, rtol):
+    """[lo, hi] of width <= rtol hi around the eps0 where the flat leaf first has a negative
+    Hessian direction: bisection on the inertia of plain Newton's flat states (stable at lo,
+    unstable at hi), no continuation involved."""
+    leaf = build_leaf(cfg)
+    solver = NewtonSolver(leaf.problem)
+    hessian = solver.hessian
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        leaf.eps0.value = mid
+        solver.solve()  # from the last flat state: plain Newton stays on the flat branch
+        if hessian.inertia().negative == 0:
+            lo = mid
+        else:
+            hi = mid
+    assert max_deflection(leaf.problem) < 1e-8 * cfg.W  # the states were flat
+    return lo, hi
 
 
 def test_every_reported_stable_state_has_no_negative_direction(followed):

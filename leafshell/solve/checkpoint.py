@@ -38,8 +38,15 @@ def _keep_previous(directory: Path):
 
 
 def save(directory, problem, meta: dict, extra: dict | None = None, state=None):
-    """Write ``state`` (default: problem.q), ``meta`` (JSON-serialisable) and ``extra`` dof
-    arrays (name -> full dof array) to ``directory`` (collective)."""
+    """Write a checkpoint to ``directory`` (collective), the one before kept as the previous.
+
+    Args:
+        directory: the folder (made if needed).
+        problem: the problem whose dof layout the arrays have.
+        meta: JSON-serialisable data (the driver's: parameter, step, path, ...).
+        extra: further dof arrays, {name: full local dof array}.
+        state: the state to save (default: problem.q's array).
+    """
     directory = Path(directory)
     info = dict(meta, ranks=problem.comm.size, num_dofs=problem.num_dofs)
     arrays = {"state": problem.q.x.array if state is None else state, **(extra or {})}
@@ -64,9 +71,18 @@ def _read(path: Path) -> dict:
 
 
 def select(directory):
-    """(file name, meta, note) of the checkpoint to resume from in ``directory``: the newest,
-    or the previous one if the newest cannot be read (``note`` then says why). Raises
-    UserError if there is none, or none can be read. Not collective (rank 0's job)."""
+    """The checkpoint to resume from in ``directory``: the newest, or the previous one if the
+    newest cannot be read. Not collective (rank 0's job).
+
+    Args:
+        directory: the folder.
+
+    Returns:
+        (file name, meta, note): ``note`` says why the newest was passed over ("" if not).
+
+    Raises:
+        UserError: if there is none, or none can be read.
+    """
     directory = Path(directory)
     problems = []
     for name in (CHECKPOINT, PREVIOUS):
@@ -86,12 +102,19 @@ def select(directory):
 
 
 def load(directory, problem) -> dict:
-    """Restore the checkpoint of ``directory`` (see :func:`select`) into ``problem``;
-    returns its meta, with meta['extra'] = {name: full dof array (ghosts updated)} for the
-    saved extra arrays and meta['file'], meta['note'] as from select (collective).
+    """Restore the checkpoint of ``directory`` (see :func:`select`) into ``problem`` (collective).
 
-    Raises UserError if there is none, or it was written with another number of ranks or
-    another discretisation.
+    Args:
+        directory: the folder.
+        problem: the problem; problem.q receives the saved state.
+
+    Returns:
+        The meta, with meta['extra'] = {name: full dof array (ghosts updated)} for the saved
+        extra arrays and meta['file'], meta['note'] as from select.
+
+    Raises:
+        UserError: if there is none, or it was written with another number of ranks or
+            another discretisation.
     """
     directory = Path(directory)
     comm = problem.comm
@@ -106,6 +129,8 @@ def load(directory, problem) -> dict:
 
 
 def exists(directory) -> bool:
-    """True if ``directory`` holds a checkpoint file (readable or not)."""
+    """Returns:
+        True if ``directory`` holds a checkpoint file (readable or not; select tells).
+    """
     d = Path(directory)
     return (d / CHECKPOINT).exists() or (d / PREVIOUS).exists()

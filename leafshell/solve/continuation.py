@@ -54,6 +54,9 @@ class Continuation:
         newton_options: PETSc options for the Newton solver (prefix leafshell_).
         name: the parameter's name in progress lines and messages.
 
+    Raises:
+        ValueError: for an unknown options.method.
+
     Call run(stop) for the Path. The caller must read each record's ``stable`` (and the
     path's ``critical`` points): a reported state is converged, but not always stable.
     """
@@ -87,10 +90,11 @@ class Continuation:
         self._last = None  # (parameter, state) of the last accepted state
 
     def destroy(self):
-        """Free the PETSc objects of the Newton solver and the Hessian (collective); the path's
-        records stay. Under MPI call it when done with the continuation (or use it as a context
-        manager): objects on a communicator of more than one rank wait in PETSc's garbage, and
-        with them the problem, its mesh and their MPI communicators."""
+        """Free the PETSc objects of the Newton solver, the Hessian and the stepper
+        (collective); the path's records stay. Under MPI call it when done with the
+        continuation (or use it as a context manager): objects on a communicator of more than
+        one rank wait in PETSc's garbage, and with them the problem, its mesh and their MPI
+        communicators."""
         from petsc4py import PETSc
 
         self.stepper.destroy()
@@ -107,9 +111,13 @@ class Continuation:
 
     # --------------------------------------------------------------- state
     def counts(self) -> dict:
-        """Work done so far: accepted states, Hessian assemblies and LDL^T factorisations (those
-        of the energy descents' shifted matrices apart) and Newton iterations. Every rank has
-        the same numbers."""
+        """Work done so far, the same numbers on every rank.
+
+        Returns:
+            {"accepted_states", "assemblies" (Hessian), "factorisations" (its LDL^T),
+            "shifted_factorisations" (the energy descents' shifted matrices),
+            "newton_iterations"}: counts since construction.
+        """
         h = self.hessian
         return {"accepted_states": len(self.path.records), "assemblies": h.assemblies,
                 "factorisations": h.factorisations, "shifted_factorisations": h.shifted_factorisations,
@@ -117,12 +125,26 @@ class Continuation:
 
     @property
     def value(self) -> float:
-        """The parameter's current value."""
+        """The parameter's current value (parameter units)."""
         return float(self.parameter.value)
 
     def record(self, kind, its, inertia, note="", extra=None) -> StepRecord:
-        """The record of the current (converged) state; raises DiscretisationError for a
-        non-finite energy or a negative elastic energy, which no reported state may have."""
+        """The record of the current (converged) state, numbered as the next one of the path.
+
+        Args:
+            kind: 'start', 'step', 'bisect' or 'switch'.
+            its: the Newton iterations that reached it.
+            inertia: its Hessian's Inertia (None: not checked; the record is then not stable).
+            note: a remark for the progress line and path.h5.
+            extra: measurements for record.extra.
+
+        Returns:
+            The StepRecord (energy in the problem's units, seconds since the run's start).
+
+        Raises:
+            DiscretisationError: for a non-finite energy or a negative elastic energy, which no
+                reported state may have.
+        """
         neg, zero = (inertia.negative, inertia.zero) if inertia is not None else (-1, -1)
         energy, elastic = self.problem.energy(), self.problem.elastic_energy()
         if not (np.isfinite(energy) and np.isfinite(elastic)):
@@ -217,12 +239,24 @@ class Continuation:
 
     # --------------------------------------------------------------- driver
     def run(self, stop, *, restart=False) -> Path:
-        """Follow the path to ``stop`` and return it (also self.path).
+        """Follow the path from the parameter's value to ``stop`` (collective).
 
-        With restart=True and a checkpoint in options.checkpoint_dir, resume after its last
-        accepted state, making first the move it holds (if any). Raises ContinuationError
-        when the step falls below the minimum or max_steps is reached (its .path holds the
-        states so far), DiscretisationError at a state that cannot be trusted."""
+        Args:
+            stop: the parameter's end value (parameter units, above its value).
+            restart: with a checkpoint in options.checkpoint_dir, resume after its last
+                accepted state, making first the move it holds (if any).
+
+        Returns:
+            The Path (also self.path). The caller must check each record's ``stable`` and the
+            path's ``critical`` points; ``self.stopped`` says the path ended at an instability
+            (options.stop_at_instability).
+
+        Raises:
+            ContinuationError: the step fell below the minimum or max_steps was reached (its
+                .path holds the states so far).
+            DiscretisationError: at a state that cannot be trusted.
+            NotConverged: the start state converged neither by Newton nor by energy descent.
+        """
         o, c = self.opts, self.context
         c.step = o.step
         resumed = restart and o.checkpoint_dir and checkpoint.exists(o.checkpoint_dir)

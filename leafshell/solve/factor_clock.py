@@ -33,7 +33,12 @@ def _event_perf(key: str) -> dict:
 
 
 class FactorClock:
-    """Seconds in factorisations since construction (see the module docstring)."""
+    """Seconds in factorisations since construction (see the module docstring).
+
+    Args:
+        comm: the communicator whose ranks' times are compared (collective construction:
+            it starts PETSc's logging the first time).
+    """
 
     def __init__(self, comm):
         start_logging()
@@ -47,18 +52,24 @@ class FactorClock:
         return {k: now[k] - self._start[k] for k in FACTOR_EVENTS}
 
     def seconds(self) -> float:
-        """Factorisation wall seconds since construction, the maximum over ranks (collective)."""
+        """Returns:
+            Factorisation wall seconds since construction, the maximum over ranks (collective).
+        """
         from mpi4py import MPI
 
         return float(self.comm.allreduce(sum(self._elapsed().values()), op=MPI.MAX))
 
     def by_event(self) -> dict:
-        """{PETSc event name: seconds since construction}, the maximum over ranks (collective)."""
+        """Returns:
+            {PETSc event name: seconds since construction}, the maximum over ranks (collective).
+        """
         from mpi4py import MPI
 
         return {k: float(self.comm.allreduce(v, op=MPI.MAX)) for k, v in self._elapsed().items()}
 
     def counts(self) -> dict:
-        """{PETSc event name: how many times it ran since construction} on this rank."""
+        """Returns:
+            {PETSc event name: how many times it ran since construction} on this rank.
+        """
         now = _event_perf("count")
         return {k: int(now[k] - self._start_counts[k]) for k in FACTOR_EVENTS}

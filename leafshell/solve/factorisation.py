@@ -17,7 +17,12 @@ from petsc4py import PETSc
 
 @dataclass
 class Inertia:
-    """Counts of negative, zero and positive pivots of the constrained Hessian."""
+    """Counts of negative, zero and positive pivots of the constrained Hessian (with
+    multipliers: of the energy's Hessian, the multipliers' own pivots taken off).
+
+    Attributes:
+        negative, zero, positive: the pivot counts, the same on every rank.
+    """
 
     negative: int
     zero: int
@@ -25,6 +30,9 @@ class Inertia:
 
     @property
     def stable(self) -> bool:
+        """Returns:
+            True when there is no negative and no zero direction.
+        """
         return self.negative == 0 and self.zero == 0
 
 
@@ -50,7 +58,20 @@ def factor_inertia(ksp, A, multipliers: int = 0) -> Inertia:
     factorisation. multipliers: the number of Lagrange-multiplier dofs of a saddle point whose
     multiplier block is negative definite; they are taken off the negative count, which is then
     the inertia of the reduced energy's Hessian (Haynsworth); fewer negative pivots than that
-    raise FactorisationFailed (the block cannot have been negative definite)."""
+    raise FactorisationFailed (the block cannot have been negative definite).
+
+    Args:
+        ksp: a MUMPS Cholesky KSP (leafshell.solve.direct.mumps_ksp).
+        A: the symmetric PETSc matrix.
+        multipliers: the saddle point's multiplier dofs (0: none).
+
+    Returns:
+        The Inertia.
+
+    Raises:
+        FactorisationFailed: MUMPS failed other than by a workspace shortage, or still
+            failed after WORKSPACE_RETRIES, or fewer negative pivots than multipliers.
+    """
     F = _succeeded(ksp, A, setup_factor(ksp, A))
     neg, zero, pos = (int(v) for v in F.getInertia())
     if neg < multipliers:
@@ -80,7 +101,16 @@ def _succeeded(ksp, A, F):
 
 
 def setup_factor(ksp, A):
-    """Set up the KSP's factorisation of A; returns the factor matrix (check its INFOG(1))."""
+    """Set up (analyse and factor) the KSP's MUMPS factorisation of A, with exact inertia
+    in parallel (ICNTL(13) = 1) and null-pivot detection (ICNTL(24) = 1); collective.
+
+    Args:
+        ksp: a MUMPS KSP (LU or Cholesky).
+        A: the PETSc matrix.
+
+    Returns:
+        The factor matrix: the caller must check its INFOG(1) (factor_inertia does).
+    """
     ksp.setOperators(A)
     pc = ksp.getPC()
     pc.setFactorSetUpSolverType()

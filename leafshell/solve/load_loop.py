@@ -9,12 +9,25 @@ from leafshell.solve.newton import NewtonSolver, NotConverged
 
 
 def load_loop(problem, targets, *, solver=None, on_step=None, max_cutbacks=6):
-    """Drive problem.load_factor through the increasing values ``targets``.
+    """Drive problem.load_factor through the increasing values ``targets`` (no stability check:
+    a converged state need not be stable).
 
     Each target is reached by Newton from the last converged state; a failed solve restores
-    that state and halves the increment (at most ``max_cutbacks`` times per target, then
-    NotConverged propagates). on_step(lam, result) is called at every converged state,
-    including intermediate ones. Returns the total number of Newton iterations.
+    that state and halves the increment.
+
+    Args:
+        problem: the ShellProblem (its load_factor a dolfinx Constant).
+        targets: increasing load factors to reach.
+        solver: the NewtonSolver (default: a new one).
+        on_step: called as on_step(lam, result) at every converged state, intermediate ones
+            included.
+        max_cutbacks: halvings allowed per target.
+
+    Returns:
+        The total number of Newton iterations.
+
+    Raises:
+        NotConverged: a target needed more than max_cutbacks halvings.
     """
     solver = solver or NewtonSolver(problem)
     lam = float(problem.load_factor.value)

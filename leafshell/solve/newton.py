@@ -63,7 +63,11 @@ def _weak(method):
 
 
 class NotConverged(RuntimeError):
-    """A Newton solve that did not converge; .result holds the details."""
+    """A Newton solve that did not converge.
+
+    Args:
+        result: its NewtonResult (as ``.result``: reason, iterations, residual).
+    """
 
     def __init__(self, result):
         super().__init__(f"Newton did not converge: {result.reason_name} after {result.iterations} iterations "
@@ -73,7 +77,16 @@ class NotConverged(RuntimeError):
 
 @dataclass
 class NewtonResult:
-    """Outcome of one solve. The caller must check ``converged`` (or use solve(check=True))."""
+    """Outcome of one solve. The caller must check ``converged`` (or use solve(check=True)).
+
+    Attributes:
+        converged: SNES converged (reason > 0).
+        reason, reason_name: PETSc's SNES converged reason and its name ("DIVERGED_STALLED"
+            for the stall test).
+        iterations: Newton iterations of this solve.
+        residual: the final residual's 2-norm (force units).
+        linear_solves: linear (Krylov) iterations, one per Newton iteration here.
+    """
 
     converged: bool
     reason: int
@@ -97,17 +110,24 @@ class _FactorPC:
 
 
 class NewtonSolver:
-    """SNES Newton on ``problem`` (a ShellProblem), solving with ``hessian`` (a
-    leafshell.solve.stability.Hessian of the same problem; a private one if None).
+    """SNES Newton on a ShellProblem, every iteration a new LDL^T factorisation of its Hessian.
 
-    options: overrides of DEFAULTS (PETSc names without the prefix); command-line options
-    under ``prefix`` win over both. Every iteration is a new LDL^T factorisation.
+    Args:
+        problem: the ShellProblem; its state problem.q is the unknown.
+        hessian: a leafshell.solve.stability.Hessian of the same problem (a private one if
+            None): its factor solves every Newton iteration.
+        prefix: PETSc options prefix; command-line options under it win over ``options``.
+        options: overrides of DEFAULTS (PETSc names without the prefix).
+        max_update: if given, every Newton update is scaled down so that its largest entry is
+            at most max_update (units of the unknowns: mm for displacements): a step-length
+            limit that keeps Newton from leaping across the energy landscape from a poor
+            predictor; near the solution updates are small and untouched, so convergence
+            stays quadratic.
+        stall: if given (an int >= 1), see below.
 
-    max_update: if given, every Newton update is scaled down so that its largest entry is at
-    most max_update (in the units of the unknowns: mm for displacements): a step-length limit
-    that keeps Newton from leaping across the energy landscape from a poor predictor, where
-    the linearisation means nothing; near the solution updates are small and untouched, so
-    convergence stays quadratic.
+    Raises:
+        ValueError: for a stall or max_update that is not positive, or a line search that
+            sees the objective on a problem with multipliers.
 
     Convergence as PETSc's default test (|R| < atol; |R| <= rtol |R_0|; |dx| < stol |x|;
     divergence tolerance) with atol = ATOL_REL times the problem's force scale unless
@@ -223,10 +243,21 @@ class NewtonSolver:
 
     # ------------------------------------------------------------------------
     def solve(self, *, check: bool = True, divergence_test: bool = True) -> NewtonResult:
-        """Solve from the current state problem.q. Dirichlet values are imposed on the initial
-        guess. divergence_test=False switches SNES's divergence tolerance off for this solve.
-        Raises NotConverged when check and SNES did not converge (the state is then whatever
-        the last iterate was: the caller must restore it if needed)."""
+        """Solve from the current state problem.q (Dirichlet values imposed on it first); collective.
+
+        Args:
+            check: raise NotConverged if SNES did not converge.
+            divergence_test: False switches the divergence tolerance and the stall test off
+                for this solve (e.g. a polish from a descent's tiny residual).
+
+        Returns:
+            The NewtonResult; problem.q holds the last iterate. With check=False the caller
+            must check ``converged``.
+
+        Raises:
+            NotConverged: when check and SNES did not converge (the state is then the last
+                iterate: the caller must restore it if needed).
+        """
         q = self.problem.q
         apply_dirichlet(q.x.array, self.problem.bcs)
         q.x.scatter_forward()
@@ -259,5 +290,6 @@ class NewtonSolver:
         return res
 
     def destroy(self):
+        """Free the SNES and its vectors (collective); the Hessian is the caller's."""
         for obj in (self.snes, self.b, self.x):
             obj.destroy()

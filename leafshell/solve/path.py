@@ -9,7 +9,12 @@ import numpy as np
 
 
 class ContinuationError(RuntimeError):
-    """The path could not go on (minimum step reached); .path holds the records so far."""
+    """The path could not go on (minimum step or max_steps reached).
+
+    Args:
+        message: what happened, where.
+        path: the Path so far (as ``.path``): its records are converged states.
+    """
 
     def __init__(self, message, path):
         super().__init__(message)
@@ -23,8 +28,20 @@ class DiscretisationError(ContinuationError):
 
 @dataclass
 class StepRecord:
-    """One reported state. kind: 'start', 'step', 'bisect', 'switch'. stable is True only when
-    the state is converged and has no negative (or zero) Hessian direction."""
+    """One reported state (a converged equilibrium).
+
+    Attributes:
+        step: its index in the path; kind: 'start', 'step', 'bisect' (the last stable state
+            before an instability) or 'switch' (the first of a new branch).
+        parameter: the parameter's value; newton_its: the Newton (and descent) iterations
+            that reached it.
+        negative, zero: the Hessian's negative and zero directions (-1: not checked).
+        energy: the total energy (the problem's units); max_deflection: max |u_z| (length).
+        stable: True only when checked and without negative or zero direction: the caller
+            must read it, a reported state need not be stable.
+        seconds: wall time since the run's start; note: remarks (e.g. "UNSTABLE: ...");
+        extra: measurements and the work spent since the previous state ("work").
+    """
 
     step: int
     kind: str
@@ -57,19 +74,34 @@ class Decision:
 
 @dataclass
 class Path:
-    """The followed path: records (accepted states), critical parameters and switch attempts."""
+    """The followed path.
+
+    Attributes:
+        records: the reported states (StepRecord), in order.
+        critical: the critical points found: {"parameter", "bracket" [lo, hi], "kind"
+            ('bifurcation', 'limit (maximum)', 'limit (minimum)'), ...}; a bifurcation's
+            "bisected" says whether the bracket reached bisect_rtol.
+        switches: every branch-switch attempt (leafshell.solve.branch_switch.SwitchAttempt).
+    """
 
     records: list = field(default_factory=list)
     critical: list = field(default_factory=list)
     switches: list = field(default_factory=list)
 
-    def as_dict(self):
+    def as_dict(self) -> dict:
+        """Returns:
+            The path as JSON-serialisable data (records, critical, switches; see from_dict).
+        """
         return {"records": [asdict(r) for r in self.records], "critical": self.critical,
                 "switches": [asdict(s) for s in self.switches]}
 
     def work_by_kind(self) -> dict:
-        """{record kind: {"states", "assemblies", "factorisations", ...}} summed over the records
-        (the work spent reaching each), steps reached by an energy descent as kind "descent"."""
+        """The work spent reaching the records, by kind of record.
+
+        Returns:
+            {record kind: {"states", "assemblies", "factorisations", ...}} summed over the
+            records, steps reached by an energy descent as kind "descent".
+        """
         out = {}
         for r in self.records:
             kind = "descent" if r.kind == "step" and "energy descent" in r.note else r.kind
@@ -80,7 +112,15 @@ class Path:
         return out
 
     @staticmethod
-    def from_dict(d):
+    def from_dict(d) -> Path:
+        """The Path of ``d``, data from as_dict.
+
+        Args:
+            d: {"records", "critical", "switches"} as as_dict gives them.
+
+        Returns:
+            The Path.
+        """
         from leafshell.solve.branch_switch import SwitchAttempt
 
         return Path([StepRecord(**r) for r in d["records"]], list(d["critical"]),

@@ -28,10 +28,14 @@ __all__ = ["Hessian", "Inertia", "FactorisationFailed", "factor_inertia", "setup
 
 
 class Hessian:
-    """The Hessian of ``problem`` and its LDL^T factor; ``prefix`` takes PETSc options for the
-    factorisation (e.g. ``-leafshell_hessian_mat_mumps_icntl_7 7``).
+    """The Hessian of a problem and its LDL^T factor, each tied to the state it is of.
 
-    reuse_for_modes: the mode search at shift 0 solves with this factor instead of its own.
+    Args:
+        problem: the ShellProblem.
+        prefix: PETSc options prefix of the factorisation (e.g.
+            ``-leafshell_hessian_mat_mumps_icntl_7 7``).
+        reuse_for_modes: the mode search at shift 0 solves with this factor instead of its own.
+
     Counters: ``assemblies`` (matrix assemblies), ``factorisations`` (numeric LDL^T of the
     Hessian), ``shifted_factorisations`` (of H + sigma D, energy descent)."""
 
@@ -59,23 +63,36 @@ class Hessian:
 
     @property
     def has_factor(self) -> bool:
-        """Whether a factorisation (of some state) exists to solve with."""
+        """Returns:
+            Whether a factorisation (of some state) exists to solve with.
+        """
         return self._factored is not None
 
     @property
     def factor_is_current(self) -> bool:
-        """Whether the factor is of the problem's current state (collective)."""
+        """Returns:
+            Whether the factor is of the problem's current state (collective).
+        """
         return self._is_current(self._factored)
 
     @property
     def factor_key(self):
-        """Which state the factor is of (this rank's state key; None before any factorisation):
-        keep it to ask factor_is_of later."""
+        """Returns:
+            Which state the factor is of (this rank's state key; None before any
+            factorisation): keep it to ask factor_is_of later.
+        """
         return self._factored
 
     def factor_is_of(self, factor_key, state_key) -> bool:
-        """Whether the factor is still the one whose factor_key was read, and the problem still
-        at the state whose key is ``state_key`` (collective)."""
+        """Whether the factor and the state are unchanged since they were read (collective).
+
+        Args:
+            factor_key: factor_key as read then.
+            state_key: problem.state_key() as read then.
+
+        Returns:
+            True on every rank when both are unchanged.
+        """
         same = factor_key is not None and self._factored == factor_key and state_key == self.problem.state_key()
         return bool(self.comm.allreduce(same, op=MPI.LAND))
 
@@ -86,8 +103,11 @@ class Hessian:
 
     # ------------------------------------------------------------------ matrix and factor
     def assemble(self):
-        """The Hessian at the current state (assembled unless it already is); returns the
-        PETSc matrix (symmetric). Collective."""
+        """The Hessian at the current state, assembled unless it already is (collective).
+
+        Returns:
+            The PETSc matrix (symmetric; Dirichlet rows and columns on the diagonal ``diag``).
+        """
         if self._is_current(self._assembled):
             return self.A
         if self.diag is None:
@@ -106,8 +126,14 @@ class Hessian:
         self.assemblies += 1
 
     def factor(self) -> Inertia:
-        """Factor the Hessian at the current state (unless the factor already is of it) and
-        return its inertia (the same numbers on every rank). Collective."""
+        """Factor the Hessian at the current state, unless the factor already is of it (collective).
+
+        Returns:
+            Its Inertia, the same numbers on every rank.
+
+        Raises:
+            FactorisationFailed: MUMPS failed (never an inertia of a failed factorisation).
+        """
         if self._is_current(self._factored):
             return self._inertia
         self.assemble()
@@ -118,21 +144,40 @@ class Hessian:
         return self._inertia
 
     def inertia(self) -> Inertia:
-        """Inertia of the Hessian at the current state (collective)."""
+        """Returns:
+            The Inertia of the Hessian at the current state (factored if needed; collective).
+            ``stable`` is its verdict.
+        """
         return self.factor()
 
     def solve(self, b, x):
-        """x = H^-1 b with the current factor, whatever state it is of (the caller decides
-        whether that is good enough: Newton uses it as a preconditioner)."""
+        """x = H^-1 b with the current factor, whatever state it is of: the caller decides
+        whether that is good enough (factor_is_current).
+
+        Args:
+            b: right-hand side (PETSc Vec of the Hessian's layout).
+            x: the solution (PETSc Vec, overwritten).
+
+        Raises:
+            RuntimeError: before any factorisation.
+        """
         if self._factored is None:
             raise RuntimeError("Hessian.solve before any factorisation")
         self.ksp.solve(b, x)
 
     def shifted_inertia(self, sigma: float, d) -> Inertia:
         """Factor H + sigma diag(d) (H at the current state) in a second factorisation that keeps
-        its symbolic analysis across calls; returns its inertia. Solve with solve_shifted.
-        With multipliers the shift is zero on them (d masked): the inertia and the solve are
-        then those of the energy's Hessian S + sigma diag(d) (leafshell.solve.saddle)."""
+        its symbolic analysis across calls; solve with it by solve_shifted. With multipliers the
+        shift is zero on them (d masked): the inertia and the solve are then those of the
+        energy's Hessian S + sigma diag(d) (leafshell.solve.saddle).
+
+        Args:
+            sigma: the shift (dimensionless, relative to d).
+            d: the shift's diagonal (PETSc Vec, e.g. |diag H|).
+
+        Returns:
+            The shifted matrix's Inertia.
+        """
         A = self.assemble()
         if self.multipliers:
             d = d.copy()
@@ -152,7 +197,9 @@ class Hessian:
         return factor_inertia(self._shift_ksp, self._shifted, self.multipliers)
 
     def multiplier_mask(self):
-        """(multipliers only) 1 on the displacement dofs, 0 on the multipliers (PETSc Vec)."""
+        """Returns:
+            (multipliers only) a PETSc Vec, 1 on the displacement dofs and 0 on the multipliers.
+        """
         from leafshell.solve import saddle
 
         if self._mask is None:
@@ -172,6 +219,11 @@ class Hessian:
         self._relax()
 
     def solve_shifted(self, b, x):
+        """x = (H + sigma D)^-1 b with the last shifted_inertia factor.
+
+        Args:
+            b: right-hand side (PETSc Vec); x: the solution (PETSc Vec, overwritten).
+        """
         self._shift_ksp.solve(b, x)
 
     # ------------------------------------------------------------------ modes
@@ -183,10 +235,19 @@ class Hessian:
         still none of them is found, a search shifted below the spectrum adds the n_negative
         most negative ones); sorted ascending. Vectors are dof arrays (owned + ghost entries) normalised to
         max |v| = 1 with a positive largest entry, zero on Dirichlet dofs. The caller must
-        check how many negative pairs came back. assemble=False: the caller has just factored
-        this state. With multipliers the pairs are the energy's (the pencil (H, diag(mask)),
-        leafshell.solve.saddle): eigenvalues of the Schur complement, vectors that carry the
-        multipliers' response."""
+        check how many negative pairs came back. With multipliers the pairs are the energy's (the
+        pencil (H, diag(mask)), leafshell.solve.saddle): eigenvalues of the Schur complement,
+        vectors that carry the multipliers' response. Collective.
+
+        Args:
+            n: eigenpairs nearest zero wanted.
+            assemble: False when the caller has just factored this state.
+            tol: SLEPc's relative tolerance.
+            n_negative: the state's negative directions, to be included if given.
+
+        Returns:
+            [(eigenvalue, full dof array)] sorted ascending (eigenvalues in the Hessian's units).
+        """
         if assemble:
             self.factor()
         want = n_negative or 0
@@ -270,6 +331,7 @@ class Hessian:
         return modes
 
     def destroy(self):
+        """Free the matrices, factorisations and vectors (collective)."""
         for obj in (self.ksp, self.A, self._shifted, self._shift_ksp, self._mask, self._mask_matrix, self._relax):
             if obj is not None:
                 obj.destroy()
