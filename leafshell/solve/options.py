@@ -40,12 +40,14 @@ class ContinuationOptions:
         newton_max_update: limit on the largest entry of each Newton update (units of the
             unknowns; None: off; see NewtonSolver).
         mode_search_reuse: SLEPc's shift-invert at 0 uses the Hessian's factor (False: its own).
-        (With the stability check off, the tangent predictor solves with the factor of the
-            last Newton iterate, one update from the converged state, instead of factoring the
-            converged state: one assembly and factorisation fewer per step; docs/solver.md.)
         checkpoint_dir: where to write a checkpoint after every accepted state (and before
             every move that is not a regular step from it, see Decision); None: none.
-        progress: print a line per state.
+        progress: print a line per state and the progress notes (rank 0).
+
+    Where each option was measured to pay: docs/solver.md, "The options kept". With the
+    stability check off, the tangent predictor solves with the factor of the last Newton
+    iterate, one update from the converged state, instead of factoring the converged state:
+    one assembly and factorisation fewer per step.
     """
 
     step: float = 0.01

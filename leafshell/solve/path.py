@@ -60,7 +60,7 @@ class StepRecord:
 @dataclass
 class Decision:
     """A move the driver makes next that is not a regular step from the last accepted state:
-    the method ``_<action>(**args, **arrays)`` (arrays: full dof arrays it starts from), at
+    the stepper's method ``<action>(**args, **arrays)`` (arrays: full dof arrays it starts from), at
     ``parameter`` from ``state`` if given (e.g. the branch switch past a located critical
     point). It goes into the checkpoint before it is taken, so a restart makes the same move
     from the same states instead of stepping afresh."""
