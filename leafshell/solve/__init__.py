@@ -2,7 +2,8 @@
 
 :class:`NewtonSolver` solves one state (check ``NewtonResult.converged``; :class:`NotConverged`
 is raised where asked); :class:`Continuation` follows a parameter (a dolfinx Constant) and
-returns a :class:`Path` of :class:`StepRecord` with each state's stability; :class:`Hessian`
+returns a :class:`Path` of :class:`StepRecord` with each state's stability, telling its
+observers (:class:`ContinuationObserver`) of every state, checkpoint and decision; :class:`Hessian`
 assembles and factors (MUMPS LDL^T) the energy's Hessian and gives its inertia;
 :func:`load_loop` is a plain load stepping without stability checks.
 """
