@@ -31,6 +31,6 @@ def continuation_options(config: LeafConfig, **overrides) -> ContinuationOptions
                    newton_max_it=config.newton_max_it, newton_divergence=config.newton_divergence or None,
                    newton_stall=config.newton_stall or None,
                    descent_step=config.descent_step or None, max_step_rel=config.max_step_rel or None,
-                   newton_reuse=config.newton_reuse, mode_search_reuse=config.mode_search_reuse)
+                   mode_search_reuse=config.mode_search_reuse)
     options.update(overrides)
     return ContinuationOptions(**options)

@@ -199,7 +199,7 @@ def _mode(run_dir: Path, cfg) -> str:
     return "restart" if same and checkpoint.exists(run_dir) else "overwrite"
 
 
-def run_point(cfg, run_dir: Path, *, comm=None, progress=False) -> tuple[str, dict]:
+def run_point(cfg, run_dir: Path, *, comm=None, progress=False, observers=()) -> tuple[str, dict]:
     """Make ``run_dir`` hold a finished run of ``cfg``. Collective on ``comm``.
 
     A finished run is read; a checkpoint of the same configuration is resumed (a failed
@@ -211,6 +211,7 @@ def run_point(cfg, run_dir: Path, *, comm=None, progress=False) -> tuple[str, di
         run_dir: the run folder.
         comm: the run's communicator (None: COMM_WORLD).
         progress: print the run's progress.
+        observers: ContinuationObservers of the run (see run_leaf).
 
     Returns:
         ('skipped', summary) if the run was finished before, else ('ok', summary).
@@ -225,15 +226,16 @@ def run_point(cfg, run_dir: Path, *, comm=None, progress=False) -> tuple[str, di
         return "skipped", json.loads((run_dir / "summary.json").read_text())
     try:
         summary = run_leaf(cfg, run_dir, comm=comm, progress=progress, restart=mode == "restart",
-                           overwrite=mode == "overwrite")
+                           overwrite=mode == "overwrite", observers=observers)
     except UserError:
         if mode != "restart":
             raise
-        summary = run_leaf(cfg, run_dir, comm=comm, progress=progress, overwrite=True)  # e.g. a damaged checkpoint
+        summary = run_leaf(cfg, run_dir, comm=comm, progress=progress, overwrite=True,  # e.g. a damaged checkpoint
+                           observers=observers)
     return "ok", summary
 
 
-def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
+def run_sweep(sweep: Sweep, *, comm=None, progress=True, observers=()) -> list[dict]:
     """Run every grid point not finished yet, gather the table (sweep.csv) and the picture.
 
     Collective on ``comm``, which must span PETSc's world: it is split into groups of
@@ -245,6 +247,7 @@ def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
         comm: the world communicator (None: COMM_WORLD).
         progress: print the sweep's first and last lines (rank 0); rank 0 of each group prints
             one line per run it ends either way.
+        observers: ContinuationObservers given to every run (see run_leaf).
 
     Returns:
         One row per grid point on every rank, with 'status' ('ok', 'skipped', 'failed') and
@@ -272,7 +275,7 @@ def run_sweep(sweep: Sweep, *, comm=None, progress=True) -> list[dict]:
         if i % n_groups != group:
             continue
         try:
-            status[i], _ = run_point(cfg, run_dir, comm=sub)
+            status[i], _ = run_point(cfg, run_dir, comm=sub, observers=observers)
             if sub.rank == 0:
                 (run_dir / "error.json").unlink(missing_ok=True)
         except Exception as exc:  # one bad point must not end the others

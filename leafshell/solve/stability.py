@@ -16,34 +16,26 @@ A state is stable when it has no negative and no zero direction.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc
 
 from leafshell.runtime.compat import assemble_matrix, dolfinx, petsc_matrix
 from leafshell.solve.direct import FACTOR_DEFAULTS, mumps_ksp
+from leafshell.solve.factorisation import FactorisationFailed, Inertia, checked_factor, factor_inertia, setup_factor
 
-
-@dataclass
-class Inertia:
-    """Counts of negative, zero and positive pivots of the constrained Hessian."""
-
-    negative: int
-    zero: int
-    positive: int
-
-    @property
-    def stable(self) -> bool:
-        return self.negative == 0 and self.zero == 0
+__all__ = ["Hessian", "Inertia", "FactorisationFailed", "factor_inertia", "setup_factor"]
 
 
 class Hessian:
-    """The Hessian of ``problem`` and its LDL^T factor; ``prefix`` takes PETSc options for the
-    factorisation (e.g. ``-leafshell_hessian_mat_mumps_icntl_7 7``).
+    """The Hessian of a problem and its LDL^T factor, each tied to the state it is of.
 
-    reuse_for_modes: the mode search at shift 0 solves with this factor instead of its own.
+    Args:
+        problem: the ShellProblem.
+        prefix: PETSc options prefix of the factorisation (e.g.
+            ``-leafshell_hessian_mat_mumps_icntl_7 7``).
+        reuse_for_modes: the mode search at shift 0 solves with this factor instead of its own.
+
     Counters: ``assemblies`` (matrix assemblies), ``factorisations`` (numeric LDL^T of the
     Hessian), ``shifted_factorisations`` (of H + sigma D, energy descent)."""
 
@@ -71,23 +63,36 @@ class Hessian:
 
     @property
     def has_factor(self) -> bool:
-        """Whether a factorisation (of some state) exists to solve with."""
+        """Returns:
+            Whether a factorisation (of some state) exists to solve with.
+        """
         return self._factored is not None
 
     @property
     def factor_is_current(self) -> bool:
-        """Whether the factor is of the problem's current state (collective)."""
+        """Returns:
+            Whether the factor is of the problem's current state (collective).
+        """
         return self._is_current(self._factored)
 
     @property
     def factor_key(self):
-        """Which state the factor is of (this rank's state key; None before any factorisation):
-        keep it to ask factor_is_of later."""
+        """Returns:
+            Which state the factor is of (this rank's state key; None before any
+            factorisation): keep it to ask factor_is_of later.
+        """
         return self._factored
 
     def factor_is_of(self, factor_key, state_key) -> bool:
-        """Whether the factor is still the one whose factor_key was read, and the problem still
-        at the state whose key is ``state_key`` (collective)."""
+        """Whether the factor and the state are unchanged since they were read (collective).
+
+        Args:
+            factor_key: factor_key as read then.
+            state_key: problem.state_key() as read then.
+
+        Returns:
+            True on every rank when both are unchanged.
+        """
         same = factor_key is not None and self._factored == factor_key and state_key == self.problem.state_key()
         return bool(self.comm.allreduce(same, op=MPI.LAND))
 
@@ -98,8 +103,11 @@ class Hessian:
 
     # ------------------------------------------------------------------ matrix and factor
     def assemble(self):
-        """The Hessian at the current state (assembled unless it already is); returns the
-        PETSc matrix (symmetric). Collective."""
+        """The Hessian at the current state, assembled unless it already is (collective).
+
+        Returns:
+            The PETSc matrix (symmetric; Dirichlet rows and columns on the diagonal ``diag``).
+        """
         if self._is_current(self._assembled):
             return self.A
         if self.diag is None:
@@ -118,8 +126,14 @@ class Hessian:
         self.assemblies += 1
 
     def factor(self) -> Inertia:
-        """Factor the Hessian at the current state (unless the factor already is of it) and
-        return its inertia (the same numbers on every rank). Collective."""
+        """Factor the Hessian at the current state, unless the factor already is of it (collective).
+
+        Returns:
+            Its Inertia, the same numbers on every rank.
+
+        Raises:
+            FactorisationFailed: MUMPS failed (never an inertia of a failed factorisation).
+        """
         if self._is_current(self._factored):
             return self._inertia
         self.assemble()
@@ -130,21 +144,40 @@ class Hessian:
         return self._inertia
 
     def inertia(self) -> Inertia:
-        """Inertia of the Hessian at the current state (collective)."""
+        """Returns:
+            The Inertia of the Hessian at the current state (factored if needed; collective).
+            ``stable`` is its verdict.
+        """
         return self.factor()
 
     def solve(self, b, x):
-        """x = H^-1 b with the current factor, whatever state it is of (the caller decides
-        whether that is good enough: Newton uses it as a preconditioner)."""
+        """x = H^-1 b with the current factor, whatever state it is of: the caller decides
+        whether that is good enough (factor_is_current).
+
+        Args:
+            b: right-hand side (PETSc Vec of the Hessian's layout).
+            x: the solution (PETSc Vec, overwritten).
+
+        Raises:
+            RuntimeError: before any factorisation.
+        """
         if self._factored is None:
             raise RuntimeError("Hessian.solve before any factorisation")
         self.ksp.solve(b, x)
 
     def shifted_inertia(self, sigma: float, d) -> Inertia:
         """Factor H + sigma diag(d) (H at the current state) in a second factorisation that keeps
-        its symbolic analysis across calls; returns its inertia. Solve with solve_shifted.
-        With multipliers the shift is zero on them (d masked): the inertia and the solve are
-        then those of the energy's Hessian S + sigma diag(d) (leafshell.solve.saddle)."""
+        its symbolic analysis across calls; solve with it by solve_shifted. With multipliers the
+        shift is zero on them (d masked): the inertia and the solve are then those of the
+        energy's Hessian S + sigma diag(d) (leafshell.solve.saddle).
+
+        Args:
+            sigma: the shift (dimensionless, relative to d).
+            d: the shift's diagonal (PETSc Vec, e.g. |diag H|).
+
+        Returns:
+            The shifted matrix's Inertia.
+        """
         A = self.assemble()
         if self.multipliers:
             d = d.copy()
@@ -164,7 +197,9 @@ class Hessian:
         return factor_inertia(self._shift_ksp, self._shifted, self.multipliers)
 
     def multiplier_mask(self):
-        """(multipliers only) 1 on the displacement dofs, 0 on the multipliers (PETSc Vec)."""
+        """Returns:
+            (multipliers only) a PETSc Vec, 1 on the displacement dofs and 0 on the multipliers.
+        """
         from leafshell.solve import saddle
 
         if self._mask is None:
@@ -184,6 +219,11 @@ class Hessian:
         self._relax()
 
     def solve_shifted(self, b, x):
+        """x = (H + sigma D)^-1 b with the last shifted_inertia factor.
+
+        Args:
+            b: right-hand side (PETSc Vec); x: the solution (PETSc Vec, overwritten).
+        """
         self._shift_ksp.solve(b, x)
 
     # ------------------------------------------------------------------ modes
@@ -195,10 +235,19 @@ class Hessian:
         still none of them is found, a search shifted below the spectrum adds the n_negative
         most negative ones); sorted ascending. Vectors are dof arrays (owned + ghost entries) normalised to
         max |v| = 1 with a positive largest entry, zero on Dirichlet dofs. The caller must
-        check how many negative pairs came back. assemble=False: the caller has just factored
-        this state. With multipliers the pairs are the energy's (the pencil (H, diag(mask)),
-        leafshell.solve.saddle): eigenvalues of the Schur complement, vectors that carry the
-        multipliers' response."""
+        check how many negative pairs came back. With multipliers the pairs are the energy's (the
+        pencil (H, diag(mask)), leafshell.solve.saddle): eigenvalues of the Schur complement,
+        vectors that carry the multipliers' response. Collective.
+
+        Args:
+            n: eigenpairs nearest zero wanted.
+            assemble: False when the caller has just factored this state.
+            tol: SLEPc's relative tolerance.
+            n_negative: the state's negative directions, to be included if given.
+
+        Returns:
+            [(eigenvalue, full dof array)] sorted ascending (eigenvalues in the Hessian's units).
+        """
         if assemble:
             self.factor()
         want = n_negative or 0
@@ -266,7 +315,7 @@ class Hessian:
         try:
             eps.setUp()  # factors H - target I
             if not shared:
-                _checked_factor(st.getKSP())
+                checked_factor(st.getKSP())
             eps.solve()
             for i in range(eps.getConverged()):  # (a pencil's vectors are purified with the ST's solver)
                 val = eps.getEigenpair(i, vr)
@@ -282,94 +331,10 @@ class Hessian:
         return modes
 
     def destroy(self):
+        """Free the matrices, factorisations and vectors (collective)."""
         for obj in (self.ksp, self.A, self._shifted, self._shift_ksp, self._mask, self._mask_matrix, self._relax):
             if obj is not None:
                 obj.destroy()
-
-
-# MUMPS INFOG(1) errors that a larger workspace margin (ICNTL(14), in %) cures: in parallel,
-# MUMPS's dynamic scheduling and delayed pivots can need more than the analysis estimated,
-# and that varies from one launch to the next
-WORKSPACE_ERRORS = (-8, -9, -11, -12, -14, -15, -17, -20)
-WORKSPACE_RETRIES = 4  # the margin doubles each time
-
-
-class FactorisationFailed(RuntimeError):
-    """MUMPS could not factor the matrix (its INFOG(1) error code in the message)."""
-
-
-def factor_inertia(ksp, A, multipliers: int = 0) -> Inertia:
-    """Factor A with the KSP's MUMPS Cholesky (LDL^T) PC and return its inertia (collective).
-    A second call with the same matrix object and nonzero pattern reuses the analysis. The
-    factor matrix reads the MUMPS options under the KSP's prefix (e.g. PREFIX_mat_mumps_icntl_7).
-    A factorisation that runs out of workspace is redone (analysis included: PETSc does not
-    refactor after a failure) with the margin ICNTL(14) doubled, up to WORKSPACE_RETRIES
-    times; any other MUMPS failure raises FactorisationFailed: never an inertia of a failed
-    factorisation. multipliers: the number of Lagrange-multiplier dofs of a saddle point whose
-    multiplier block is negative definite; they are taken off the negative count, which is then
-    the inertia of the reduced energy's Hessian (Haynsworth); fewer negative pivots than that
-    raise FactorisationFailed (the block cannot have been negative definite)."""
-    F = _succeeded(ksp, A, setup_factor(ksp, A))
-    neg, zero, pos = (int(v) for v in F.getInertia())
-    if neg < multipliers:
-        raise FactorisationFailed(f"{neg} negative pivots, fewer than the {multipliers} multipliers")
-    return Inertia(neg - multipliers, zero, pos)
-
-
-def _checked_factor(ksp):
-    """A factorisation another solver set up (SLEPc's shift-invert): redone as in factor_inertia
-    when MUMPS ran out of workspace; FactorisationFailed on any other failure (collective)."""
-    _succeeded(ksp, ksp.getOperators()[0], ksp.getPC().getFactorMatrix())
-
-
-def _succeeded(ksp, A, F):
-    """F, the KSP's factor of A, or its redone factor after a workspace shortage (up to
-    WORKSPACE_RETRIES times, the margin doubling); FactorisationFailed if MUMPS still fails."""
-    for _ in range(WORKSPACE_RETRIES):
-        if F.getMumpsInfog(1) not in WORKSPACE_ERRORS:
-            break
-        F = _factor_again(ksp, A, margin=max(2 * F.getMumpsIcntl(14), 40))
-    info = F.getMumpsInfog(1)
-    if info < 0:
-        raise FactorisationFailed(
-            f"MUMPS LDL^T factorisation failed: INFOG(1) = {info}, INFOG(2) = {F.getMumpsInfog(2)}"
-            f" (ICNTL(14) = {F.getMumpsIcntl(14)} %; see the MUMPS users' guide, error codes)")
-    return F
-
-
-def setup_factor(ksp, A):
-    """Set up the KSP's factorisation of A; returns the factor matrix (check its INFOG(1))."""
-    ksp.setOperators(A)
-    pc = ksp.getPC()
-    pc.setFactorSetUpSolverType()
-    F = pc.getFactorMatrix()
-    if ksp.getOptionsPrefix() and not F.getOptionsPrefix():
-        F.setOptionsPrefix(ksp.getOptionsPrefix())  # read at the analysis (PETSc gives it none)
-    F.setMumpsIcntl(13, 1)
-    F.setMumpsIcntl(24, 1)
-    pc.setUp()
-    return F
-
-
-def _factor_again(ksp, A, margin: int):
-    """A new analysis and factorisation of A with workspace margin ``margin`` (%), the KSP's
-    options otherwise unchanged (the margin goes through the options database, which the
-    analysis reads last, and the entry is put back afterwards)."""
-    db = PETSc.Options()
-    key = (ksp.getOptionsPrefix() or "") + "mat_mumps_icntl_14"
-    before = db.getString(key) if db.hasName(key) else None
-    db[key] = margin
-    try:
-        ksp.reset()
-        pc = ksp.getPC()
-        pc.setType("cholesky")
-        pc.setFactorSolverType("mumps")
-        return setup_factor(ksp, A)
-    finally:
-        if before is None:
-            db.delValue(key)
-        else:
-            db[key] = before
 
 
 def _dirichlet_rows(problem) -> np.ndarray:
