@@ -124,6 +124,33 @@ def _check_single(c) -> None:
                 _fail(o.name, f"{what} {rule_text(o.rule)}, got {bad if isinstance(v, list) else v!r}")
 
 
+def discretisation(c) -> tuple[str, str]:
+    """The (bending, membrane) a koiter leaf runs with, ``auto`` resolved.
+
+    ``bending = auto`` is hhj (the bending moment an HHJ unknown, no penalty) wherever it
+    applies: penalty 0, a rigid midvein joint, the step profile, no geometric imperfection and
+    membrane auto or blend; elsewhere penalty. ``membrane = auto`` is blend with hhj, full with
+    penalty. On the Fig. 3 and Fig. 4 leaves hhj on the default mesh is the cheapest
+    discretisation measured whose energy and kappa_x are within 2 % of the mesh limit
+    (docs/models.md, "The default discretisation").
+
+    Args:
+        c: a LeafConfig.
+
+    Returns:
+        (bending, membrane): ("penalty", "full") for a model other than koiter, where neither
+        applies.
+    """
+    if c.model != "koiter":
+        return "penalty", "full"
+    geometric_seed = c.seed != "none" and c.seed_as == "geometry"
+    hhj_applies = (c.penalty == 0 and c.midvein_joint == "rigid" and c.profile == "step" and not geometric_seed
+                   and c.membrane in ("auto", "blend"))
+    bending = ("hhj" if hhj_applies else "penalty") if c.bending == "auto" else c.bending
+    membrane = ("blend" if bending == "hhj" else "full") if c.membrane == "auto" else c.membrane
+    return bending, membrane
+
+
 def validate(c):
     """Check every option of ``c`` alone and the rules that tie options together.
 
@@ -141,22 +168,23 @@ def validate(c):
         _fail("R", f"midvein half-width R = {c.R} must be below W/2 = {c.W / 2}")
     if c.penalty > 0 and c.model == "naghdi":
         _fail("penalty", "naghdi has no interior penalty (koiter and fvk do)")
-    if c.membrane != "full" and c.model != "koiter":
+    if c.membrane not in ("auto", "full") and c.model != "koiter":
         _fail("membrane", f"membrane = {c.membrane} is an option of koiter, not of {c.model}")
-    if c.bending != "penalty" and c.model != "koiter":
+    if c.bending not in ("auto", "penalty") and c.model != "koiter":
         _fail("bending", f"bending = {c.bending} is an option of koiter, not of {c.model}")
-    if c.bending == "hhj" and c.penalty > 0:
+    bending, membrane = discretisation(c)
+    if bending == "hhj" and c.penalty > 0:
         _fail("penalty", "bending = hhj has no interior penalty (leave penalty = 0)")
-    if c.bending == "hhj" and c.membrane == "regge":
+    if bending == "hhj" and membrane == "regge":
         _fail("membrane", "bending = hhj with the pure Regge membrane has spurious soft modes under load (a false "
               "limit point on the semi-cylinder, docs/models.md): use membrane = blend")
-    if c.bending == "hhj" and c.midvein_joint != "rigid":
+    if bending == "hhj" and c.midvein_joint != "rigid":
         _fail("bending", "bending = hhj does not support a midvein joint")
-    if c.membrane != "full" and c.profile == "tanh":
-        _fail("membrane", f"membrane = {c.membrane} interpolates the displacement's strain only: with the tanh profile a "
+    if membrane != "full" and c.profile == "tanh":
+        _fail("membrane", f"membrane = {membrane} interpolates the displacement's strain only: with the tanh profile a "
               "stress-free state would keep a residual strain (use profile = step)")
-    if c.membrane != "full" and c.seed != "none" and c.seed_as == "geometry":
-        _fail("membrane", f"membrane = {c.membrane} with an imperfect reference (seed_as = geometry) would keep a residual "
+    if membrane != "full" and c.seed != "none" and c.seed_as == "geometry":
+        _fail("membrane", f"membrane = {membrane} with an imperfect reference (seed_as = geometry) would keep a residual "
               "strain in the shrunk stress-free state (seed as state instead)")
     if c.midvein == "strip" and not (c.strip_thickness > 0 and c.strip_modulus > 0):
         _fail("strip_thickness", "an explicit midvein strip needs strip_thickness > 0 and strip_modulus > 0")

@@ -114,12 +114,15 @@ OPTIONS: tuple[Option, ...] = (
     # discretisation
     _O("model", "str", "koiter", "-", "shell model", choices=("koiter", "naghdi", "fvk")),
     _O("penalty", "float", 0.0, "-", "interior-penalty parameter of koiter and fvk (0: the model's default)", ">= 0"),
-    _O("membrane", "str", "full", "-", "koiter's membrane strain: the displacement's (full), or interpolated into the "
+    _O("membrane", "str", "auto", "-", "koiter's membrane strain: the displacement's (full), or interpolated into the "
        "Regge space against membrane locking of curved states (regge), or a PSRI share h^2/h_cell^2 of the full "
-       "strain and the rest Regge's (blend; docs/models.md)", choices=("full", "regge", "blend")),
-    _O("bending", "str", "penalty", "-", "koiter's bending form: C0 interior penalty (penalty), or the bending moment "
-       "as an HHJ unknown, no penalty (hhj; with membrane = blend the discretisation of docs/models.md; no midvein joint)",
-       choices=("penalty", "hhj")),
+       "strain and the rest Regge's (blend); auto: blend with bending hhj, else full (docs/models.md)",
+       choices=("auto", "full", "regge", "blend")),
+    _O("bending", "str", "auto", "-", "koiter's bending form: C0 interior penalty (penalty), or the bending moment "
+       "as an HHJ unknown, no penalty (hhj; with membrane = blend the discretisation of docs/models.md; no midvein "
+       "joint); auto: hhj where it applies (penalty 0, a rigid joint, profile step, no geometric imperfection, "
+       "membrane auto or blend), else penalty: the cheapest that meets 2 % on the leaves measured (docs/models.md)",
+       choices=("auto", "penalty", "hhj")),
     _O("h_lamina", "float", 1.0, "mm", "mesh size away from the midvein", "> 0"),
     _O("h_edge", "float", 0.0, "mm", "mesh size at the outer edge, growing by mesh_grading inwards (0: no edge "
        "refinement; the run warns when edge cells are too coarse for edge waves at eps0_max)", ">= 0"),

@@ -21,7 +21,7 @@ from leafshell.errors import ComputationFailed, on_rank0
 from leafshell.io import states
 from leafshell.io.run_files import RunFiles
 from leafshell.leaf import run_folder
-from leafshell.leaf.config import LeafConfig
+from leafshell.leaf.config import LeafConfig, discretisation
 from leafshell.leaf.error_estimate import estimate_errors
 from leafshell.leaf.error_estimate import warnings as error_warnings
 from leafshell.leaf.options import continuation_options
@@ -151,7 +151,7 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
     cont = Continuation(leaf.problem, leaf.eps0, options=opts, observers=[output, *observers], name="eps0")
     path, times = _follow(cont, config.eps0_max, plan.restart, output)
     last = output.last or _measured(path.records[-1], output.sampler)  # None: resumed at the end
-    extra = _extra(cont, path, res)  # the continuation's counts, before the re-check's solve
+    extra = _extra(cont, path, res, config)  # the continuation's counts, before the re-check's solve
     check = final_check(cont)
     cont.destroy()
     _refuse_unchecked(check, last[0])
@@ -219,10 +219,12 @@ def _measured(rec, sampler):
     return rec, m, classify(m, sample)
 
 
-def _extra(cont, path, res) -> dict:
-    """The summary's entries on the work done: switch attempts, the edge resolution, the
-    continuation's counts and the work by record kind."""
-    return {"switch_attempts": len(path.switches),
+def _extra(cont, path, res, config) -> dict:
+    """The summary's entries on the work done: the discretisation (``auto`` resolved), switch
+    attempts, the edge resolution, the continuation's counts and the work by record kind."""
+    bending, membrane = discretisation(config)
+    return {"discretisation": {"model": config.model, "bending": bending, "membrane": membrane},
+            "switch_attempts": len(path.switches),
             "failed_switch_attempts": sum(not s.accepted for s in path.switches),
             "edge_wavelength_estimate": res.edge_wavelength, "edge_cell_size": res.edge_cell, **cont.counts(),
             "work_by_kind": path.work_by_kind()}
@@ -262,7 +264,9 @@ def _describe(leaf, config, plan, say):
     """Print what is run (mesh, model, sizes, resolution warnings); returns the mesh resolution."""
     prob = leaf.problem
     say(f"leaf: {leaf.mesh.describe()}")
-    say(f"      model {config.model}, {prob.num_dofs} dofs (estimated {plan.estimate}); "
+    bending, membrane = discretisation(config)
+    kind = f" (bending {bending}, membrane {membrane})" if config.model == "koiter" else ""
+    say(f"      model {config.model}{kind}, {prob.num_dofs} dofs (estimated {plan.estimate}); "
         f"B_v/B_l = {leaf.stiffness_formula} = {leaf.stiffness_ratio:.4g}")
     res = mesh_resolution(leaf)
     for w in res.warnings():

@@ -82,11 +82,14 @@ def mesh_arguments(c: LeafConfig) -> dict:
 
 def model_options(c: LeafConfig) -> dict:
     """The shell model's keyword arguments for ``c`` (ShellProblem's model_options)."""
+    from leafshell.leaf.config import discretisation
+
     out = {"penalty": c.penalty} if c.penalty > 0 else {}
-    if c.membrane != "full":
-        out["membrane"] = c.membrane
-    if c.bending != "penalty":
-        out["bending"] = c.bending
+    bending, membrane = discretisation(c)
+    if membrane != "full":
+        out["membrane"] = membrane
+    if bending != "penalty":
+        out["bending"] = bending
     return out
 
 
