@@ -1,4 +1,4 @@
-"""The figure demos' coarse modes: each runs and its qualitative checks hold (one under -n 2)."""
+"""The figure demos' coarse modes: each runs and its qualitative checks hold, serially and on two ranks."""
 
 import csv
 import importlib.util
@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 DEMOS = Path(__file__).resolve().parents[1] / "demos"
-SERIAL = ["fig1d_four_leaves", "fig4_curl_and_fold", "fig5_scaling", "fig6_phase_diagram", "fig7_s_against_c"]
-TWO_RANKS = "fig3_fem_leaf"
+FIGURES = ["fig1d_four_leaves", "fig3_fem_leaf", "fig4_curl_and_fold", "fig5_scaling", "fig6_phase_diagram",
+           "fig7_s_against_c"]
 FIGURE = {"fig1d_four_leaves": "fig1d.png", "fig3_fem_leaf": "fig3.png", "fig4_curl_and_fold": "fig4.png",
           "fig5_scaling": "fig5.png", "fig6_phase_diagram": "fig6.png", "fig7_s_against_c": "fig7.png"}
 
@@ -24,10 +24,10 @@ def load(name):
 
 
 def test_every_figure_demo_is_tested():
-    assert sorted(p.stem for p in DEMOS.glob("fig*.py")) == sorted([*SERIAL, TWO_RANKS])
+    assert sorted(p.stem for p in DEMOS.glob("fig*.py")) == sorted(FIGURES)
 
 
-@pytest.mark.parametrize("name", SERIAL)
+@pytest.mark.parametrize("name", FIGURES)
 def test_coarse_demo_checks_hold(name, tmp_path, capsys):
     status = load(name).main(["--coarse", "--quiet", "--out", str(tmp_path)])
     printed = capsys.readouterr().out
@@ -40,10 +40,11 @@ def test_coarse_demo_checks_hold(name, tmp_path, capsys):
         assert got == pytest.approx([0.01, 0.3, 100.0, 30**0.5]) and row["ordered"] == "True", row
 
 
-def test_coarse_demo_on_two_ranks(tmp_path, mpirun):
-    printed = mpirun(2, str(DEMOS / f"{TWO_RANKS}.py"), "--coarse", "--quiet", "--out", str(tmp_path))
-    assert "check FAILED" not in printed and printed.count("check ok") >= 4, printed
-    assert (tmp_path / FIGURE[TWO_RANKS]).stat().st_size > 0
+@pytest.mark.parametrize("name", FIGURES)
+def test_coarse_demo_on_two_ranks(name, tmp_path, mpirun):
+    printed = mpirun(2, str(DEMOS / f"{name}.py"), "--coarse", "--quiet", "--out", str(tmp_path))
+    assert "check FAILED" not in printed and "check ok" in printed, printed
+    assert (tmp_path / FIGURE[name]).stat().st_size > 0
 
 
 def test_full_mode_configurations_are_valid(tmp_path):
@@ -64,3 +65,21 @@ def test_full_mode_configurations_are_valid(tmp_path):
         leaf_spec(**mesh_arguments(c))
     assert len(configs) == 1 + 4 + 2 + 7 + 36 + 24
     assert sum(c.midvein == "rod" for c in configs) == 2 + 4 + 24  # Fig. 4, Fig. 5 C-D and Fig. 6 as the paper
+
+
+CANTILEVER = DEMOS / "cantilever_rollup.py"
+
+
+def _tip_rows(folder):
+    return list(csv.DictReader((folder / "tip.csv").open()))
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_cantilever_rollup_demo_meets_the_exact_arcs(tmp_path, mpirun, ranks):
+    """The roll-up demo on its default 48 cells closes the strip into the exact circle: every
+    tip within 1 % of L of the exact arc (verify's cantilever tolerance), on one and two ranks."""
+    mpirun(ranks, str(CANTILEVER), "--steps", "8", "--out", str(tmp_path))
+    rows = _tip_rows(tmp_path)
+    assert [float(r["M_over_Mmax"]) for r in rows] == pytest.approx([k / 8 for k in range(1, 9)])
+    assert max(float(r["err_over_L"]) for r in rows) < 0.01
+    assert (tmp_path / "rollup.png").stat().st_size > 0

@@ -13,7 +13,7 @@ import math
 import tomllib
 from dataclasses import asdict, field, fields, make_dataclass
 
-from leafshell.leaf.option_table import BY_NAME, OPTIONS, rule_test, rule_text
+from leafshell.leaf.option_table import BY_NAME, OPTIONS, format_value, rule_test, rule_text
 
 _PY_TYPES = {"float": float, "bool": bool, "int": int, "str": str, "floats": list, "points": list}
 
@@ -25,13 +25,27 @@ def _field(o):
 
 
 def _as_dict(self) -> dict:
+    """The options as a flat dict {name: value} (lists copied).
+
+    Returns:
+        The dict, as from_dict reads it back.
+    """
     return asdict(self)
+
+
+def _arg_line(o) -> str:
+    """The Args: entry of option ``o`` in LeafConfig's docstring: doc, default, unit, allowed values."""
+    unit = "" if o.unit == "-" else f" {o.unit}"
+    allowed = o.allowed()
+    return f"    {o.name}: {o.doc} (default {format_value(o.default)}{unit}" + (f"; {allowed})" if allowed else ")")
 
 
 LeafConfig = make_dataclass("LeafConfig", [_field(o) for o in OPTIONS], namespace={"as_dict": _as_dict})
 LeafConfig.__module__ = __name__
 LeafConfig.__doc__ = ("A leaf run's options (defaults: the paper's Fig. 3 leaf); see docs/options.md.\n\n"
-                      + "\n".join(o.help_line() for o in OPTIONS))
+                      "Build one with :func:`from_dict` or :func:`load` (checked); a LeafConfig made directly\n"
+                      "is not checked: pass it to :func:`validate`. Lengths in mm, moduli in MPa.\n\n"
+                      "Args:\n" + "\n".join(_arg_line(o) for o in OPTIONS))
 
 # the choices, by name, for callers that list them
 MODELS, SHAPES, MIDVEINS, PROFILES, SEEDS, SEED_AS, CONTINUATIONS = (
@@ -56,9 +70,22 @@ def _moderate(v) -> bool:
 
 
 def coerce(key: str, value):
-    """``value`` as option ``key``'s type (ValueError naming the key otherwise): a float
-    option takes any finite number but not a bool, an int option an integral number, a str
-    option text, a list option a list of finite numbers (or of [x, y] pairs)."""
+    """``value`` as option ``key``'s type.
+
+    A float option takes any finite number but not a bool, an int option an integral number,
+    a str option text, a list option a list of finite numbers (or of [x, y] pairs). Choices
+    and rules are not checked here (validate does).
+
+    Args:
+        key: an option name (KeyError for an unknown one).
+        value: the value as read (TOML, ``--set`` or Python).
+
+    Returns:
+        The value as a float, bool, int, str, list of floats or list of [x, y] float pairs.
+
+    Raises:
+        ValueError: a value of the wrong type, naming the key.
+    """
     o = BY_NAME[key]
     t = o.type
     if t == "float":
@@ -110,6 +137,35 @@ def _check_single(c) -> None:
                 _fail(o.name, f"{what} {rule_text(o.rule)}, got {bad if isinstance(v, list) else v!r}")
 
 
+def discretisation(c) -> tuple[str, str]:
+    """The (bending, membrane) a koiter leaf runs with, ``auto`` resolved.
+
+    ``bending = auto`` is hhj (the bending moment an HHJ unknown, no penalty) wherever it
+    applies: penalty 0, a rigid midvein joint, the step profile, no geometric imperfection and
+    membrane auto or blend; elsewhere penalty. ``membrane = auto`` is blend with hhj, full with
+    penalty. On the Fig. 3 and Fig. 4 leaves hhj on the default mesh is the cheapest
+    discretisation measured whose energy and kappa_x are within 2 % of the mesh limit
+    (docs/models.md, "The default discretisation").
+
+    Args:
+        c: a LeafConfig.
+
+    Returns:
+        (bending, membrane): ("penalty", "full") for a model other than koiter, where neither
+        applies.
+    """
+    if c.model == "koiter-hhj":
+        return KOITER_HHJ["bending"], KOITER_HHJ["membrane"]
+    if c.model != "koiter":
+        return "penalty", "full"
+    geometric_seed = c.seed != "none" and c.seed_as == "geometry"
+    hhj_applies = (c.penalty == 0 and c.midvein_joint == "rigid" and c.profile == "step" and not geometric_seed
+                   and c.membrane in ("auto", "blend"))
+    bending = ("hhj" if hhj_applies else "penalty") if c.bending == "auto" else c.bending
+    membrane = ("blend" if bending == "hhj" else "full") if c.membrane == "auto" else c.membrane
+    return bending, membrane
+
+
 def validate(c):
     """Check every option of ``c`` alone and the rules that tie options together.
 
@@ -125,7 +181,7 @@ def validate(c):
     _check_single(c)
     koiter = c.model in ("koiter", "koiter-hhj")
     for k, v in KOITER_HHJ.items():
-        if c.model == "koiter-hhj" and getattr(c, k) != v:
+        if c.model == "koiter-hhj" and getattr(c, k) not in ("auto", v):
             _fail(k, f"model koiter-hhj is koiter with bending = hhj and membrane = blend, got {k} = {getattr(c, k)}: "
                      f"leave {k} out or use model koiter")
     size = _leaf_size(c)
@@ -136,22 +192,23 @@ def validate(c):
         _fail("R", f"midvein half-width R = {c.R} must be below W/2 = {c.W / 2}")
     if c.penalty > 0 and c.model == "naghdi":
         _fail("penalty", "naghdi has no interior penalty (koiter and fvk do)")
-    if c.membrane != "full" and not koiter:
+    if c.membrane not in ("auto", "full") and not koiter:
         _fail("membrane", f"membrane = {c.membrane} is an option of koiter, not of {c.model}")
-    if c.bending != "penalty" and not koiter:
+    if c.bending not in ("auto", "penalty") and not koiter:
         _fail("bending", f"bending = {c.bending} is an option of koiter, not of {c.model}")
-    if c.bending == "hhj" and c.penalty > 0:
+    bending, membrane = discretisation(c)
+    if bending == "hhj" and c.penalty > 0:
         _fail("penalty", "bending = hhj has no interior penalty (leave penalty = 0)")
-    if c.bending == "hhj" and c.membrane == "regge":
+    if bending == "hhj" and membrane == "regge":
         _fail("membrane", "bending = hhj with the pure Regge membrane has spurious soft modes under load (a false "
               "limit point on the semi-cylinder, docs/models.md): use membrane = blend")
-    if c.bending == "hhj" and c.midvein_joint != "rigid":
+    if bending == "hhj" and c.midvein_joint != "rigid":
         _fail("bending", "bending = hhj does not support a midvein joint")
-    if c.membrane != "full" and c.profile == "tanh":
-        _fail("membrane", f"membrane = {c.membrane} interpolates the displacement's strain only: with the tanh profile a "
+    if membrane != "full" and c.profile == "tanh":
+        _fail("membrane", f"membrane = {membrane} interpolates the displacement's strain only: with the tanh profile a "
               "stress-free state would keep a residual strain (use profile = step)")
-    if c.membrane != "full" and c.seed != "none" and c.seed_as == "geometry":
-        _fail("membrane", f"membrane = {c.membrane} with an imperfect reference (seed_as = geometry) would keep a residual "
+    if membrane != "full" and c.seed != "none" and c.seed_as == "geometry":
+        _fail("membrane", f"membrane = {membrane} with an imperfect reference (seed_as = geometry) would keep a residual "
               "strain in the shrunk stress-free state (seed as state instead)")
     if c.midvein == "strip" and not (c.strip_thickness > 0 and c.strip_modulus > 0):
         _fail("strip_thickness", "an explicit midvein strip needs strip_thickness > 0 and strip_modulus > 0")
@@ -232,13 +289,23 @@ def from_dict(d: dict):
         raise ValueError(f"config: unknown option(s) {', '.join(unknown)}; known: {', '.join(names)}")
     d = {k: coerce(k, v) for k, v in d.items()}
     if d.get("model") == "koiter-hhj":  # koiter with HHJ bending and the blended membrane (validate refuses others)
-        for k, v in KOITER_HHJ.items():
-            d.setdefault(k, v)
+        validate(LeafConfig(**d))
+        d = {**d, "model": "koiter", **{k: v for k, v in KOITER_HHJ.items() if d.get(k, "auto") == "auto"}}
     return validate(LeafConfig(**d))
 
 
 def parse_value(text: str):
-    """A ``--set`` value: a TOML value (number, true/false, "text", [list]), else the bare text."""
+    """A ``--set`` value read as TOML, else as bare text.
+
+    Args:
+        text: the text after '=' of a ``--set KEY=VALUE``.
+
+    Returns:
+        The TOML value (number, true/false, "text", [list]), else ``text`` itself.
+
+    Raises:
+        ValueError: text that starts like a TOML list, table or string but does not parse.
+    """
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
@@ -248,8 +315,17 @@ def parse_value(text: str):
 
 
 def read_toml(path) -> dict:
-    """The options in the TOML file ``path``: the keys of its [leaf] table, or its top-level
-    keys if it has none. Anything else (a key beside [leaf], another table) is an error."""
+    """The options in a TOML file, not yet checked.
+
+    Args:
+        path: the TOML file.
+
+    Returns:
+        {name: value}: the keys of its [leaf] table, or its top-level keys if it has none.
+
+    Raises:
+        ValueError: an unreadable file or invalid TOML, a key beside [leaf], another table.
+    """
     try:
         with open(path, "rb") as f:
             d = tomllib.load(f)
@@ -291,14 +367,32 @@ def load(path=None, overrides=()):
 
 
 def override_keys(overrides) -> set:
-    """The keys named by 'key=value' override strings."""
+    """The keys named by 'key=value' override strings.
+
+    Args:
+        overrides: 'key=value' strings.
+
+    Returns:
+        The set of keys (stripped; not checked).
+    """
     return {item.partition("=")[0].strip() for item in overrides}
 
 
 def apply_overrides(d: dict, overrides=()) -> dict:
-    """``d`` with each 'key=value' of ``overrides`` set in it (values read by parse_value);
-    ValueError for an item without '=' or a value that cannot be read (naming the key).
-    The keys are not checked here (from_dict does)."""
+    """Set each 'key=value' of ``overrides`` in ``d``, values read by :func:`parse_value`.
+
+    The keys are not checked here (from_dict does).
+
+    Args:
+        d: {option name: value}, changed in place.
+        overrides: 'key=value' strings, applied in order.
+
+    Returns:
+        ``d`` itself.
+
+    Raises:
+        ValueError: an item without '=' or a value that cannot be read (naming the key).
+    """
     for item in overrides:
         if "=" not in item:
             raise ValueError(f"--set expects KEY=VALUE, got {item!r}")
@@ -312,15 +406,31 @@ def apply_overrides(d: dict, overrides=()) -> dict:
 
 
 def same_result(a, b) -> bool:
-    """True if LeafConfigs ``a`` and ``b`` give the same run (they differ at most in options
-    that do not change the result, option_table's resume = "any")."""
+    """Whether two LeafConfigs give the same run.
+
+    Args:
+        a: a LeafConfig.
+        b: another LeafConfig.
+
+    Returns:
+        True if they differ at most in options that do not change the result (option_table's
+        resume = "any").
+    """
     return all(getattr(a, o.name) == getattr(b, o.name) for o in OPTIONS if o.resume != "any")
 
 
 def differences(a, b, *, resumable=False) -> list[str]:
-    """The options in which LeafConfigs ``a`` and ``b`` differ, as 'key: a -> b'. With
-    ``resumable``, options that may change on --restart (option_table's ``resume``) are
-    left out: eps0_max only when it is raised."""
+    """The options in which two LeafConfigs differ.
+
+    Args:
+        a: the LeafConfig before (e.g. the run's).
+        b: the LeafConfig after (e.g. a --restart's).
+        resumable: leave out the options that may change on --restart (option_table's
+            ``resume``): eps0_max only when it is raised.
+
+    Returns:
+        'key: a -> b' lines, in the order of the option table.
+    """
     out = []
     for o in OPTIONS:
         va, vb = getattr(a, o.name), getattr(b, o.name)

@@ -119,12 +119,15 @@ OPTIONS: tuple[Option, ...] = (
     _O("model", "str", "koiter", "-", "shell model (koiter-hhj: koiter with bending = hhj and membrane = blend, "
        "the discretisation of docs/models.md)", choices=MODEL_NAMES),
     _O("penalty", "float", 0.0, "-", "interior-penalty parameter of koiter and fvk (0: the model's default)", ">= 0"),
-    _O("membrane", "str", "full", "-", "koiter's membrane strain: the displacement's (full), or interpolated into the "
+    _O("membrane", "str", "auto", "-", "koiter's membrane strain: the displacement's (full), or interpolated into the "
        "Regge space against membrane locking of curved states (regge), or a PSRI share h^2/h_cell^2 of the full "
-       "strain and the rest Regge's (blend; docs/models.md)", choices=("full", "regge", "blend")),
-    _O("bending", "str", "penalty", "-", "koiter's bending form: C0 interior penalty (penalty), or the bending moment "
-       "as an HHJ unknown, no penalty (hhj; with membrane = blend the discretisation of docs/models.md; no midvein joint)",
-       choices=("penalty", "hhj")),
+       "strain and the rest Regge's (blend); auto: blend with bending hhj, else full (docs/models.md)",
+       choices=("auto", "full", "regge", "blend")),
+    _O("bending", "str", "auto", "-", "koiter's bending form: C0 interior penalty (penalty), or the bending moment "
+       "as an HHJ unknown, no penalty (hhj; with membrane = blend the discretisation of docs/models.md; no midvein "
+       "joint); auto: hhj where it applies (penalty 0, a rigid joint, profile step, no geometric imperfection, "
+       "membrane auto or blend), else penalty: the cheapest that meets 2 % on the leaves measured (docs/models.md)",
+       choices=("auto", "penalty", "hhj")),
     _O("h_lamina", "float", 1.0, "mm", "mesh size away from the midvein", "> 0"),
     _O("h_edge", "float", 0.0, "mm", "mesh size at the outer edge, growing by mesh_grading inwards (0: no edge "
        "refinement; the run warns when edge cells are too coarse for edge waves at eps0_max)", ">= 0"),
@@ -134,6 +137,11 @@ OPTIONS: tuple[Option, ...] = (
       "(1: isotropic; tapered strips stay isotropic)", ">= 1"),
     _O("max_dofs", "int", 500000, "-", "refuse a mesh whose estimated number of unknowns exceeds this", ">= 1",
       resume="any"),
+    _O("error_estimate", "str", "refine", "-", "refine: the end state is relaxed on the mesh refined once and "
+       "summary.json states the relative discretisation error of energy, kappa_x, w_max/W and fold angle "
+       "(leafshell/leaf/error_estimate.py); none: no estimate", choices=("refine", "none"), resume="any"),
+    _O("accuracy", "float", 0.02, "-", "relative discretisation error aimed at: the run warns when an estimated "
+       "error is above it", "(0, 1)", resume="any"),
     # continuation
     _O("eps0_start", "float", 0.0, "-", "shrinkage of the first state, solved from the seeded state; below eps0_max",
       "[0, 1)"),
@@ -159,8 +167,6 @@ OPTIONS: tuple[Option, ...] = (
       "below none before them (0: off)", ">= 0"),
     _O("descent_step", "float", 0.0, "-", "0: energy descent on any failed step; > 0: only on failed steps up to this "
       "size in eps0 (longer ones are halved first)", ">= 0"),
-    _O("newton_reuse", "bool", False, "-", "true: Newton preconditions GMRES with the last Hessian factor, refactoring "
-       "when it stalls; false: a factorisation per Newton iteration (measured faster, docs/solver.md)"),
     _O("mode_search_reuse", "bool", True, "-", "the critical-mode search (SLEPc shift-invert at 0) solves with the "
        "state's Hessian factor; false: it factors on its own"),
     # seeds

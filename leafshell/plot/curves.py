@@ -19,7 +19,15 @@ def _data(path_data) -> dict:
 
 
 def save_figure(fig, path_png) -> Path:
-    """Save a matplotlib Figure (Agg) atomically: write a temporary file, then rename."""
+    """Save a matplotlib Figure (Agg, 150 dpi) atomically: a temporary file, then renamed. Serial.
+
+    Args:
+        fig: the matplotlib Figure.
+        path_png: the picture's path (its folder is created).
+
+    Returns:
+        ``path_png`` as a Path.
+    """
     path_png = Path(path_png)
     path_png.parent.mkdir(parents=True, exist_ok=True)
     tmp = path_png.with_name("." + path_png.stem + ".tmp.png")
@@ -43,14 +51,27 @@ def _w_over_W(data, W):
     return np.asarray(base, dtype=float) / W
 
 
-def plot_curves(path_data, path_png, *, W=None, critical=None, title=None) -> Path:
-    """Two panels against eps0: w_max / W (left) and midvein curvature kappa_x (right).
+def plot_curves(path_data, path_png, *, W=None, critical=None, title=None, errors=None) -> Path:
+    """Two panels against eps0: w_max / W (left) and midvein curvature kappa_x (right). Serial.
 
-    ``path_data``: the dict of :func:`leafshell.io.read_path`, or a run directory / path.h5.
     Stable states filled markers, unstable ones open red markers, rows joined in order by a
-    thin line. ``W`` (length) is only needed when the data has no w_max_over_W measure
-    (then w_max_overall / W). ``critical``: eps0 of the instability, drawn dashed.
-    kappa_x is in 1/length of the run's units. Returns the PNG path.
+    thin line. kappa_x is in 1/length of the run's units.
+
+    Args:
+        path_data: the dict of :func:`leafshell.io.read_path`, or a run directory / path.h5.
+        path_png: the picture's path.
+        W: leaf width (length), only needed when the data has no w_max_over_W measure (then
+            w_max_overall / W; default the data's W).
+        critical: eps0 of the instability, drawn dashed (None or NaN: not drawn).
+        title: the figure's title.
+        errors: summary.json's ``error_estimate`` (its relative errors of w_max_over_W and
+            kappa_x are drawn as error bars on the last state), or None.
+
+    Returns:
+        The PNG path.
+
+    Raises:
+        ValueError: no w_max_over_W measure and no W.
     """
     data = _data(path_data)
     eps = np.asarray(data["parameter"], dtype=float)
@@ -58,6 +79,7 @@ def plot_curves(path_data, path_png, *, W=None, critical=None, title=None) -> Pa
     panels = [("$w_{max}/W$", _w_over_W(data, W)),
               (r"$\kappa_x$", np.asarray(data["measures"].get("kappa_x", np.full(eps.size, np.nan)),
                                          dtype=float))]
+    crossing = np.asarray(data["measures"].get("self_intersecting", np.zeros(eps.size)), dtype=float) == 1.0
     fig = Figure(figsize=(10, 4.2), layout="constrained")
     for k, (label, val) in enumerate(panels):
         ax = fig.add_subplot(1, 2, k + 1)
@@ -66,13 +88,19 @@ def plot_curves(path_data, path_png, *, W=None, critical=None, title=None) -> Pa
         if (~stable).any():
             ax.plot(eps[~stable], val[~stable], "o", mfc="none", mec="red", ms=6, mew=1.2,
                     label="unstable", zorder=2)
+        if crossing.any():
+            ax.plot(eps[crossing], val[crossing], "x", color="darkorange", ms=8, mew=1.5, zorder=4,
+                    label="passes through itself")
+        rel = (errors or {}).get(("w_max_over_W", "kappa_x")[k])
+        if rel is not None and eps.size and np.isfinite(val[-1]):
+            ax.errorbar(eps[-1:], val[-1:], yerr=[abs(val[-1]) * rel], fmt="none", ecolor="k", capsize=4, zorder=5,
+                        label=f"estimated mesh error {rel:.1%}")
         if critical is not None and np.isfinite(critical):
             ax.axvline(critical, ls="--", color="k", lw=1, label=rf"$\epsilon_0^c$ = {critical:.4g}")
         ax.set_xlabel(r"$\epsilon_0$")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-        if k == 0:
-            ax.legend(frameon=False, fontsize=9)
+        ax.legend(frameon=False, fontsize=8)
     if title:
         fig.suptitle(title)
     return save_figure(fig, path_png)
@@ -105,11 +133,22 @@ def edge_profile(x, y, X, W=None):
 
 
 def plot_edge_profiles(path_data, png, *, n_profiles=5, stable_only=True, W=None, title=None):
-    """Edge profiles Z - Z_mid against x (length) for up to ``n_profiles`` stored surfaces.
+    """Edge profiles Z - Z_mid against x (length) for up to ``n_profiles`` stored surfaces. Serial.
 
     Surfaces are picked evenly in row order among the stable ones (all with
-    ``stable_only=False``), always including the last. ``W`` defaults to the data's W (row
-    nearest y = W/2). Returns the PNG path, or None when there is no stored surface.
+    ``stable_only=False``), always including the last.
+
+    Args:
+        path_data: the dict of :func:`leafshell.io.read_path`, or a run directory / path.h5.
+        png: the picture's path.
+        n_profiles: the largest number of profiles drawn.
+        stable_only: pick among the surfaces of stable states only.
+        W: leaf width (length): the profile follows the grid row nearest y = W/2 (default
+            the data's W; None there: the outermost valid node at each x).
+        title: the axes' title.
+
+    Returns:
+        The PNG path, or None when there is no stored surface (to pick from).
     """
     data = _data(path_data)
     surfaces = data["surfaces"]
