@@ -166,7 +166,8 @@ def main(argv=None) -> int:
             print(f"{r['model']:>13} {r['variant']:>7} {r['level']}  {int(r['dofs']):>7} dofs  {float(r['seconds']):7.1f} s"
                   + "".join(f"  {k} {r.get(k + '_error', float('nan')):.2%}" for k in MEASURES))
         write_csv(errs, Path(args.out) / "mesh_study_errors.csv")
-        plot(errs, Path(args.out) / "mesh_study.png", f"end state of {args.source} relaxed on each mesh")
+        at = f" at eps0 = {args.eps0:g}" if args.eps0 is not None else ""
+        plot(errs, Path(args.out) / "mesh_study.png", f"the state of {Path(args.source).name}{at} relaxed on each mesh")
     return 0
 
 
