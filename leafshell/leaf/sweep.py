@@ -33,12 +33,10 @@ from pathlib import Path
 
 from leafshell.errors import UserError
 from leafshell.io import atomic
-from leafshell.io.tables import csv_text
 from leafshell.leaf import config as leaf_config
+from leafshell.leaf.sweep_table import COLUMNS, finished_rows, write_table  # noqa: F401 (COLUMNS, finished_rows: API)
+from leafshell.leaf.sweep_table import row as _row
 
-COLUMNS = ("eps0_c", "eps0_final", "energy", "kappa_x", "w_max_over_W", "fold_angle", "mode", "stable", "B_v_over_B_l",
-           "dofs", "steps", "failed_switch_attempts", "seconds", "energy_error", "kappa_x_error",
-           "self_intersecting_from")
 
 
 @dataclass
@@ -328,50 +326,6 @@ def _table_so_far(sweep: Sweep) -> list[dict]:
         status = "done" if finished(run_dir, cfg) else "failed" if (run_dir / "error.json").exists() else "pending"
         rows.append(_row(point, run_dir, status) if status != "pending" else dict(point, run=run_dir.name, status=status))
     return rows
-
-
-def _row(point, run_dir: Path, status) -> dict:
-    row = dict(point, run=run_dir.name, status=status)
-    summary = run_dir / "summary.json"
-    if status != "failed" and summary.exists():
-        s = json.loads(summary.read_text())
-        est = s.get("error_estimate") or {}
-        s.update({f"{k}_error": est.get(k) if est.get("same_state") else None for k in ("energy", "kappa_x")})
-        row.update({k: s.get(k) for k in COLUMNS})
-    else:
-        row["status"] = "failed"
-        err = run_dir / "error.json"
-        row["error"] = json.loads(err.read_text())["error"] if err.exists() else "no summary"
-    return row
-
-
-def finished_rows(out) -> list[dict]:
-    """Rows like sweep.csv's of every finished run folder under ``out``. Serial.
-
-    For drawing the results of several sweeps in one table or picture.
-
-    Args:
-        out: a sweep's folder; each sub-folder holding a summary.json counts.
-
-    Returns:
-        One row per such folder (sorted by name): its configuration's keys, the summary's
-        COLUMNS, run (the folder's name) and status 'done'.
-    """
-    return [_row(json.loads(summary.read_text()).get("config", {}), summary.parent, "done")
-            for summary in sorted(Path(out).glob("*/summary.json"))]
-
-
-def write_table(rows, keys, path: Path):
-    """Write sweep.csv: grid keys, run folder, status, the summary columns, error. Serial.
-
-    Args:
-        rows: the table's rows (dicts; missing or None values are left blank).
-        keys: the grid keys, the first columns.
-        path: the CSV file, replaced atomically (its folder is created).
-    """
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fields = [*keys, "run", "status", *COLUMNS, "error"]
-    atomic.write_text(path, csv_text(rows, fields, blank_none=True))
 
 
 def run_leaves(cases: dict, out: Path, *, comm=None, progress=True) -> dict:
