@@ -21,10 +21,8 @@ import pytest
 
 from test_public_api import PACKAGES
 
-# defining modules documented separately (their names are skipped wherever they are exported);
-# remove an entry once its module is documented
-OUT_OF_SCOPE = {"leafshell.solve", "leafshell.io", "leafshell.leaf.run", "leafshell.leaf.run_folder",
-                "leafshell.cli", "leafshell.errors"}
+# defining modules whose names are skipped wherever they are exported: none, every module is in scope
+OUT_OF_SCOPE: set[str] = set()
 
 _SECTION = re.compile(r"^(\s*)(\w[\w ]*):\s*$")
 _ITEM = re.compile(r"^\s*\*{0,2}(\w+)\s*(\([^)]*\))?\s*:")

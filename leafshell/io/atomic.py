@@ -28,6 +28,7 @@ def temporary_beside(path, suffix=".tmp") -> Path:
 
 
 def fsync(path) -> None:
+    """Flush the file ``path``'s data to the disk (os.fsync)."""
     with open(path, "rb") as f:
         os.fsync(f.fileno())
 

@@ -258,6 +258,10 @@ class RunFiles:
     once); ``open_vtx``, ``write_vtx`` and ``close`` are collective.
     An existing path.h5 is appended to; call ``cut_back(n)`` when restarting from a
     checkpoint taken after n rows, or ``clear()`` to replace a run.
+
+    Args:
+        out_dir: the run's folder (str or Path; made, parents included, if missing).
+        comm: the MPI communicator of the run (default MPI.COMM_WORLD).
     """
 
     def __init__(self, out_dir, comm=None):
@@ -278,12 +282,16 @@ class RunFiles:
 
     @property
     def path_file(self) -> Path:
+        """The run's path.h5."""
         return self.out_dir / PATH_FILE
 
     # ---- rank-0 files ------------------------------------------------------------------
     def write_config(self, config: dict):
-        """config.toml from a nested dict (str/int/float/bool/lists; None values are left out),
-        after manifest.json (the names of the files a run writes)."""
+        """Write config.toml, after manifest.json (the names of the files a run writes). Rank 0.
+
+        Args:
+            config: nested dict of str/int/float/bool/lists (None values are left out).
+        """
         if self.rank0:
             import leafshell
 
@@ -292,26 +300,41 @@ class RunFiles:
             atomic.write_text(self.out_dir / CONFIG_FILE, toml_dumps(config))
 
     def write_summary(self, summary: dict):
-        """summary.json (indent 1); numpy values converted, NaN/inf written as null."""
+        """Write summary.json (indent 1). Rank 0.
+
+        Args:
+            summary: JSON-like dict; numpy values are converted, NaN/inf written as null.
+        """
         if self.rank0:
             text = json.dumps(_json_safe(summary), indent=1, allow_nan=False)
             atomic.write_text(self.out_dir / SUMMARY_FILE, text + "\n")
 
     def n_rows(self) -> int:
-        """Rows in path.h5 (0 without the file). Rank 0 only (other ranks get 0)."""
+        """The number of rows in path.h5.
+
+        Returns:
+            The file's n_rows on rank 0 (0 without the file); 0 on the other ranks.
+        """
         if not (self.rank0 and self.path_file.exists()):
             return 0
         with h5py.File(self.path_file, "r") as f:
             return int(f.attrs.get("n_rows", 0))
 
     def append_state(self, record: dict, sample=None) -> int:
-        """Append one row for ``record`` (and the surface ``sample``, if given) to path.h5.
+        """Append one row for ``record`` (and the surface ``sample``, if given) to path.h5. Rank 0.
 
-        ``record`` is a state record (keys of STEP_FIELDS, "measures": {name: number},
-        "energies": {kind: {region: number}}); missing fields are stored as NaN / -1 / "" /
-        False, non-numeric measures are skipped. ``sample`` has x (nx,), y (ny,),
-        X (nx, ny, 3) (NaN outside the domain) and W, L, R; every sample of a run must use
-        the same grid (ValueError otherwise). Returns the row index (-1 on ranks > 0).
+        Args:
+            record: a state record (keys of STEP_FIELDS, "measures": {name: number},
+                "energies": {kind: {region: number}}); missing fields are stored as
+                NaN / -1 / "" / False, non-numeric measures are skipped.
+            sample: None, or a surface with x (nx,), y (ny,), X (nx, ny, 3) (NaN outside
+                the domain) and W, L, R; every sample of a run must use the same grid.
+
+        Returns:
+            The new row's index on rank 0; -1 on the other ranks.
+
+        Raises:
+            ValueError: ``sample`` has another grid than the run's first, or X the wrong shape.
         """
         if not self.rank0:
             return -1
@@ -326,7 +349,11 @@ class RunFiles:
         return rows[0]
 
     def truncate(self, n_rows: int):
-        """Keep only the first ``n_rows`` rows of path.h5 (and their surfaces); rank 0."""
+        """Keep only the first rows of path.h5 (and their surfaces). Rank 0.
+
+        Args:
+            n_rows: how many rows to keep (no-op if the file has no more).
+        """
         if not self.rank0 or not self.path_file.exists():
             return
         if n_rows >= self.n_rows():
@@ -360,8 +387,12 @@ class RunFiles:
                 p.unlink(missing_ok=True)
 
     def cut_back(self, n_rows: int):
-        """Before a restart from a checkpoint with ``n_rows`` records: path.h5 and states/ cut
-        back to them, and the summary (of the run being continued) removed. Rank 0."""
+        """Before a restart from a checkpoint: path.h5 and states/ cut back to its records, and
+        the summary and error.json (of the run being continued) removed. Rank 0.
+
+        Args:
+            n_rows: the number of records the checkpoint holds.
+        """
         if not self.rank0:
             return
         (self.out_dir / SUMMARY_FILE).unlink(missing_ok=True)
@@ -371,12 +402,19 @@ class RunFiles:
 
     # ---- collective field output --------------------------------------------------------
     def open_vtx(self, functions, name: str = VTX_FILE):
-        """Open the field output for ``functions`` (collective; one Function or a list).
+        """Open the field output (collective).
 
-        The functions (e.g. the P2 3-vector displacement on the 2-D parameter mesh, named by
-        ``Function.name``) must share mesh and element; their values are read at each
-        ``write_vtx``. Without ADIOS2 in dolfinx, writes ``displacement.xdmf`` instead with
-        the functions interpolated to P1 (``vtx_note`` says so, and a warning is issued).
+        Without ADIOS2 in dolfinx, writes ``displacement.xdmf`` instead with the functions
+        interpolated to the mesh's geometry degree (``vtx_note`` says so, and rank 0 warns).
+
+        Args:
+            functions: one dolfinx Function or a list (e.g. the P2 3-vector displacement on
+                the 2-D parameter mesh, named by ``Function.name``), sharing mesh and element;
+                their values are read at each ``write_vtx``.
+            name: the ADIOS2 folder's name in ``out_dir``.
+
+        Raises:
+            RuntimeError: the field output is already open.
         """
         from leafshell.runtime import compat
         from leafshell.runtime.jit_cache import ensure_home
@@ -406,10 +444,15 @@ class RunFiles:
             warnings.warn(self.vtx_note, RuntimeWarning, stacklevel=2)
 
     def write_vtx(self, parameter: float, functions=None):
-        """Write the current values at time ``parameter`` (eps0); collective.
+        """Write the functions' current values as one time step (collective).
 
-        Opens the output with ``functions`` on the first call if ``open_vtx`` was not called.
-        ParaView orders the steps by this value: the caller must give distinct values.
+        Args:
+            parameter: the step's time value (eps0); ParaView orders the steps by it, so the
+                caller must give distinct values.
+            functions: opens the output with them (open_vtx) if it is not open yet.
+
+        Raises:
+            RuntimeError: the output is not open and ``functions`` is None.
         """
         if self._vtx is None and self._xdmf is None:
             if functions is None:
@@ -439,12 +482,19 @@ class RunFiles:
 
 
 def read_path(out_dir) -> dict:
-    """Contents of ``out_dir``/path.h5 (or of the .h5 file ``out_dir`` itself).
+    """Contents of a run's path.h5 (serial: reads on the calling rank).
 
-    Returns {"n_rows": int, <step field>: array (n_rows,) (strings as str objects, stable as
-    bool), "measures": {name: float array}, "energies": {kind: {region: float array}},
-    "x", "y": grid arrays or None, "W", "L", "R": floats or None,
-    "surfaces": list of {"row", "step", "parameter", "X" (nx, ny, 3)} in row order}.
+    Args:
+        out_dir: the run's folder, or the .h5 file itself.
+
+    Returns:
+        {"n_rows": int, <step field>: array (n_rows,) (strings as str objects, stable as
+        bool), "measures": {name: float array}, "energies": {kind: {region: float array}},
+        "x", "y": grid arrays or None, "W", "L", "R": floats or None,
+        "surfaces": list of {"row", "step", "parameter", "X" (nx, ny, 3)} in row order}.
+
+    Raises:
+        UserError: the file cannot be read (named in the message).
     """
     path = Path(out_dir)
     if path.is_dir():

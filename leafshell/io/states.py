@@ -175,6 +175,7 @@ def check_file(path) -> None:
 
 
 def state_file(out_dir, row: int) -> Path:
+    """The state file of row ``row`` of the run in ``out_dir`` (states/<row, 5 digits>.npz)."""
     return Path(out_dir) / STATES_DIR / f"{row:05d}.npz"
 
 

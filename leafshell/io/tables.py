@@ -27,8 +27,18 @@ def csv_text(rows: list, fields: list | None = None, *, blank_none: bool = False
 
 
 def write_csv(rows: list, path, fields: list | None = None) -> Path:
-    """rows (dicts with the same keys) as a CSV table at path, replaced atomically (folders
-    made). Serial: call it on one rank. Returns the path."""
+    """Write rows as a CSV table with a header, replacing the file atomically (folders made).
+
+    Serial: call it on one rank.
+
+    Args:
+        rows: dicts with the same keys; keys outside ``fields`` are left out.
+        path: the CSV file (str or Path).
+        fields: the columns (default: the first row's keys).
+
+    Returns:
+        The path, as a Path.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic.write_text(path, csv_text(rows, fields))

@@ -85,7 +85,19 @@ def _table(d: dict, prefix: list[str], lines: list[str]):
 
 
 def dumps(data: dict) -> str:
-    """TOML text of the nested dict ``data`` (see the module docstring for the value types)."""
+    """TOML text of a nested dict.
+
+    Args:
+        data: nested dicts (tables) of the value types of the module docstring; None values
+            are left out.
+
+    Returns:
+        The TOML text, ending with a newline.
+
+    Raises:
+        TypeError: ``data`` is not a dict, a key is not a string, or a value cannot be written
+            (lists of tables, None inside a list, other types).
+    """
     if not isinstance(data, dict):
         raise TypeError("the top level must be a dict")
     lines: list[str] = []

@@ -246,9 +246,16 @@ def _leaf_size(c) -> float:
 
 
 def no_effect(c) -> list[str]:
-    """Lines for options of ``c`` that change nothing: a mesh size above the leaf's size (the
+    """Notes on the options of ``c`` that change nothing: a mesh size above the leaf's size (the
     mesh is the one the size graded from the midvein gives, the same for any such value), an
-    edge size not below h_lamina (no edge refinement)."""
+    edge size not below h_lamina (no edge refinement).
+
+    Args:
+        c: a checked LeafConfig.
+
+    Returns:
+        One line per such option (empty if none).
+    """
     out = []
     size = _leaf_size(c)
     if c.h_lamina > size:

@@ -60,6 +60,11 @@ class SurfaceSampler:
         self.u.interpolate(self._expr)
 
     def sample(self) -> SurfaceSample:
+        """Sample the deformed surface at the current state (collective: every rank evaluates).
+
+        Returns:
+            The SurfaceSample of the grid, X NaN at the grid points outside the leaf.
+        """
         self.update()
         vals = evaluate(self.u, self.points, outside="nan")
         X = np.zeros((len(self.x), len(self.y), 3))
@@ -83,6 +88,15 @@ class RunOutput(ContinuationObserver):
         self.warned_crossing = False
 
     def on_state(self, problem, rec):
+        """Write the state's row, state file and field-output step (collective).
+
+        Args:
+            problem: the problem, at the reported state.
+            rec: its StepRecord (rec.step is its row).
+
+        Returns:
+            {"mode", "kappa_x", "w_max_over_W"} of the state, for the record's extra.
+        """
         t_out = time.perf_counter()
         sample = self.sampler.sample()
         m = measure_all(sample)

@@ -175,6 +175,7 @@ class ArclengthSolver:
         return NewtonResult(False, -5, "DIVERGED_ARCLENGTH", it, res_norm, 2 * it)
 
     def destroy(self):
+        """Free the corrector's PETSc vectors (collective)."""
         for obj in (self.R, self.Rp, self.Rm, self.a, self.b):
             obj.destroy()
 

@@ -19,6 +19,20 @@ from leafshell.solve.newton import NotConverged
 
 @dataclass
 class SwitchAttempt:
+    """One try of switch_branch: a mode, a sign, a descent and Newton.
+
+    Attributes:
+        mode: the mode's index in the modes given.
+        eigenvalue: its eigenvalue (negative).
+        sign: +1 or -1, the direction along the mode.
+        amplitude: the amplitude the descent started from (length units, along the mode).
+        converged: whether Newton converged after the descent.
+        negative: the negative directions of the state reached (-1 if Newton failed).
+        energy: its energy (NaN if Newton failed).
+        accepted: converged, stable, of lower energy than the unstable state and coercive.
+        reason: "accepted", why not, or Newton's reason name when it failed.
+    """
+
     mode: int
     eigenvalue: float
     sign: int

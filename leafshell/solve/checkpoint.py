@@ -129,8 +129,13 @@ def load(directory, problem) -> dict:
 
 
 def exists(directory) -> bool:
-    """Returns:
-        True if ``directory`` holds a checkpoint file (readable or not; select tells).
+    """Whether ``directory`` holds a checkpoint (this rank looks at the file system; not collective).
+
+    Args:
+        directory: the run's folder (str or Path).
+
+    Returns:
+        True if it holds a checkpoint file or its previous copy, readable or not (select tells).
     """
     d = Path(directory)
     return (d / CHECKPOINT).exists() or (d / PREVIOUS).exists()

@@ -27,6 +27,18 @@ from leafshell.runtime.compat import dolfinx, function_vector
 
 @dataclass
 class DescentResult:
+    """Outcome of minimize; the caller must polish the state with Newton and check it.
+
+    Attributes:
+        iterations: the descent iterations taken.
+        energy: the energy at the final state.
+        gradient_norm: the final gradient's 2-norm (force units).
+        sigma: the shift reached (relative to diag(H)).
+        converged: everything finite and |g| <= rtol |g_0|.
+        factorisations: the iterations that sought a positive-definite shift (one count each,
+            however many shifts it factored).
+    """
+
     iterations: int
     energy: float
     gradient_norm: float

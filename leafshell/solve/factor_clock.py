@@ -52,24 +52,30 @@ class FactorClock:
         return {k: now[k] - self._start[k] for k in FACTOR_EVENTS}
 
     def seconds(self) -> float:
-        """Returns:
-            Factorisation wall seconds since construction, the maximum over ranks (collective).
+        """Factorisation wall time since construction (collective).
+
+        Returns:
+            The seconds, the maximum over ranks.
         """
         from mpi4py import MPI
 
         return float(self.comm.allreduce(sum(self._elapsed().values()), op=MPI.MAX))
 
     def by_event(self) -> dict:
-        """Returns:
-            {PETSc event name: seconds since construction}, the maximum over ranks (collective).
+        """Factorisation wall time since construction by PETSc event (collective).
+
+        Returns:
+            {PETSc event name: seconds}, each the maximum over ranks.
         """
         from mpi4py import MPI
 
         return {k: float(self.comm.allreduce(v, op=MPI.MAX)) for k, v in self._elapsed().items()}
 
     def counts(self) -> dict:
-        """Returns:
-            {PETSc event name: how many times it ran since construction} on this rank.
+        """How many times each factorisation event ran since construction (this rank).
+
+        Returns:
+            {PETSc event name: count}.
         """
         now = _event_perf("count")
         return {k: int(now[k] - self._start_counts[k]) for k in FACTOR_EVENTS}

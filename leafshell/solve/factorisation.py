@@ -21,7 +21,9 @@ class Inertia:
     multipliers: of the energy's Hessian, the multipliers' own pivots taken off).
 
     Attributes:
-        negative, zero, positive: the pivot counts, the same on every rank.
+        negative: the number of negative pivots, the same on every rank.
+        zero: the number of zero pivots, the same on every rank.
+        positive: the number of positive pivots, the same on every rank.
     """
 
     negative: int
@@ -30,9 +32,7 @@ class Inertia:
 
     @property
     def stable(self) -> bool:
-        """Returns:
-            True when there is no negative and no zero direction.
-        """
+        """True when there is no negative and no zero direction."""
         return self.negative == 0 and self.zero == 0
 
 

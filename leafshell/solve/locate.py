@@ -35,9 +35,15 @@ class CriticalBracket:
 
     @property
     def tol(self) -> float:
+        """The bracket width at which it is done: rtol |hi| (parameter units)."""
         return self.rtol * abs(self.hi)
 
     def done(self) -> bool:
+        """Whether the bracket is located.
+
+        Returns:
+            True once hi - lo <= tol.
+        """
         return self.hi - self.lo <= self.tol
 
     def _secant(self) -> float | None:
@@ -50,13 +56,23 @@ class CriticalBracket:
         return root if self.lo + margin < root < self.hi - margin else None
 
     def next_point(self) -> float:
-        """The parameter to evaluate next."""
+        """The parameter to evaluate next.
+
+        Returns:
+            The nudged secant root of mu inside the bracket, else the midpoint.
+        """
         point = self._secant()
         return 0.5 * (self.lo + self.hi) if point is None else point
 
     def update(self, point: float, stable: bool, mu: float | None = None) -> None:
-        """Record the state at ``point``: stable (no negative direction) or not, and the
-        eigenvalue nearest zero there of the right sign (None if unknown)."""
+        """Shrink the bracket by the state evaluated at a point.
+
+        Args:
+            point: the parameter evaluated (from next_point).
+            stable: whether the state there has no negative direction.
+            mu: the eigenvalue nearest zero there (None if unknown; kept only if of the right
+                sign: > 0 when stable, < 0 when not).
+        """
         self.evaluations += 1
         side = "lo" if stable else "hi"
         if stable:

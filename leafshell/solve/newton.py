@@ -81,8 +81,8 @@ class NewtonResult:
 
     Attributes:
         converged: SNES converged (reason > 0).
-        reason, reason_name: PETSc's SNES converged reason and its name ("DIVERGED_STALLED"
-            for the stall test).
+        reason: PETSc's SNES converged reason.
+        reason_name: its name ("DIVERGED_STALLED" for the stall test).
         iterations: Newton iterations of this solve.
         residual: the final residual's 2-norm (force units).
         linear_solves: linear (Krylov) iterations, one per Newton iteration here.

@@ -55,13 +55,25 @@ class ContinuationObserver:
         """
 
     def on_decision(self, decision) -> None:
-        """The driver makes ``decision`` (a Decision) next."""
+        """The driver makes a move that is not a regular step next.
+
+        Args:
+            decision: the Decision (already checkpointed).
+        """
 
     def on_message(self, text: str) -> None:
-        """A progress note ``text`` (one line, indented)."""
+        """A progress note.
+
+        Args:
+            text: the note (one line, indented).
+        """
 
     def on_end(self, path) -> None:
-        """The run ends (normally or by an exception); ``path`` is the Path so far."""
+        """The run ends (normally or by an exception).
+
+        Args:
+            path: the Path so far.
+        """
 
 
 class WorkCounter(ContinuationObserver):
@@ -73,6 +85,15 @@ class WorkCounter(ContinuationObserver):
         self.mark = None  # counts() at the previous state
 
     def on_state(self, problem, record) -> dict:
+        """The work spent since the previous state.
+
+        Args:
+            problem: the problem (unused).
+            record: the reported StepRecord (unused).
+
+        Returns:
+            {"work": {counter: increase since the previous state}}.
+        """
         work = {k: v for k, v in self.counts().items() if k != "accepted_states"}
         mark = self.mark or {k: 0 for k in work}
         self.mark = work
@@ -86,4 +107,13 @@ class StateCallback(ContinuationObserver):
         self.function = function
 
     def on_state(self, problem, record):
+        """Call the function.
+
+        Args:
+            problem: the problem, at the reported state.
+            record: its StepRecord.
+
+        Returns:
+            What ``function(problem, record)`` returns (a dict for record.extra, or None).
+        """
         return self.function(problem, record)

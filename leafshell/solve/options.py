@@ -10,8 +10,10 @@ class ContinuationOptions:
     """Options of a Continuation. Parameter-valued options are in the parameter's units.
 
     Attributes:
-        step, min_step, max_step: first step, and bounds; a step cut below min_step times the
-            distance travelled from the start (times the first step at the start) ends the path.
+        step: the first step.
+        min_step: the smallest step, relative: a step cut below min_step times the distance
+            travelled from the start (times the first step at the start) ends the path.
+        max_step: bound on the step.
         max_step_rel: if set, no step exceeds this multiple of the distance from the start.
         target_its: Newton iterations per step aimed at (the step adapts to the count).
         max_steps: bound on accepted steps.
@@ -20,7 +22,8 @@ class ContinuationOptions:
         bisect_rtol: relative bracket width to which a critical parameter is located.
         stop_at_instability: end the path once the first critical parameter is located (the
             last reported state is then the last stable one).
-        switch: switch branch at instabilities; n_modes: critical modes computed for it.
+        switch: switch branch at instabilities.
+        n_modes: critical modes computed for the switch.
         switch_amplitude: (min, max) amplitudes tried along a normalised mode (length units).
         switch_offset: a switch starts at parameter_c + switch_offset (parameter_c - start), then
             4 and 16 times as far if no stable branch is found (never past the step that crossed it).
@@ -28,9 +31,9 @@ class ContinuationOptions:
             (pseudo-arclength through limit points; states past one are reported unstable;
             critical points are recorded, not switched at).
         descent: when Newton fails on a step, try an energy descent from the last state before
-            cutting the step (finds the state a fold of the branch snaps to); descent_max_it:
-            its iterations (crossing a fold of the default leaf took 122); descent_step: if
-            set, only for steps up to this size.
+            cutting the step (finds the state a fold of the branch snaps to).
+        descent_max_it: the descent's iterations (crossing a fold of the default leaf took 122).
+        descent_step: if set, the descent is tried only for steps up to this size.
         newton_max_it: Newton iterations per solve before it counts as failed
             (-leafshell_snes_max_it overrides).
         newton_divergence: Newton fails as soon as its residual norm exceeds this multiple of

@@ -31,15 +31,19 @@ class StepRecord:
     """One reported state (a converged equilibrium).
 
     Attributes:
-        step: its index in the path; kind: 'start', 'step', 'bisect' (the last stable state
-            before an instability) or 'switch' (the first of a new branch).
-        parameter: the parameter's value; newton_its: the Newton (and descent) iterations
-            that reached it.
-        negative, zero: the Hessian's negative and zero directions (-1: not checked).
-        energy: the total energy (the problem's units); max_deflection: max |u_z| (length).
+        step: its index in the path.
+        kind: 'start', 'step', 'bisect' (the last stable state before an instability) or
+            'switch' (the first of a new branch).
+        parameter: the parameter's value.
+        newton_its: the Newton (and descent) iterations that reached it.
+        negative: the Hessian's negative directions (-1: not checked).
+        zero: the Hessian's zero directions (-1: not checked).
+        energy: the total energy (the problem's units).
+        max_deflection: max |u_z| (length units).
         stable: True only when checked and without negative or zero direction: the caller
             must read it, a reported state need not be stable.
-        seconds: wall time since the run's start; note: remarks (e.g. "UNSTABLE: ...");
+        seconds: wall time since the run's start.
+        note: remarks (e.g. "UNSTABLE: ...").
         extra: measurements and the work spent since the previous state ("work").
     """
 
@@ -89,8 +93,10 @@ class Path:
     switches: list = field(default_factory=list)
 
     def as_dict(self) -> dict:
-        """Returns:
-            The path as JSON-serialisable data (records, critical, switches; see from_dict).
+        """The path as JSON-serialisable data.
+
+        Returns:
+            {"records", "critical", "switches"}, read back by from_dict.
         """
         return {"records": [asdict(r) for r in self.records], "critical": self.critical,
                 "switches": [asdict(s) for s in self.switches]}

@@ -20,18 +20,28 @@ class Progress(ContinuationObserver):
         self.header_done = False
 
     def on_run(self, problem, start, stop, name):
+        """Keep the run's range (for the bar) and the parameter's name (for the header)."""
         self.start, self.stop, self.name = start, stop, name
 
     def on_state(self, problem, record):
+        """Print the state's line (see line)."""
         self.line(record)
 
     def on_message(self, text):
+        """Print the note (see message)."""
         self.message(text)
 
     def on_end(self, path):
+        """Clear the bar (see close)."""
         self.close()
 
     def line(self, rec):
+        """Print one line for a state on rank 0 (the column header before the first), then redraw the bar.
+
+        Args:
+            rec: the state's StepRecord (step, kind, parameter, newton_its, negative, energy,
+                max_deflection, note).
+        """
         if not self.rank0:
             return
         if not self.header_done:
@@ -45,6 +55,11 @@ class Progress(ContinuationObserver):
         self._draw(rec.parameter)
 
     def message(self, text):
+        """Print a note on its own line on rank 0.
+
+        Args:
+            text: the note.
+        """
         if self.rank0:
             self._clear()
             print(text, file=self.stream, flush=True)
@@ -63,4 +78,5 @@ class Progress(ContinuationObserver):
             sys.stderr.flush()
 
     def close(self):
+        """Clear the bar from the terminal (nothing without one)."""
         self._clear()

@@ -88,6 +88,7 @@ class MultiplierRelaxation:
         self.key = key
 
     def __call__(self):
+        """Relax problem.q's free multipliers (collective; refactors K_tt if the Constants changed)."""
         self._factor()
         p = self.problem
         x = function_vector(p.q)
@@ -104,6 +105,7 @@ class MultiplierRelaxation:
         p.q.x.scatter_forward()
 
     def destroy(self):
+        """Free the PETSc objects (collective)."""
         for obj in (self.rows, self.K, self.ksp, self.b, self.rhs, self.delta):
             if obj is not None:
                 obj.destroy()

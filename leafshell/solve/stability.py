@@ -63,24 +63,18 @@ class Hessian:
 
     @property
     def has_factor(self) -> bool:
-        """Returns:
-            Whether a factorisation (of some state) exists to solve with.
-        """
+        """Whether a factorisation (of some state) exists to solve with (this rank)."""
         return self._factored is not None
 
     @property
     def factor_is_current(self) -> bool:
-        """Returns:
-            Whether the factor is of the problem's current state (collective).
-        """
+        """Whether the factor is of the problem's current state (collective)."""
         return self._is_current(self._factored)
 
     @property
     def factor_key(self):
-        """Returns:
-            Which state the factor is of (this rank's state key; None before any
-            factorisation): keep it to ask factor_is_of later.
-        """
+        """Which state the factor is of (this rank's state key; None before any
+        factorisation): keep it to ask factor_is_of later."""
         return self._factored
 
     def factor_is_of(self, factor_key, state_key) -> bool:
@@ -144,9 +138,10 @@ class Hessian:
         return self._inertia
 
     def inertia(self) -> Inertia:
-        """Returns:
-            The Inertia of the Hessian at the current state (factored if needed; collective).
-            ``stable`` is its verdict.
+        """The inertia of the Hessian at the current state, factored if needed (collective).
+
+        Returns:
+            The Inertia; its ``stable`` is the verdict.
         """
         return self.factor()
 
@@ -197,8 +192,10 @@ class Hessian:
         return factor_inertia(self._shift_ksp, self._shifted, self.multipliers)
 
     def multiplier_mask(self):
-        """Returns:
-            (multipliers only) a PETSc Vec, 1 on the displacement dofs and 0 on the multipliers.
+        """The multiplier mask (with multipliers only; built once, then cached).
+
+        Returns:
+            A PETSc Vec, 1 on the displacement dofs and 0 on the multipliers.
         """
         from leafshell.solve import saddle
 
@@ -222,7 +219,8 @@ class Hessian:
         """x = (H + sigma D)^-1 b with the last shifted_inertia factor.
 
         Args:
-            b: right-hand side (PETSc Vec); x: the solution (PETSc Vec, overwritten).
+            b: right-hand side (PETSc Vec of the Hessian's layout).
+            x: the solution (PETSc Vec, overwritten).
         """
         self._shift_ksp.solve(b, x)
 
