@@ -16,6 +16,7 @@ import pytest
 from mpi4py import MPI
 
 from leafshell.io import RunFiles, dumps, read_path
+from leafshell.io import path_file
 from leafshell.io import run_files as rf
 
 SERIAL = pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="serial test")
@@ -153,7 +154,7 @@ def test_failing_append_leaves_previous_file(tmp_path, monkeypatch):
         f["steps/parameter"][row] = 99.0  # half-written row in the temporary copy
         raise OSError("disk full")
 
-    monkeypatch.setattr(rf, "_write_surface", broken)
+    monkeypatch.setattr(path_file, "_write_surface", broken)
     with pytest.raises(OSError, match="disk full"):
         files.append_state(record(3, 0.006), c_curl(0.006))
     assert (tmp_path / "path.h5").read_bytes() == before

@@ -75,7 +75,8 @@ def test_checkpoint_round_trip_and_fallback(tmp_path):
 
     comm = MPI.COMM_WORLD
     folder = shared_folder(tmp_path)
-    prob = build_leaf(lc.from_dict(COARSE), comm).problem
+    # the penalty koiter: its every entry is free (koiter-hhj's free-edge moments are fixed at 0)
+    prob = build_leaf(lc.from_dict(dict(COARSE, bending="penalty")), comm).problem
     rng = np.random.default_rng(comm.rank)
     first = rng.standard_normal(prob.q.x.array.size)
     prob.q.x.array[:] = first
