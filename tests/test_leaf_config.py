@@ -170,3 +170,11 @@ def test_mesh_too_coarse_for_the_strip_is_refused(tmp_path):
 
     with pytest.raises(ValueError, match="too coarse"):
         leaf_spec(W=10, L=20, R=0.25, h_lamina=1.0, h_vein=0.3)
+
+
+def test_branch_switch_amplitudes_scale_with_thickness_and_width():
+    """The smallest switch amplitude is a hundredth of the thickness, the largest half the width."""
+    from leafshell.leaf import continuation_options
+
+    lo, hi = continuation_options(lc.LeafConfig(h=0.05, W=8.0)).switch_amplitude
+    assert lo == pytest.approx(5e-4, rel=1e-15) and hi == pytest.approx(4.0, rel=1e-15)

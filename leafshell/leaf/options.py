@@ -5,6 +5,8 @@ from __future__ import annotations
 from leafshell.leaf.config import LeafConfig
 from leafshell.solve.continuation import ContinuationOptions
 
+SWITCH_MIN_OVER_H = 0.01  # the smallest branch-switch amplitude, in thicknesses
+SWITCH_MAX_OVER_W = 0.5  # the largest, in widths
 TARGET_NEWTON_ITS = 8  # the adaptive step aims at this many Newton iterations per step
 
 
@@ -24,7 +26,7 @@ def continuation_options(config: LeafConfig, **overrides) -> ContinuationOptions
         TypeError: an override that is no ContinuationOptions field.
     """
     options = dict(step=config.step, max_step=config.max_step, target_its=TARGET_NEWTON_ITS,
-                   switch_amplitude=(1e-3 * config.h * 10, 0.5 * config.W), method=config.continuation,
+                   switch_amplitude=(SWITCH_MIN_OVER_H * config.h, SWITCH_MAX_OVER_W * config.W), method=config.continuation,
                    switch=config.branch_switch,
                    stations=tuple(float(v) for v in config.eps0_stations), bisect_rtol=config.bisect_rtol,
                    newton_max_update=config.newton_step_limit * config.W or None,

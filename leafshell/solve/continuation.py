@@ -242,7 +242,8 @@ class Continuation:
         """Follow the path from the parameter's value to ``stop`` (collective).
 
         Args:
-            stop: the parameter's end value (parameter units, above its value).
+            stop: the parameter's end value (parameter units, above its value): a leaf run's
+                eps0_max. The driver is generic over its parameter, so the name is its own.
             restart: with a checkpoint in options.checkpoint_dir, resume after its last
                 accepted state, making first the move it holds (if any).
 
