@@ -158,6 +158,7 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
     plan = _plan(config, out, restart, overwrite, comm)
     if plan.finished is not None:
         return plan.finished
+    say(f"leaf: about {plan.estimate:,} unknowns, estimated before meshing (max_dofs = {config.max_dofs:,})")
     leaf = build_leaf(config, comm)
     res = _describe(leaf, config, plan, say)
     output = _open_output(leaf, config, plan, out, comm)
