@@ -114,7 +114,7 @@ def test_a_hinged_leaf_costs_only_its_spring_to_flap_and_is_coercive_at_rest():
     def ridge(x):  # slope jumps on facets near y = 4 only: linear, so unkinked, at y = +-R
         return np.vstack([0 * x[0], 0 * x[0], 0.01 * np.abs(x[1] - 4.0)])
 
-    rigid = build_leaf(coarse_leaf()).problem
+    rigid = build_leaf(coarse_leaf(bending="penalty")).problem  # the hinged leaf's discretisation
     energies = {}
     for name, state in (("flap", flap), ("ridge", ridge)):
         for p in (prob, rigid):

@@ -52,9 +52,9 @@ def test_the_guard_refuses_before_meshing_and_max_dofs_raises_it():
     from leafshell.leaf.mesh_estimate import check_size
 
     tiny = lc.from_dict(dict(h_lamina=0.002))
-    with pytest.raises(UserError, match="about 732,486,516 unknowns"):
+    with pytest.raises(UserError, match="about 1,464,913,029 unknowns"):
         check_size(tiny)
-    assert check_size(lc.from_dict(dict(h_lamina=0.002, max_dofs=10**9))) == 732486516
+    assert check_size(lc.from_dict(dict(h_lamina=0.002, max_dofs=2 * 10**9))) == 1464913029
     assert check_size(lc.from_dict({})) == estimate_dofs(lc.from_dict({}))
 
 

@@ -85,8 +85,9 @@ def test_rod_is_the_narrow_strip_limit():
 
 
 def test_rod_leaf_fvk_matches_koiter_at_onset():
-    # slopes are zero at the onset: the two models' rod measures agree there (measured 0.07 %)
-    assert eps0_c(rod_leaf(model="fvk")) == pytest.approx(eps0_c(rod_leaf()), rel=5e-3)
+    # slopes are zero at the onset: the two models' rod measures agree there (measured 0.07 %),
+    # compared with the same bending discretisation (fvk's is the penalty koiter's)
+    assert eps0_c(rod_leaf(model="fvk")) == pytest.approx(eps0_c(rod_leaf(bending="penalty")), rel=5e-3)
 
 
 @pytest.mark.parametrize("changes, key", [
