@@ -118,7 +118,9 @@ def coarse_leaf(**changes) -> LeafConfig:
     """A leaf cheap enough for the tests and the figures' coarse modes.
 
     L/W = 2, h/W = 0.01, R/W = 0.1 (a wide midvein band: 4 cells across the strip, isotropic
-    cells, mesh grading 1), about 7e3 dofs.
+    cells, mesh grading 1): about 7e3 unknowns with the penalty koiter, twice that with koiter-hhj;
+    no error estimate (error_estimate =
+    none: pass error_estimate="refine" for one).
 
     Args:
         **changes: override any LeafConfig key.
@@ -132,5 +134,5 @@ def coarse_leaf(**changes) -> LeafConfig:
     """
     base = dict(W=10.0, L=20.0, h=0.1, R=1.0, E_l=E_L, E_v=1000.0, h_lamina=2.0, mesh_grading=1.0,
                 vein_cell_aspect=1.0,
-                step=0.004, max_step=0.01, bisect_rtol=0.02, sample_nx=41, sample_ny=21)
+                step=0.004, max_step=0.01, bisect_rtol=0.02, sample_nx=41, sample_ny=21, error_estimate="none")
     return validate(LeafConfig(**{**base, **changes}))
