@@ -118,9 +118,8 @@ def coarse_leaf(**changes) -> LeafConfig:
     """A leaf cheap enough for the tests and the figures' coarse modes.
 
     L/W = 2, h/W = 0.01, R/W = 0.1 (a wide midvein band: 4 cells across the strip, isotropic
-    cells, mesh grading 1): about 7e3 unknowns with the penalty koiter, twice that with koiter-hhj;
-    no error estimate (error_estimate =
-    none: pass error_estimate="refine" for one).
+    cells, mesh grading 1): about 7e3 unknowns with the penalty koiter, twice that with
+    koiter-hhj; no error estimate (error_estimate = none; pass error_estimate="refine" for one).
 
     Args:
         **changes: override any LeafConfig key.
