@@ -1,11 +1,9 @@
 """One leaf run: continuation in eps0 with stability, measurements and outputs in one folder.
 
-Outputs (OUT/): config.toml, path.h5 (every accepted state: eps0, energies by kind and
-region, measurements, inertia, stable, mode, deformed-surface samples), states/ (the full
-state of each row), displacement.bp (VTX, for ParaView: warp the parameter mesh by the
-displacement), shape_final.png, curves.png, edge_profiles.png, summary.json (with the
-configuration), checkpoint.npz and checkpoint.prev.npz (for --restart). What the folder
-guarantees is in leafshell.leaf.run_folder and docs/reliability.md.
+Outputs (OUT/): config.toml, path.h5 (every accepted state: eps0, energies, measurements,
+inertia, stable, mode, surface samples), states/ (each row's full state), displacement.bp
+(VTX, for ParaView), the pictures, summary.json (with the configuration), checkpoint.npz and
+checkpoint.prev.npz (for --restart); what the folder guarantees: leafshell.leaf.run_folder.
 """
 
 from __future__ import annotations
