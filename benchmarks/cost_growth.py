@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import resource
 import subprocess
 import sys
 from pathlib import Path
@@ -22,6 +21,7 @@ import leafshell  # noqa: F401
 import numpy as np
 from mpi4py import MPI
 
+from leafshell.runtime import peak_memory_mb
 from leafshell.solve import load_loop
 from leafshell.verify import semicylinder
 
@@ -33,7 +33,7 @@ def measure(model, n, load, repeat):
     prob = semicylinder.problem(model, n)
     load_loop(prob, np.linspace(0, load, 3)[1:])  # a deformed state
     t = newton_pieces(prob, repeat)
-    peak_mb = comm.allreduce(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0)  # Linux: kB
+    peak_mb = comm.allreduce(peak_memory_mb())  # the sum over ranks
     return dict(model=model, n=n, dofs=prob.num_dofs, ranks=comm.size, peak_MB=peak_mb, **t)
 
 

@@ -25,6 +25,7 @@ from leafshell.leaf.error_estimate import warnings as error_warnings
 from leafshell.leaf.options import continuation_options
 from leafshell.leaf.resolution import mesh_resolution
 from leafshell.leaf.scenario import build_leaf
+from leafshell.runtime.resources import peak_memory_mb
 from leafshell.shell.probe import evaluate
 from leafshell.solve.continuation import Continuation
 from leafshell.solve.factor_clock import FactorClock
@@ -205,13 +206,6 @@ def passes_through_itself(sample) -> float:
         return float(self_intersection(sample).intersects)
     except ValueError:
         return float("nan")
-
-
-def peak_memory_mb() -> float:
-    """This process's peak resident memory so far (MB; Linux's ru_maxrss is in kB)."""
-    import resource
-
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
 def first_crossing(out) -> float | None:
