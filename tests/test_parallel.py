@@ -45,9 +45,10 @@ def test_arclength_path_serial_equals_two_ranks(mpirun):
 def test_leaf_serial_equals_two_ranks(tmp_path, mpirun):
     """A coarse leaf through its bifurcation to a folded state: the same states, the same
     critical strain to the bisection tolerance, and the same end state to solver tolerance on
-    one and two ranks (the README's claim for `make demo`, on a leaf the tests can afford)."""
+    one and two ranks (the README's claim for `make demo`, on a leaf the tests can afford), and
+    the same error estimate (measured: 1e-11 apart)."""
     args = ["-m", "leafshell", "run", "--set", "R=0.5", "--set", "h_lamina=2.0", "--set", "eps0_max=0.02",
-            "--set", "error_estimate=none", "--overwrite"]
+            "--overwrite"]
     runs = {}
     for n in (1, 2):
         mpirun(n, *args, "--out", str(tmp_path / str(n)))
@@ -57,3 +58,6 @@ def test_leaf_serial_equals_two_ranks(tmp_path, mpirun):
     assert p["eps0_c"] == pytest.approx(s["eps0_c"], rel=s["config"]["bisect_rtol"])
     assert p["energy"] == pytest.approx(s["energy"], rel=1e-8)
     assert p["kappa_x"] == pytest.approx(s["kappa_x"], rel=1e-6, abs=1e-9)
+    assert p["error_estimate"]["same_state"] and s["error_estimate"]["same_state"]
+    for key in ("energy", "kappa_x"):
+        assert p["error_estimate"][key] == pytest.approx(s["error_estimate"][key], rel=1e-6)
