@@ -28,7 +28,7 @@ from pathlib import Path
 import leafshell  # noqa: F401  (orders the FEniCSx imports)
 from mpi4py import MPI
 
-from leafshell.leaf import LeafConfig, validate
+from leafshell.leaf import LeafConfig, apply_overrides, from_dict
 from leafshell.leaf.studies import coarse_leaf, paper_midvein, paper_rod
 from leafshell.analysis import phase_boundary
 from leafshell.io import write_csv
@@ -42,8 +42,9 @@ STRIP_KEYS = ("h", "strip_thickness", "strip_modulus")
 ROD_KEYS = ("h", "step", "R")
 
 
-def sweep(coarse: bool, out: Path, ranks_per_run: int, ratios=None, thickness=None) -> Sweep:
-    """The grid's sweep; ratios and thickness (full mode only) replace the paper's grid."""
+def sweep(coarse: bool, out: Path, ranks_per_run: int, ratios=None, thickness=None, overrides=()) -> Sweep:
+    """The grid's sweep; ratios, thickness and 'key=value' overrides of the leaf's options (full
+    mode only) replace the paper's grid and the full mode's leaf."""
     if coarse:
         ratios, thickness = COARSE_RATIOS, COARSE_THICKNESS
     else:
@@ -55,13 +56,13 @@ def sweep(coarse: bool, out: Path, ranks_per_run: int, ratios=None, thickness=No
                 base_cfg = coarse_leaf(h=hw * 10.0, eps0_max=0.02)
                 points.append({k: getattr(paper_midvein(base_cfg, b), k) for k in STRIP_KEYS})
             else:
-                c = paper_rod(validate(LeafConfig(**full_base(hw))), b)
+                c = paper_rod(full_leaf(hw, overrides), b)
                 points.append({k: getattr(c, k) for k in ROD_KEYS})
     if coarse:
         base = {k: v for k, v in coarse_leaf(eps0_max=0.02).as_dict().items() if k not in STRIP_KEYS}
         base.update(midvein="strip")
     else:
-        base = {k: v for k, v in LeafConfig(**full_base(THICKNESS[0])).as_dict().items() if k not in ROD_KEYS}
+        base = {k: v for k, v in full_leaf(THICKNESS[0], overrides).as_dict().items() if k not in ROD_KEYS}
         base.update(midvein="rod")
     return Sweep.from_points(base, points, out, ranks_per_run)
 
@@ -70,6 +71,11 @@ def full_base(hw: float) -> dict:
     """The full mode's leaf at h/W = hw before its midvein is set; the first step 0.01 h/W
     lies below every eps0_c of the grid."""
     return dict(h=hw * 10.0, R=0.25, mesh_grading=0.5, eps0_max=0.1, step=0.01 * hw)
+
+
+def full_leaf(hw: float, overrides=()) -> LeafConfig:
+    """The full mode's leaf at h/W = hw with 'key=value' overrides applied (checked)."""
+    return from_dict(apply_overrides(full_base(hw), overrides))
 
 
 def print_boundary(boundary: dict, path: Path):
@@ -93,12 +99,15 @@ def main(argv=None) -> int:
                    f"{' '.join(f'{t:g}' for t in THICKNESS)}")
     p.add_argument("--merge", nargs="+", default=[], metavar="DIR",
                    help="full mode: draw (and bracket the boundary with) these other sweeps' finished points too")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="full mode: set a leaf option (docs/options.md), e.g. --set eps0_max=0.02; repeatable")
     args = p.parse_args(argv)
-    if args.coarse and (args.ratios or args.thickness):
-        p.error("--ratios and --thickness set the full mode's grid; the coarse grid is fixed")
+    if args.coarse and (args.ratios or args.thickness or args.set):
+        p.error("--ratios, --thickness and --set change the full mode's grid; the coarse grid is fixed")
     comm = MPI.COMM_WORLD
     out = Path(args.out)
-    rows = run_sweep(sweep(args.coarse, out, args.ranks_per_run, args.ratios, args.thickness), comm=comm, progress=not args.quiet)
+    grid = sweep(args.coarse, out, args.ranks_per_run, args.ratios, args.thickness, args.set)
+    rows = run_sweep(grid, comm=comm, progress=not args.quiet)
     if comm.rank == 0:
         from leafshell.plot import plot_phase_diagram
 
@@ -114,7 +123,7 @@ def main(argv=None) -> int:
         print(f"wrote {out / 'fig6.png'}")
     checks = Checks()
     checks.expect(all(r["status"] != "failed" and r.get("stable") for r in rows), "every point ran and ends stable")
-    if not (args.ratios or args.thickness):  # the paper's claims hold for its grid, not for any other
+    if not (args.ratios or args.thickness or args.set):  # the paper's claims hold for its grid, not for any other
         soft = min(rows, key=lambda r: r["B_v_over_B_l"] or 0)
         stiff = max(rows, key=lambda r: r["B_v_over_B_l"] or 0)
         claim = "" if args.coarse else "as in the paper: "

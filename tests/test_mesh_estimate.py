@@ -25,6 +25,8 @@ LEAVES = {
     "refined edge": dict(R=0.5, h_lamina=2.0, h_edge=0.5, mesh_grading=0.5),
     "ellipse, refined edge": dict(shape="ellipse", R=0.5, h_lamina=2.0, h_edge=0.6, mesh_grading=0.5),
     "steep refined edge": dict(R=0.5, h_lamina=2.0, h_edge=0.25, mesh_grading=1.0),
+    "physics, thin strip": dict(h=0.005, R=0.5, h_lamina=2.0, mesh_grading=0.5),  # 13 cells across the strip
+    "edge waves": dict(h=0.05, R=0.5, h_lamina=2.0, mesh_grading=0.5, eps0_max=0.05, mesh_sizing="edge-waves"),
 }
 
 

@@ -38,9 +38,14 @@ def refined_config(config):
         config: a LeafConfig.
 
     Returns:
-        A LeafConfig with h_lamina, h_edge and mesh_grading halved and cells_across_vein
-        doubled (a rod midvein's band keeps its width, with twice its layers' cells across).
+        A LeafConfig (mesh_sizing = options) with the sizes ``config`` meshes with
+        (leafshell.leaf.mesh_sizing.sized): h_lamina, h_edge and mesh_grading halved and
+        cells_across_vein doubled (a rod midvein's band keeps its width, with twice its
+        layers' cells across).
     """
+    from leafshell.leaf.mesh_sizing import sized
+
+    config = sized(config)
     return dataclasses.replace(config, h_lamina=config.h_lamina / 2, h_edge=config.h_edge / 2,
                                mesh_grading=config.mesh_grading / 2, cells_across_vein=2 * config.cells_across_vein)
 

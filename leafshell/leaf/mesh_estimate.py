@@ -22,6 +22,7 @@ from leafshell.errors import UserError
 
 _ISO = 4.0 / math.sqrt(3.0)  # triangles per unit area per 1/h^2 (equilateral triangles of side h)
 FILL = 1.1  # gmsh's triangles are about 10 % more than equilateral ones of side h (tests/test_mesh_estimate.py)
+BASE_MB, MB_PER_DOF = 200.0, 0.0135  # estimate_memory_mb's fit
 EDGE_GROWTH = 0.5  # away from a refined edge gmsh's cells grow by at most about this per unit distance
 
 
@@ -130,13 +131,67 @@ def estimate_dofs(config) -> int:
     return int(round(nv * vertices + ne * edges + nc * cells))
 
 
+def estimate_memory_mb(dofs: int) -> float:
+    """Peak resident memory of one rank's run on ``dofs`` unknowns, estimated.
+
+    BASE_MB + MB_PER_DOF * dofs, fitted to the peaks that summary.json records
+    (peak_memory_mb): koiter-hhj leaves of 13971 unknowns, 387 MB without an error estimate
+    and 955 MB with it (its refined mesh of 53283), and naghdi's 1.8 GB at 168005 and 7.4 GB
+    at 668805 (docs/performance.md, "Cost growth"). A run with ``error_estimate = refine``
+    peaks on its refined mesh: pass that mesh's unknowns.
+
+    Args:
+        dofs: number of unknowns.
+
+    Returns:
+        Megabytes (1e6 bytes), within a factor of about 1.5 on those runs.
+    """
+    return BASE_MB + MB_PER_DOF * dofs
+
+
 def check_size(config) -> int:
-    """The estimate, or UserError if it exceeds config.max_dofs (before anything is meshed)."""
+    """The estimate, or UserError if it exceeds config.max_dofs (before anything is meshed).
+
+    Args:
+        config: a LeafConfig.
+
+    Returns:
+        The estimated number of unknowns of the run's mesh.
+
+    Raises:
+        UserError: a leaf that cannot be meshed as asked, or one above max_dofs (naming the
+            size that would be needed and the options that lower it).
+    """
     try:
         n = estimate_dofs(config)
     except ValueError as exc:
         raise UserError(f"config: {exc}") from None
     if n > config.max_dofs:
-        raise UserError(f"config: the mesh would have about {n:,} unknowns (estimate), above max_dofs = "
-                        f"{config.max_dofs:,}: coarsen h_lamina or cells_across_vein, or raise max_dofs")
+        lower = ("raise accuracy (now {:g}) or set mesh_sizing = options and coarsen h_lamina or cells_across_vein"
+                 .format(config.accuracy) if config.mesh_sizing != "options" else "coarsen h_lamina or cells_across_vein")
+        raise UserError(f"config: the mesh would have about {n:,} unknowns (estimate; about "
+                        f"{estimate_memory_mb(n) / 1e3:.1f} GB), above max_dofs = {config.max_dofs:,}: {lower}, "
+                        f"or raise max_dofs")
     return n
+
+
+def size_report(config, dofs: int) -> list[str]:
+    """The lines a run prints before meshing: unknowns, peak memory, the sizes mesh_sizing set.
+
+    Args:
+        config: a LeafConfig.
+        dofs: its estimated number of unknowns (check_size).
+
+    Returns:
+        Lines of text; the memory is that of the refined mesh when the run estimates its error.
+    """
+    from leafshell.leaf.error_estimate import refined_config
+    from leafshell.leaf.mesh_sizing import changed
+
+    peak = estimate_dofs(refined_config(config)) if config.error_estimate == "refine" else dofs
+    lines = [f"leaf: about {dofs:,} unknowns and {estimate_memory_mb(peak):,.0f} MB per rank at most, estimated "
+             f"before meshing (max_dofs = {config.max_dofs:,})"]
+    for k, (asked, used) in changed(config).items():
+        lines.append(f"      {k} = {used:.4g} (mesh_sizing {config.mesh_sizing}, accuracy {config.accuracy:g}; "
+                     f"the option: {asked:.4g})")
+    return lines

@@ -21,6 +21,7 @@ import math
 import re
 from dataclasses import dataclass
 
+from leafshell.leaf.mesh_sizing import SIZINGS
 from leafshell.shell.models import MODEL_NAMES
 
 TYPES = ("float", "bool", "int", "str", "floats", "points")
@@ -135,13 +136,18 @@ OPTIONS: tuple[Option, ...] = (
     _O("mesh_grading", "float", 0.2, "mm/mm", "growth of the mesh size per unit distance from the midvein", "> 0"),
     _O("vein_cell_aspect", "float", 4.0, "-", "midvein cells this many times longer along the strip than across "
       "(1: isotropic; tapered strips stay isotropic)", ">= 1"),
+    _O("mesh_sizing", "str", "physics", "-", "physics: each mesh option above left at its default is lowered to what "
+       "the midvein's boundary layer (width W^(1/3) h^(2/3)) and the lamina need at the error accuracy (one set "
+       "to another value is used as given); edge-waves: also h_edge, a quarter of the edge-wave length at "
+       "eps0_max; options: every option as given (leafshell/leaf/mesh_sizing.py, docs/models.md)",
+       choices=SIZINGS),
     _O("max_dofs", "int", 500000, "-", "refuse a mesh whose estimated number of unknowns exceeds this", ">= 1",
       resume="any"),
     _O("error_estimate", "str", "refine", "-", "refine: the end state is relaxed on the mesh refined once and "
        "summary.json states the relative discretisation error of energy, kappa_x, w_max/W and fold angle "
        "(leafshell/leaf/error_estimate.py); none: no estimate", choices=("refine", "none"), resume="any"),
-    _O("accuracy", "float", 0.02, "-", "relative discretisation error aimed at: the run warns when an estimated "
-       "error is above it", "(0, 1)", resume="any"),
+    _O("accuracy", "float", 0.02, "-", "relative discretisation error aimed at: it sizes the mesh (mesh_sizing "
+       "physics, edge-waves) and the run warns when an estimated error is above it", "(0, 1)"),
     # continuation
     _O("eps0_start", "float", 0.0, "-", "shrinkage of the first state, solved from the seeded state; below eps0_max",
       "[0, 1)"),

@@ -21,6 +21,7 @@ from leafshell.io.run_files import RunFiles
 from leafshell.leaf import run_folder
 from leafshell.leaf.config import LeafConfig, discretisation
 from leafshell.leaf.error_estimate import estimate_errors
+from leafshell.leaf.mesh_estimate import size_report
 from leafshell.leaf.error_estimate import warnings as error_warnings
 from leafshell.leaf.options import continuation_options
 from leafshell.leaf.resolution import mesh_resolution
@@ -157,7 +158,8 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
     plan = _plan(config, out, restart, overwrite, comm)
     if plan.finished is not None:
         return plan.finished
-    say(f"leaf: about {plan.estimate:,} unknowns, estimated before meshing (max_dofs = {config.max_dofs:,})")
+    for line in size_report(config, plan.estimate):
+        say(line)
     leaf = build_leaf(config, comm)
     res = _describe(leaf, config, plan, say)
     output = _open_output(leaf, config, plan, out, comm)

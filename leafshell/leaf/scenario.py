@@ -64,7 +64,11 @@ class Leaf:
 
 def mesh_arguments(c: LeafConfig) -> dict:
     """The keyword arguments of geometry.leaf_mesh (and leaf_spec) for ``c``, without comm. A rod
-    midvein: R is the half-width of the line mesh's structured band (see build_leaf), not the rod's."""
+    midvein: R is the half-width of the line mesh's structured band (see build_leaf), not the rod's.
+    The sizes are those c.mesh_sizing asks for (leafshell.leaf.mesh_sizing.sized)."""
+    from leafshell.leaf.mesh_sizing import sized
+
+    c = sized(c)
     kw = dict(h_lamina=c.h_lamina, cells_across_vein=c.cells_across_vein, mesh_grading=c.mesh_grading,
               vein_cell_aspect=c.vein_cell_aspect, h_edge=c.h_edge or None)
     if c.midvein == "rod":
