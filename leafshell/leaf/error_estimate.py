@@ -131,8 +131,12 @@ def warnings(estimate: dict, accuracy: float) -> list[str]:
         return []
     if not estimate["same_state"]:
         r = estimate["refined"]
+        if not r["converged"]:
+            return [f"on the mesh refined once the end state did not relax to an equilibrium ({r['newton_iterations']} "
+                    f"Newton iterations after the energy descent): no error estimate; the same path on that mesh "
+                    f"(h_lamina, cells_across_vein and mesh_grading halved) gives one"]
         return [f"on the mesh refined once the end state relaxes to another state (mode {r['mode']}, stable "
-                f"{r['stable']}, converged {r['converged']}): this mesh's end state is not converged"]
+                f"{r['stable']}): this mesh's end state is not converged"]
     return [f"estimated discretisation error of {k}: {estimate[k]:.2%}, above accuracy = {accuracy:g} "
             f"(refine the mesh: h_lamina, cells_across_vein, h_edge)"
             for k in MEASURES if estimate.get(k) is not None and estimate[k] > accuracy]
