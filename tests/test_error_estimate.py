@@ -62,3 +62,22 @@ def test_leaf_run_states_its_error_and_a_finer_mesh_agrees(tmp_path):
     for key, limit in (("energy", twice.energy), ("kappa_x", twice.kappa_x)):
         off = abs(summary[key] - limit) / abs(limit)
         assert off <= est[key], (key, off, est[key])
+
+
+def test_an_unconverged_refined_relaxation_gives_no_numbers(monkeypatch):
+    """A refined relaxation that does not converge: no error and no refined measure is stated
+    (its last iterate's energy, once 1e4 times the run's, is not a state), and the warning says
+    that no estimate was made rather than that the state changed."""
+    from leafshell.leaf import error_estimate, remesh
+    from leafshell.leaf.config import from_dict
+
+    garbage = remesh.CarriedState(source="end state", target="refined once", eps0=0.02, converged=False, stable=False,
+                                  negative=-1, energy=3.44, elastic_energy=3.44, mode=None, kappa_x=None,
+                                  w_max_over_W=None, newton_iterations=25, dofs=53283, fold_angle=None)
+    monkeypatch.setattr(remesh, "relax_onto", lambda *a, **k: garbage)
+    monkeypatch.setattr(remesh, "check_carriable", lambda *a, **k: None)
+    est = error_estimate.estimate_errors(None, from_dict(COARSE), 0.02, {"energy": 4.2e-4, "kappa_x": 0.09},
+                                         "C-curl")
+    assert est["same_state"] is False and est["energy"] is None and est["refined"]["energy"] is None
+    (line,) = error_estimate.warnings(est, 0.02)
+    assert "did not relax to an equilibrium" in line and "no error estimate" in line

@@ -108,7 +108,7 @@ def estimate_errors(problem, config, eps0: float, values: dict, mode: str, comm=
         return {"method": f"none: the refined mesh would have about {need:,} unknowns, above max_dofs = "
                           f"{config.max_dofs:,}"}
     carried = relax_onto(problem, fine, eps0, comm, target="refined once", source_name="end state", newton_first=True)
-    finer = {k: _finite(getattr(carried, k)) for k in MEASURES}
+    finer = {k: _finite(getattr(carried, k)) if carried.converged else None for k in MEASURES}  # never an unconverged state's
     same = bool(carried.converged and carried.stable and carried.mode == mode)
     out = {k: relative_error(values.get(k), finer[k]) for k in MEASURES}
     out.update(method=METHOD, same_state=same,
