@@ -1,4 +1,4 @@
-"""Command line: ``leafshell info | verify | run | sweep | plot`` (``leafshell COMMAND --help`` for options).
+"""Command line: ``leafshell info | verify | run | sweep | plot | estimate`` (``leafshell COMMAND --help`` for options).
 
 PETSc options (e.g. ``-leafshell_snes_monitor``) may follow the leafshell arguments; they are
 passed to PETSc unchanged.
@@ -51,6 +51,9 @@ def _parser():
     sw.add_argument("--quiet", action="store_true", help="no progress lines")
     pl = sub.add_parser("plot", help="(re)draw the pictures of a run folder")
     pl.add_argument("run_dir")
+    es = sub.add_parser("estimate", help="estimate a finished run's discretisation error again (summary.json's "
+                        "error_estimate: its end state relaxed on the mesh refined once)")
+    es.add_argument("run_dirs", nargs="+", metavar="RUN")
     return p
 
 
@@ -99,6 +102,8 @@ def main(argv=None, *, observers=()) -> int:
         return _guarded("leafshell sweep", lambda a: _sweep(a, observers), args)
     if args.command == "plot":
         return _guarded("leafshell plot", _plot, args)
+    if args.command == "estimate":
+        return _guarded("leafshell estimate", _estimate, args)
     return 2
 
 
@@ -126,6 +131,17 @@ def _sweep(args, observers=()) -> int:
     agree(MPI.COMM_WORLD, _check_form_cache)
     rows = sweep.run_sweep(sw, progress=not args.quiet, observers=observers)
     return 0 if all(r["status"] != "failed" for r in rows) else EXIT_FAILED
+
+
+def _estimate(args) -> int:
+    from mpi4py import MPI
+
+    from leafshell.leaf.estimate_again import estimate_again
+
+    say = print if MPI.COMM_WORLD.rank == 0 else (lambda *a: None)
+    for run_dir in args.run_dirs:
+        estimate_again(run_dir, MPI.COMM_WORLD, say=say)
+    return 0
 
 
 def _check_form_cache():

@@ -62,6 +62,15 @@ def test_leaf_run_states_its_error_and_a_finer_mesh_agrees(tmp_path):
     for key, limit in (("energy", twice.energy), ("kappa_x", twice.kappa_x)):
         off = abs(summary[key] - limit) / abs(limit)
         assert off <= est[key], (key, off, est[key])
+    # `leafshell estimate` makes the same estimate again from the folder and stores it
+    from leafshell.cli import main
+
+    (tmp_path / "run" / "summary.json").write_text(json.dumps({**summary, "error_estimate": {"method": "none"}}))
+    assert main(["estimate", str(tmp_path / "run")]) == 0
+    again = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert again["energy"] == summary["energy"] and again["error_estimate"]["same_state"]
+    for key in ("energy", "kappa_x"):
+        assert again["error_estimate"][key] == pytest.approx(est[key], rel=1e-5, abs=1e-9), key
 
 
 def test_an_unconverged_refined_relaxation_gives_no_numbers(monkeypatch):

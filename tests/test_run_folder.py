@@ -58,7 +58,7 @@ def test_plan_refuses_on_every_rank_before_anything_is_written(tmp_path):
         plan(cfg, a_file, comm=comm)
     with pytest.raises(UserError, match="no checkpoint to resume from"):
         plan(cfg, base / "none", restart=True, comm=comm)
-    with pytest.raises(UserError, match=r"about [0-9,]+ unknowns \(estimate\), above max_dofs = 500,000"):
+    with pytest.raises(UserError, match=r"about [0-9,]+ unknowns \(estimate; about [0-9.,]+ GB\), above max_dofs = 500,000"):
         plan(lc.from_dict(dict(COARSE, h_lamina=0.002)), base / "big", comm=comm)
     assert plan(lc.from_dict(dict(COARSE, h_lamina=0.002, max_dofs=10**10)), base / "big", comm=comm).estimate > 5e8
     with pytest.raises(UserError, match="exclude each other"):

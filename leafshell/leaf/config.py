@@ -309,8 +309,12 @@ def same_result(a, b) -> bool:
 
     Returns:
         True if they differ at most in options that do not change the result (option_table's
-        resume = "any").
+        resume = "any"); mesh options are compared as the mesh uses them (mesh_sizing
+        resolved, leafshell.leaf.mesh_sizing.sized).
     """
+    from leafshell.leaf.mesh_sizing import sized
+
+    a, b = sized(a), sized(b)
     return all(getattr(a, o.name) == getattr(b, o.name) for o in OPTIONS if o.resume != "any")
 
 
@@ -324,8 +328,12 @@ def differences(a, b, *, resumable=False) -> list[str]:
             ``resume``): eps0_max only when it is raised.
 
     Returns:
-        'key: a -> b' lines, in the order of the option table.
+        'key: a -> b' lines, in the order of the option table; mesh options as the mesh uses
+        them (mesh_sizing resolved).
     """
+    from leafshell.leaf.mesh_sizing import sized
+
+    a, b = sized(a), sized(b)
     out = []
     for o in OPTIONS:
         va, vb = getattr(a, o.name), getattr(b, o.name)

@@ -167,10 +167,13 @@ def check_size(config) -> int:
     except ValueError as exc:
         raise UserError(f"config: {exc}") from None
     if n > config.max_dofs:
-        lower = ("raise accuracy (now {:g}) or set mesh_sizing = options and coarsen h_lamina or cells_across_vein"
-                 .format(config.accuracy) if config.mesh_sizing != "options" else "coarsen h_lamina or cells_across_vein")
+        from leafshell.leaf.mesh_sizing import changed
+
+        lower = "coarsen h_lamina, mesh_grading or cells_across_vein"
+        if set_by := ", ".join(changed(config)):
+            lower = f"raise accuracy (now {config.accuracy:g}, which set {set_by}), or {lower}"
         raise UserError(f"config: the mesh would have about {n:,} unknowns (estimate; about "
-                        f"{estimate_memory_mb(n) / 1e3:.1f} GB), above max_dofs = {config.max_dofs:,}: {lower}, "
+                        f"{estimate_memory_mb(n) / 1e3:,.1f} GB), above max_dofs = {config.max_dofs:,}: {lower}, "
                         f"or raise max_dofs")
     return n
 

@@ -17,6 +17,7 @@ the flat reference only (no imperfection as geometry): the alignment is rigid fo
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from dataclasses import dataclass
@@ -28,6 +29,8 @@ from leafshell.errors import UserError
 from leafshell.io import states
 from leafshell.io.run_files import SUMMARY_FILE
 from leafshell.leaf import config as leaf_config
+
+RELAX_MAX_IT = 100  # Newton iterations of a relaxation's polish: the h/W = 1e-3, B_v/B_l = 0.3 leaf's took 26
 
 
 @dataclass
@@ -276,7 +279,9 @@ def relax_onto(source, config, eps0: float, comm=None, *, target: str = "config"
     align_to_pins(dst.problem)
     prob = dst.problem
     negative, stable, mode, kx, wr, converged = -1, False, None, None, None, False
-    with Continuation(prob, dst.eps0, options=continuation_options(config, progress=False)) as cont:
+    # a carried state converges linearly in a soft leaf's bending modes: the polish gets RELAX_MAX_IT iterations
+    relaxing = dataclasses.replace(config, newton_max_it=max(config.newton_max_it, RELAX_MAX_IT))
+    with Continuation(prob, dst.eps0, options=continuation_options(relaxing, progress=False)) as cont:
         q0 = prob.q.x.array.copy()
         if newton_first:
             try:
