@@ -7,7 +7,7 @@ import pytest
 from numpy.polynomial.legendre import leggauss
 
 from leafshell.analysis import (MODES, SurfaceSample, Thresholds, centreline_curvature,
-                                classify, edge_profile, edge_waviness, fold_angle,
+                                classify, curl_angle, edge_profile, edge_waviness, fold_angle,
                                 measure_all, mode_table, rigid_align, w_max_cross_section,
                                 w_max_overall)
 
@@ -82,6 +82,20 @@ def ellipse(sample):
     return sample.with_positions(X)
 
 
+def curled_v(beta, r, nx=81, ny=41):
+    """v_fold(beta)'s cross-section swept along an arc of radius r in the x-z plane: fold
+    angle 2 beta, curl angle L/r (the midvein, offset inwards, turns as the arc does)."""
+    x, y, xx, yy = mesh(nx, ny)
+    Z, t = v_fold(beta, nx, ny).X[..., 2], xx / r
+    X = np.stack([(r - Z) * np.sin(t), yy, r - (r - Z) * np.cos(t)], axis=-1)
+    return SurfaceSample(x, y, X, W, L, R)
+
+
+def grid_turn(r, nx):
+    """k dx: the turning of an arc of radius r over one grid step."""
+    return L / (nx - 1) / r
+
+
 def rel(a, b):
     return abs(a - b) / abs(b)
 
@@ -96,10 +110,14 @@ def test_c_curl_curvature_and_mode(turn, nx, ny):
     fit = centreline_curvature(s)
     m = measure_all(s)
     err = rel(fit.kappa, 1 / r)
-    print(f"C-curl L/r={turn:.3f} grid {nx}x{ny}: kappa rel err {err:.2e}, "
-          f"fold {m['fold_angle']:.1e}, mode {classify(m)}")
+    curl_err = abs(curl_angle(s) - turn)
+    print(f"C-curl L/r={turn:.3f} grid {nx}x{ny}: kappa rel err {err:.2e}, curl angle err {curl_err:.1e} "
+          f"= {curl_err / (grid_turn(r, nx)) ** 3:.2f} (k dx)^3, fold {m['fold_angle']:.1e}, mode {classify(m)}")
     assert err < 5e-3
-    assert m["fold_angle"] < 1e-6
+    # the arc's curl angle is its turning k L: the interior tangents of an arc are exact, the
+    # ends' one-sided differences leave an error of 0.62 (k dx)^3 on every grid here
+    assert curl_err < grid_turn(r, nx) ** 3 and m["curl_angle"] == pytest.approx(curl_angle(s), rel=1e-12)
+    assert m["fold_angle"] < 1e-12  # the cross-sections are straight lines
     assert m["curvature_sign_changes"] == 0
     assert classify(m) == "C-curl"
     assert classify(m, sample=s) == "C-curl"
@@ -151,9 +169,29 @@ def test_v_fold_angle_and_mode(beta, nx, ny):
     s = moved(v_fold(beta, nx, ny), seed=13)
     m = measure_all(s)
     err = rel(m["fold_angle"], 2 * beta)
-    print(f"V fold beta={beta} grid {nx}x{ny}: fold angle rel err {err:.1e}, mode {classify(m)}")
-    assert err < 1e-2
+    print(f"V fold beta={beta} grid {nx}x{ny}: fold angle rel err {err:.1e}, curl angle {m['curl_angle']:.1e}, "
+          f"mode {classify(m)}")
+    assert err < 1e-12  # the lamina halves are exact lines, rising at beta
+    assert m["curl_angle"] < 1e-10  # a straight midvein: rounding only
     assert classify(m) == "folded"
+
+
+@pytest.mark.parametrize("nx,ny", GRIDS)
+@pytest.mark.parametrize("beta,turn", [(0.3, 1.0), (0.45, 1.0), (0.55, 1.0), (0.7, 1.0), (0.3, 3.0), (1.2, 2.0)])
+def test_curled_fold_classified_by_its_angles(beta, turn, nx, ny):
+    """A V swept along an arc: fold angle 2 beta, curl angle L/r, and classify folds exactly
+    where the fold angle exceeds the curl angle (fold_dominance 1)."""
+    r = L / turn
+    s = moved(curled_v(beta, r, nx, ny), seed=59)
+    m = measure_all(s)
+    fold_err, curl_err = abs(m["fold_angle"] - 2 * beta), abs(m["curl_angle"] - turn)
+    print(f"curled V beta={beta} L/r={turn} grid {nx}x{ny}: fold err {fold_err:.1e}, curl err {curl_err:.1e}, "
+          f"mode {classify(m)}")
+    # x = 0 is interpolated on the even grid (4-point Lagrange along the arc): (k dx)^4 bounds it
+    assert fold_err < grid_turn(r, nx) ** 4 + 1e-12
+    assert curl_err < grid_turn(r, nx) ** 3
+    expected = "folded" if 2 * beta > turn else "C-curl"
+    assert classify(m) == classify(m, sample=s) == expected
 
 
 def test_fold_angle_flat_is_zero():

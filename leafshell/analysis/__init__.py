@@ -10,7 +10,7 @@ frame of :func:`rigid_align`, and :func:`classify` names the mode
 from .boundary import Boundary, phase_boundary
 from .classify import MODES, Thresholds, classify, mode_table
 from .measures import (CentrelineFit, SurfaceSample, Waviness, centreline_curvature,
-                       curvature_sign_changes, edge_profile, edge_waviness, fold_angle,
+                       curl_angle, curvature_sign_changes, edge_profile, edge_waviness, fold_angle,
                        measure_all, rigid_align, w_max_cross_section, w_max_overall)
 from .self_intersection import SelfIntersection, self_intersection
 from .strain import MembraneFields, membrane_fields
@@ -18,6 +18,6 @@ from .strain import MembraneFields, membrane_fields
 __all__ = [
     "SurfaceSample", "CentrelineFit", "Waviness", "Thresholds", "MODES", "rigid_align",
     "w_max_cross_section", "w_max_overall", "centreline_curvature", "curvature_sign_changes",
-    "edge_profile", "fold_angle", "edge_waviness", "measure_all", "classify", "mode_table",
+    "edge_profile", "fold_angle", "curl_angle", "edge_waviness", "measure_all", "classify", "mode_table",
     "Boundary", "phase_boundary", "MembraneFields", "membrane_fields", "SelfIntersection", "self_intersection",
 ]

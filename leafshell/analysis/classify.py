@@ -21,11 +21,12 @@ class Thresholds:
             flatness test can see at all.
         fold_dominance: folded only if fold_angle >= fold_dominance * curl_angle. Both are
             rotation angles: the fold is the relative rotation of the lamina halves about the
-            midvein, curl_angle = integral |kappa| ds the turning of the midvein itself. A C-curl
-            carries its lamina along the arc with a nearly straight cross-section (fold ~ 0,
-            turning large); a fold keeps the midvein nearly straight (turning ~ 0). 1.0 lets
-            the larger rotation decide; it also keeps the kink a transition layer can put into
-            a strongly curled cross-section from being read as a fold.
+            midvein (measures.fold_angle), curl_angle = integral |kappa| ds the turning of the
+            midvein itself (measures.curl_angle). A C-curl carries its lamina along the arc
+            with a nearly straight cross-section (fold ~ 0, turning large); a fold keeps the
+            midvein nearly straight (turning ~ 0). 1.0 lets the larger rotation decide; it
+            also keeps the kink a transition layer can put into a strongly curled
+            cross-section from being read as a fold.
         s_fraction: an S needs signed-curvature excursions of both signs, each beyond
             s_fraction (30 %) of the max |kappa| over the central s_central of the midvein --
             small enough to catch an S whose two lobes differ, large enough to ignore ripples

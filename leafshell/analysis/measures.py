@@ -17,7 +17,7 @@ from .waviness import Waviness, edge_waviness
 __all__ = [
     "SurfaceSample", "CentrelineFit", "Waviness", "rigid_align", "w_max_cross_section",
     "w_max_overall", "centreline_curvature", "curvature_sign_changes", "edge_profile",
-    "fold_angle", "edge_waviness", "measure_all",
+    "fold_angle", "curl_angle", "edge_waviness", "measure_all",
 ]
 
 
@@ -115,6 +115,29 @@ def fold_angle(sample) -> float:
     return float(np.pi - between)
 
 
+def curl_angle(sample) -> float:
+    """Curl angle (radians, >= 0): how far the midvein turns, the angle ``classify`` weighs a fold against.
+
+    The midvein y = 0 (interpolated across the grid) is projected on its best-fit plane and
+    its signed curvature kappa(x) taken by second-order finite differences of the tangent
+    angle; the curl angle is the integral of |kappa| ds over the sampled midvein
+    (trapezoidal rule), i.e. CentrelineFit.total_turning: k L for a circular arc of
+    curvature k and length L (2 pi closes a ring), 0 for a straight midvein, and the sum of
+    both lobes' turning for an S. Turning out of the best-fit plane (a twisted midvein) is
+    not counted. The caller must check that the grid resolves the midvein (>= 5 points).
+
+    Args:
+        sample: SurfaceSample.
+
+    Returns:
+        The angle (rad).
+
+    Raises:
+        ValueError: phi(0, 0) or its tangents are undefined (see ``canonical_frame``).
+    """
+    return centreline_curvature(sample).total_turning
+
+
 def measure_all(sample, s_fraction=S_FRACTION, s_central=S_CENTRAL) -> dict:
     """All shape measures as a flat dict of floats (lengths in the sample's units).
 
@@ -122,7 +145,7 @@ def measure_all(sample, s_fraction=S_FRACTION, s_central=S_CENTRAL) -> dict:
     (1/length), kappa_rms_residual (length), fold_angle (rad), n_waves, wavelength
     (length), wave_amplitude (length; the edge with the larger wave amplitude),
     curvature_sign_changes (with ``s_fraction``/``s_central``, see
-    ``curvature_sign_changes``), curl_angle (total midvein turning, rad), and W, L.
+    ``curvature_sign_changes``), curl_angle (rad, see ``curl_angle``), and W, L.
 
     Args:
         sample: SurfaceSample.

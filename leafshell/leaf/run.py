@@ -139,8 +139,9 @@ def run_leaf(config: LeafConfig, out_dir, *, restart=False, overwrite=False, com
 
     Returns:
         The summary dict (eps0_c, critical, eps0_final, energy, kappa_x, w_max_over_W,
-        fold_angle, mode, stable, converged, sizes, times, counts, config). The caller should
-        check summary['stable']; summary['converged'] is the final state's re-check.
+        fold_angle, curl_angle (rad; leafshell.analysis.fold_angle and curl_angle), mode,
+        stable, converged, sizes, times, counts, config). The caller should check
+        summary['stable']; summary['converged'] is the final state's re-check.
 
     Raises:
         UserError: on every rank, for a run that cannot start (mesh size, geometry, folder, or
@@ -331,6 +332,7 @@ def _summary(config, leaf, path, last, check, estimate, times, extra) -> dict:
         "kappa_x": m["kappa_x"],
         "w_max_over_W": m["w_max_over_W"],
         "fold_angle": m["fold_angle"],
+        "curl_angle": m["curl_angle"],
         "mode": mode,
         "stable": bool(rec.stable),
         "negative_directions": rec.negative,

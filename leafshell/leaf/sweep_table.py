@@ -8,8 +8,8 @@ from pathlib import Path
 from leafshell.io import atomic
 from leafshell.io.tables import csv_text
 
-COLUMNS = ("eps0_c", "eps0_final", "energy", "kappa_x", "w_max_over_W", "fold_angle", "mode", "stable", "B_v_over_B_l",
-           "dofs", "steps", "failed_switch_attempts", "seconds", "energy_error", "kappa_x_error",
+COLUMNS = ("eps0_c", "eps0_final", "energy", "kappa_x", "w_max_over_W", "fold_angle", "curl_angle", "mode", "stable",
+           "B_v_over_B_l", "dofs", "steps", "failed_switch_attempts", "seconds", "energy_error", "kappa_x_error",
            "self_intersecting_from")
 
 
