@@ -148,3 +148,23 @@ def test_task_farm_resumes_when_one_group_has_only_finished_points(tmp_path, mpi
     assert "2 group(s) of 1 rank(s)" in log
     assert [r["status"] for r in read_csv(out / "sweep.csv")] == ["skipped", "ok"]
     assert "E_v=500: skipped" in log and "E_v=1000: ok" in log
+
+
+def test_phase_diagram_fold_over_curl_panel(tmp_path):
+    """The second panel colours each point by log10(fold / curl); rows without both angles
+    (older summaries, flat leaves, failed runs) get none, and without any the panel is left out."""
+    from matplotlib.image import imread
+
+    from leafshell.plot import fold_over_curl, plot_phase_diagram
+
+    curl = {"B": 1.0, "h": 1.0, "mode": "C-curl", "stable": True, "status": "ok", "fold_angle": 0.05, "curl_angle": 5.0}
+    fold = dict(curl, B=100.0, mode="folded", fold_angle=2.0, curl_angle=0.2)
+    old = {k: v for k, v in dict(curl, B=10.0).items() if k != "curl_angle"}
+    failed = {"B": 30.0, "h": 1.0, "status": "failed"}
+    assert [fold_over_curl(r) for r in (curl, fold)] == pytest.approx([-2.0, 1.0], rel=1e-12)
+    assert [fold_over_curl(r) for r in (old, failed, dict(fold, mode="flat"), dict(fold, curl_angle=0.0))] == [None] * 4
+    both = plot_phase_diagram([curl, fold, old, failed], ["B", "h"], tmp_path / "both.png")
+    one = plot_phase_diagram([old, failed], ["B", "h"], tmp_path / "one.png")
+    assert imread(both).shape[1] == 13 * 150 and imread(one).shape[1] == 7 * 150  # two panels, one (150 dpi)
+    off = plot_phase_diagram([curl], ["B"], tmp_path / "off.png", angles=False)
+    assert imread(off).shape[1] == 7 * 150

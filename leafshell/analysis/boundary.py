@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+#: the modes that count as a curl and as a fold (classify's names)
 CURLS = ("C-curl", "S-curl")
 FOLDS = ("folded", "folded-wavy")
 

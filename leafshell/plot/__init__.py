@@ -6,9 +6,9 @@ All functions here are serial: call them on one rank only.
 from . import figure_panels
 from .curves import plot_curves, plot_edge_profiles, save_figure
 from .phase_diagram import STYLE as MODE_STYLE
-from .phase_diagram import plot_phase_diagram
+from .phase_diagram import fold_over_curl, plot_phase_diagram
 from .render import can_render, render_surface
 from .run_plots import plot_run
 
 __all__ = ["render_surface", "can_render", "plot_curves", "plot_edge_profiles", "plot_run", "save_figure",
-           "plot_phase_diagram", "MODE_STYLE", "figure_panels"]
+           "plot_phase_diagram", "fold_over_curl", "MODE_STYLE", "figure_panels"]
