@@ -13,13 +13,15 @@ import argparse
 import sys
 from dataclasses import dataclass, field
 
+from leafshell.analysis import CURLS, FOLDS  # the modes that curl, that fold
 
-def parser(doc: str, name: str) -> argparse.ArgumentParser:
-    """Options of every demo: --coarse, --out (default results/NAME), --quiet."""
+
+def parser(doc: str, name: str, coarse: str = "small meshes and short paths") -> argparse.ArgumentParser:
+    """Options of every demo: --coarse (``coarse`` says what it runs), --out (default results/NAME), --quiet."""
     p = argparse.ArgumentParser(description=doc.strip().split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=doc)
     p.add_argument("--coarse", action="store_true",
-                   help="small meshes and short paths (what the tests run); asserts the qualitative result")
+                   help=f"{coarse} (what the tests run); asserts the qualitative result")
     p.add_argument("--out", default=f"results/{name}", help=f"output folder (default results/{name})")
     p.add_argument("--quiet", action="store_true", help="no progress lines from the leaf runs")
     return p
@@ -41,6 +43,30 @@ class Checks:
 
     def failed(self) -> list[str]:
         return [what for ok, what in self.results if not ok]
+
+
+def against_paper(paper: str, summary: dict, where: str) -> str | None:
+    """The one line a demo prints where the paper's mode and leafshell's differ; not a check.
+
+    Args:
+        paper: what the paper reports there: 'curls' or 'folds'.
+        summary: leafshell's run (its mode, fold_angle and curl_angle).
+        where: the point, e.g. 'B_v/B_l 12.3, h/W 0.001'.
+
+    Returns:
+        'WHERE -- paper: folds; leafshell: C-curl (fold angle X, curl angle Y rad)', or None
+        when leafshell's mode is what the paper reports.
+    """
+    mode = summary.get("mode")
+    if (paper == "curls" and mode in CURLS) or (paper == "folds" and mode in FOLDS):
+        return None
+    return (f"  {where} -- paper: {paper}; leafshell: {mode} (fold angle {number(summary.get('fold_angle')):.3g}, "
+            f"curl angle {number(summary.get('curl_angle')):.3g} rad)")
+
+
+def number(value) -> float:
+    """A summary's or row's number, NaN where it has none (a failed run, an older summary)."""
+    return float("nan") if value is None else float(value)
 
 
 def finish(checks: Checks, coarse: bool, comm=None) -> int:

@@ -2,23 +2,26 @@
 
 Each point is a leaf (L/W = 2) shrunk to eps0 = 0.1 and classified (flat, C-curl, S-curl,
 folded, folded-wavy; leafshell.analysis.classify). The paper varies B_v/B_l through the
-midvein radius at E_v/E_l = 1000/30; in full mode every midvein is that cylinder as a rod
+midvein radius at E_v/E_l = 1000/30; here every midvein is that cylinder as a rod
 (midvein = rod, leafshell.leaf.studies.paper.paper_rod: radius, axial, bending and torsional
 stiffness of the cylinder on the centre line), so one mesh serves every point; the first
-step is 0.01 h/W (below every eps0_c). Coarse mode puts the cylinder's stiffness on a strip
-(leafshell.leaf.studies.paper.paper_midvein).
+step is 0.01 h/W (below every eps0_c).
 
     mpiexec -n 2 python demos/fig6_phase_diagram.py [--ranks-per-run 1] [--out results/fig6]
     python demos/fig6_phase_diagram.py --coarse
 
 Full mode: B_v/B_l in {0.3, 1, 3, 10, 30, 100} x h/W in {1e-3, 2.5e-3, 5e-3, 1e-2} (24 leaves,
 resumable: rerun to continue; --ratios and --thickness give another grid, in another --out).
-Coarse mode: B_v/B_l in {0.3, 100} at h/W = 1e-2 to eps0 = 0.02 on the coarse leaf,
-asserting: both stable, the soft midvein curls, the stiff one folds. Full mode on the
-paper's grid compares the same two with the paper (printed; the exit status is 0); on
-another grid it checks only that every point ends stable. Writes fig6.png, sweep.csv,
-boundary.csv (the B_v/B_l bracket where the final mode turns from curl to fold at each h/W,
-from this grid and any --merge'd one), one folder per point.
+Coarse mode: the full mode's leaves at B_v/B_l in {0.3, 10}, h/W = 1e-2 with 2 mm lamina
+cells, to eps0 = 0.02, no error estimate (COARSE_SET). It stops at 10: from 30 on these
+leaves fold first and curl only later (B_v/B_l = 100: folded at eps0 = 0.02, C-curl at 0.1),
+which a short path cannot check. On the paper's grid both modes check what the full mode
+finds (docs/reproduction.md): every point ends stable and curls; on another grid only that
+every point ends stable. Where the paper's Fig. 6 differs (it folds from B_v/B_l = 12.9 at
+h/W >= 1e-3, curls below 1) one line per point says so; only leafshell's checks set the
+exit status (coarse mode). Writes fig6.png (the modes, and each point's fold angle over its
+curl angle), sweep.csv, boundary.csv (the B_v/B_l bracket where the final mode turns from
+curl to fold at each h/W, from this grid and any --merge'd one), one folder per point.
 """
 
 from __future__ import annotations
@@ -29,41 +32,44 @@ import leafshell  # noqa: F401  (orders the FEniCSx imports)
 from mpi4py import MPI
 
 from leafshell.leaf import LeafConfig, apply_overrides, from_dict
-from leafshell.leaf.studies import coarse_leaf, paper_midvein, paper_rod
+from leafshell.leaf.studies import paper_rod
 from leafshell.analysis import phase_boundary
 from leafshell.io import write_csv
-from _support import Checks, finish, main_exit, parser
+from _support import CURLS, Checks, against_paper, finish, main_exit, number, parser
 from leafshell.leaf import Sweep, finished_rows, run_sweep
 
 RATIOS = (0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
 THICKNESS = (1e-3, 2.5e-3, 5e-3, 1e-2)
-COARSE_RATIOS, COARSE_THICKNESS = (0.3, 100.0), (1e-2,)
-STRIP_KEYS = ("h", "strip_thickness", "strip_modulus")
+COARSE_RATIOS, COARSE_THICKNESS = (0.3, 10.0), (1e-2,)
+#: the coarse mode's changes to the full mode's leaf: 2 mm lamina cells, a shorter path, no error estimate
+COARSE_SET = ("h_lamina=2.0", "eps0_max=0.02", "error_estimate=none")
+COARSE_HELP = (f"the full mode's rod leaves at B_v/B_l {' and '.join(f'{b:g}' for b in COARSE_RATIOS)}, h/W = "
+               f"{COARSE_THICKNESS[0]:g} with {', '.join(COARSE_SET)}")
 ROD_KEYS = ("h", "step", "R")
+#: the paper's folds: B_v/B_l = 12.9 folds at h/W = 1e-3 (its Fig. 4) and its Fig. 6 boundary falls as h/W grows
+PAPER_FOLDS_FROM, PAPER_CURLS_BELOW = 12.89, 1.0
+
+
+def paper_mode(ratio: float, h_over_W: float) -> str | None:
+    """What the paper reports at (B_v/B_l, h/W): 'folds' from 12.89 on at h/W >= 1e-3, 'curls'
+    below 1 (Fig. 6's curling regime), None between (not read off its figure here)."""
+    if ratio >= PAPER_FOLDS_FROM and h_over_W >= 1e-3:
+        return "folds"
+    return "curls" if ratio < PAPER_CURLS_BELOW else None
 
 
 def sweep(coarse: bool, out: Path, ranks_per_run: int, ratios=None, thickness=None, overrides=()) -> Sweep:
     """The grid's sweep; ratios, thickness and 'key=value' overrides of the leaf's options (full
-    mode only) replace the paper's grid and the full mode's leaf."""
+    mode only) replace the paper's grid and the full mode's leaf; the coarse mode is the full
+    mode's leaf with COARSE_SET on the coarse grid."""
     if coarse:
-        ratios, thickness = COARSE_RATIOS, COARSE_THICKNESS
+        ratios, thickness, overrides = COARSE_RATIOS, COARSE_THICKNESS, COARSE_SET
     else:
         ratios, thickness = ratios or RATIOS, thickness or THICKNESS
-    points = []
-    for hw in thickness:
-        for b in ratios:
-            if coarse:
-                base_cfg = coarse_leaf(h=hw * 10.0, eps0_max=0.02)
-                points.append({k: getattr(paper_midvein(base_cfg, b), k) for k in STRIP_KEYS})
-            else:
-                c = paper_rod(full_leaf(hw, overrides), b)
-                points.append({k: getattr(c, k) for k in ROD_KEYS})
-    if coarse:
-        base = {k: v for k, v in coarse_leaf(eps0_max=0.02).as_dict().items() if k not in STRIP_KEYS}
-        base.update(midvein="strip")
-    else:
-        base = {k: v for k, v in full_leaf(THICKNESS[0], overrides).as_dict().items() if k not in ROD_KEYS}
-        base.update(midvein="rod")
+    points = [{k: getattr(paper_rod(full_leaf(hw, overrides), b), k) for k in ROD_KEYS}
+              for hw in thickness for b in ratios]
+    base = {k: v for k, v in full_leaf(THICKNESS[0], overrides).as_dict().items() if k not in ROD_KEYS}
+    base.update(midvein="rod")
     return Sweep.from_points(base, points, out, ranks_per_run)
 
 
@@ -90,8 +96,17 @@ def print_boundary(boundary: dict, path: Path):
     write_csv(table, path)
 
 
+def print_paper(rows):
+    """One line per point where the paper's mode differs from leafshell's (against_paper)."""
+    for r in rows:
+        paper = paper_mode(r.get("B_v_over_B_l") or 0.0, r["h_over_W"]) if r["status"] != "failed" else None
+        line = paper and against_paper(paper, r, f"B_v/B_l {r['B_v_over_B_l']:.3g}, h/W {r['h_over_W']:.4g}")
+        if line:
+            print(line)
+
+
 def main(argv=None) -> int:
-    p = parser(__doc__, "fig6")
+    p = parser(__doc__, "fig6", COARSE_HELP)
     p.add_argument("--ranks-per-run", type=int, default=1, help="ranks per leaf (the world is split into groups)")
     p.add_argument("--ratios", type=float, nargs="+", help="full mode: these B_v/B_l instead of the paper's "
                    f"{' '.join(f'{b:g}' for b in RATIOS)} (use another --out: a sweep folder keeps its grid)")
@@ -106,6 +121,8 @@ def main(argv=None) -> int:
         p.error("--ratios, --thickness and --set change the full mode's grid; the coarse grid is fixed")
     comm = MPI.COMM_WORLD
     out = Path(args.out)
+    if comm.rank == 0 and args.coarse:
+        print(f"fig6 coarse mode: {COARSE_HELP}")
     grid = sweep(args.coarse, out, args.ranks_per_run, args.ratios, args.thickness, args.set)
     rows = run_sweep(grid, comm=comm, progress=not args.quiet)
     if comm.rank == 0:
@@ -118,17 +135,17 @@ def main(argv=None) -> int:
                            title="Fig. 6: final mode at the last eps0", labels={"B_v_over_B_l": "$B_v/B_l$", "h_over_W": "h/W"})
         for r in sorted(drawn, key=lambda r: (r["h_over_W"], r.get("B_v_over_B_l") or 0)):
             print(f"  B_v/B_l {r.get('B_v_over_B_l') or float('nan'):8.3g}  h/W {r['h_over_W']:.4g}: "
-                  f"{r.get('mode')} (stable {r.get('stable')}, {r['status']})")
+                  f"{r.get('mode')} (stable {r.get('stable')}, {r['status']}; fold angle "
+                  f"{number(r.get('fold_angle')):.3g}, curl angle {number(r.get('curl_angle')):.3g} rad)")
         print_boundary(phase_boundary(drawn, "B_v_over_B_l", "h_over_W"), out / "boundary.csv")
         print(f"wrote {out / 'fig6.png'}")
     checks = Checks()
     checks.expect(all(r["status"] != "failed" and r.get("stable") for r in rows), "every point ran and ends stable")
-    if not (args.ratios or args.thickness or args.set):  # the paper's claims hold for its grid, not for any other
-        soft = min(rows, key=lambda r: r["B_v_over_B_l"] or 0)
-        stiff = max(rows, key=lambda r: r["B_v_over_B_l"] or 0)
-        claim = "" if args.coarse else "as in the paper: "
-        checks.expect(soft.get("mode") in ("C-curl", "S-curl"), f"{claim}softest midvein curls: {soft.get('mode')}")
-        checks.expect(stiff.get("mode") in ("folded", "folded-wavy"), f"{claim}stiffest midvein folds: {stiff.get('mode')}")
+    if not (args.ratios or args.thickness or args.set):  # the full mode's finding holds for its grid, not for any other
+        modes = sorted({r.get("mode") or "none" for r in rows})
+        checks.expect(all(r.get("mode") in CURLS for r in rows), f"every point curls: {', '.join(modes)}")
+    if comm.rank == 0:
+        print_paper(rows)
     return finish(checks, args.coarse, comm)
 
 

@@ -34,10 +34,13 @@ def test_coarse_demo_checks_hold(name, tmp_path, capsys):
     assert "check FAILED" not in printed and "check ok" in printed, printed
     assert status == 0
     assert (tmp_path / FIGURE[name]).stat().st_size > 0
-    if name == "fig6_phase_diagram":  # the coarse grid's soft midvein curls, the stiff one folds
+    if name == "fig6_phase_diagram":  # both coarse points curl, as the full grid's do: no fold up to 10
         (row,) = csv.DictReader((tmp_path / "boundary.csv").open())
-        got = [float(row[k]) for k in ("h_over_W", "curls_up_to", "folds_from", "estimate")]
-        assert got == pytest.approx([0.01, 0.3, 100.0, 30**0.5]) and row["ordered"] == "True", row
+        assert [float(row["h_over_W"]), float(row["curls_up_to"])] == pytest.approx([0.01, 10.0]), row
+        assert (row["folds_from"], row["estimate"], row["ordered"]) == ("", "", "True"), row
+        assert "-- paper:" not in printed  # the paper curls at 0.3 and is not read at 10
+    if name == "fig4_curl_and_fold":  # both leaves curl; the paper's fold at R/h = 2.5 is one printed line
+        assert printed.count("-- paper: folds; leafshell:") == 1 and "R/h 2.5" in printed
 
 
 @pytest.mark.parametrize("name", FIGURES)
@@ -45,6 +48,17 @@ def test_coarse_demo_on_two_ranks(name, tmp_path, mpirun):
     printed = mpirun(2, str(DEMOS / f"{name}.py"), "--coarse", "--quiet", "--out", str(tmp_path))
     assert "check FAILED" not in printed and "check ok" in printed, printed
     assert (tmp_path / FIGURE[name]).stat().st_size > 0
+
+
+def test_fig6_prints_where_the_paper_differs(capsys):
+    """One line per point whose mode the paper reports otherwise; none where it agrees or is not read."""
+    rows = [{"B_v_over_B_l": b, "h_over_W": hw, "mode": mode, "status": "ok", "fold_angle": 0.478, "curl_angle": 1.32}
+            for b, hw, mode in ((100.0, 1e-2, "C-curl"), (12.89, 1e-3, "folded"), (10.0, 1e-2, "C-curl"),
+                                (0.3, 1e-2, "S-curl"), (0.3, 1e-3, "folded"))]
+    load("fig6_phase_diagram").print_paper(rows + [{"B_v_over_B_l": None, "h_over_W": 1e-2, "status": "failed"}])
+    assert capsys.readouterr().out.splitlines() == [
+        "  B_v/B_l 100, h/W 0.01 -- paper: folds; leafshell: C-curl (fold angle 0.478, curl angle 1.32 rad)",
+        "  B_v/B_l 0.3, h/W 0.001 -- paper: curls; leafshell: folded (fold angle 0.478, curl angle 1.32 rad)"]
 
 
 def test_full_mode_configurations_are_valid(tmp_path):
