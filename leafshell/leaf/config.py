@@ -230,6 +230,8 @@ def validate(c):
     if c.seed != "none" and c.seed_as == "state" and c.eps0_start == 0.0:
         _fail("seed_as", "a state seed relaxes back to the flat leaf at eps0 = 0: give eps0_start > 0 "
                          "(the seed then picks the branch) or seed_as = 'geometry'")
+    if c.release_eps0 > 0:
+        _check_release(c)
     bad = [v for v in c.eps0_stations if v > c.eps0_max]
     if bad:
         _fail("eps0_stations", f"each must lie in (0, eps0_max = {c.eps0_max}], got {bad}")
@@ -263,6 +265,17 @@ def no_effect(c) -> list[str]:
     if c.h_edge >= c.h_lamina:
         out.append(f"h_edge = {c.h_edge:g} is not below h_lamina = {c.h_lamina:g}: no edge refinement")
     return out
+
+
+def _check_release(c) -> None:
+    """The paper's path (release_eps0 > 0): released inside the run, from the perfect leaf, by natural steps."""
+    if not c.eps0_start < c.release_eps0 <= c.eps0_max:
+        _fail("release_eps0", f"must lie in (eps0_start = {c.eps0_start}, eps0_max = {c.eps0_max}] (0: off), "
+                              f"got {c.release_eps0}")
+    if c.continuation != "natural":
+        _fail("release_eps0", "the release is a move of natural continuation: use continuation = natural")
+    if c.seed != "none":
+        _fail("release_eps0", "the paper's path holds the perfect leaf's flat branch: no seed (seed = none)")
 
 
 def _check_rod(c) -> None:

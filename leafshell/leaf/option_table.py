@@ -159,6 +159,11 @@ OPTIONS: tuple[Option, ...] = (
       "points, no switching", choices=("natural", "arclength")),
     _O("branch_switch", "bool", True, "-", "false: follow the branch the leaf starts on through any unstable stretch "
        "(reported UNSTABLE, nothing bisected), to compare seeded modes on their own branches"),
+    _O("release_eps0", "float", 0.0, "-", "0: off; > 0: the paper's path (ABAQUS static, no imperfection): the flat "
+       "branch is held up to release_eps0 (no bisection, switch or descent; its unstable states reported UNSTABLE), "
+       "then let go (noise of 1e-3 h in w, a pseudo-transient flow along the fastest-growing direction: "
+       "leafshell/solve/release.py), then the regular path to eps0_max; in (eps0_start, eps0_max], natural, no seed",
+       "[0, 1)"),
     _O("step", "float", 0.002, "-", "first continuation step in eps0", "> 0"),
     _O("max_step", "float", 0.01, "-", "largest continuation step in eps0", "> 0"),
     _O("max_step_rel", "float", 0.5, "-", "no step longer than this fraction of eps0 - eps0_start (0: off), so steps "

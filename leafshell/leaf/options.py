@@ -8,6 +8,7 @@ from leafshell.solve.continuation import ContinuationOptions
 SWITCH_MIN_OVER_H = 0.01  # the smallest branch-switch amplitude, in thicknesses
 SWITCH_MAX_OVER_W = 0.5  # the largest, in widths
 TARGET_NEWTON_ITS = 8  # the adaptive step aims at this many Newton iterations per step
+RELEASE_OVER_H = 1e-3  # the release's random perturbation (release_eps0): its largest |w|, in thicknesses
 
 
 def continuation_options(config: LeafConfig, **overrides) -> ContinuationOptions:
@@ -16,7 +17,8 @@ def continuation_options(config: LeafConfig, **overrides) -> ContinuationOptions
     Args:
         config: the LeafConfig: steps, method, stations, bisection tolerance, the Newton step
             limit (a fraction of W), iteration cap, divergence and stall tests, the factor
-            reuses, the descent policy; the branch-switch amplitudes come from h and W.
+            reuses, the descent policy, the release (release_eps0); the branch-switch
+            amplitudes and the release's perturbation come from h and W.
         **overrides: any ContinuationOptions field, set on top.
 
     Returns:
@@ -33,6 +35,7 @@ def continuation_options(config: LeafConfig, **overrides) -> ContinuationOptions
                    newton_max_it=config.newton_max_it, newton_divergence=config.newton_divergence or None,
                    newton_stall=config.newton_stall or None,
                    descent_step=config.descent_step or None, max_step_rel=config.max_step_rel or None,
-                   mode_search_reuse=config.mode_search_reuse)
+                   mode_search_reuse=config.mode_search_reuse, release_at=config.release_eps0 or None,
+                   release_amplitude=RELEASE_OVER_H * config.h)
     options.update(overrides)
     return ContinuationOptions(**options)

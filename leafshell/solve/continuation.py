@@ -55,7 +55,8 @@ class Continuation:
         name: the parameter's name in progress lines and messages.
 
     Raises:
-        ValueError: for an unknown options.method.
+        ValueError: for an unknown options.method, or options.release_at without the natural
+            method and a positive release_amplitude.
 
     Call run(stop) for the Path. The caller must read each record's ``stable`` (and the
     path's ``critical`` points): a reported state is converged, but not always stable.
@@ -69,6 +70,8 @@ class Continuation:
         self.name = name
         if self.opts.method not in ("natural", "arclength"):
             raise ValueError(f"unknown continuation method {self.opts.method!r} (natural or arclength)")
+        if self.opts.release_at is not None and not (self.opts.method == "natural" and self.opts.release_amplitude > 0):
+            raise ValueError("release_at needs the natural method and a release_amplitude > 0")
         newton = {"snes_max_it": self.opts.newton_max_it}
         if self.opts.newton_divergence is not None:
             newton["snes_divergence_tolerance"] = self.opts.newton_divergence
@@ -132,7 +135,7 @@ class Continuation:
         """The record of the current (converged) state, numbered as the next one of the path.
 
         Args:
-            kind: 'start', 'step', 'bisect' or 'switch'.
+            kind: 'start', 'step', 'bisect', 'switch' or 'release'.
             its: the Newton iterations that reached it.
             inertia: its Hessian's Inertia (None: not checked; the record is then not stable).
             note: a remark for the progress line and path.h5.
@@ -272,7 +275,8 @@ class Continuation:
                 self._restart(meta, then)
             else:
                 self._start()
-            for target in sorted(s for s in o.stations if self.value < s < stop) + [stop]:
+            stations = {*o.stations, *([o.release_at] if o.release_at is not None else [])}
+            for target in sorted(s for s in stations if self.value < s < stop) + [stop]:
                 while not self.stopped and self.value < target * (1 - 1e-12) - 1e-15:
                     if len(self.path.records) >= o.max_steps:
                         raise ContinuationError(f"{o.max_steps} steps reached at {self.name} = {self.value:.6g} "

@@ -52,7 +52,7 @@ class NaturalStepper:
     def start(self, rec) -> StepResult:
         """Report the start state ``rec``, or switch from it if it is unstable."""
         c = self.c
-        if rec.negative > 0 and c.options.switch:
+        if rec.negative > 0 and c.options.switch and not self.held(c.value):
             c.message(f"      start state unstable ({rec.negative} negative directions): switching")
             return StepResult(then=Decision("switch", {"its": rec.newton_its}, parameter=c.value,
                                             state=c.problem.q.x.array.copy()))
@@ -66,6 +66,7 @@ class NaturalStepper:
         lam = c.value
         q_lo = c.problem.q.x.array.copy()
         was_stable = c.last is None or c.last.stable
+        held = self.held(lam)
         step = c.capped(c.step)
         trial = min(lam + step, stop)
         note = ""
@@ -73,7 +74,7 @@ class NaturalStepper:
             try:
                 res = c.solve_at(trial, self.predict(trial))
             except NotConverged:
-                if not o.descent or (o.descent_step is not None and trial - lam > o.descent_step * (1 + 1e-9)):
+                if not o.descent or held or (o.descent_step is not None and trial - lam > o.descent_step * (1 + 1e-9)):
                     raise
                 res = c.descend_at(trial, q_lo)  # globalised: energy descent, then Newton
                 note = "reached by energy descent (Newton alone failed)"
@@ -86,12 +87,63 @@ class NaturalStepper:
         inertia = c.inertia()
         # the next step is chosen before the state is reported, so the checkpoint holds it
         step = c.capped(float(np.clip(step * step_factor(res.iterations, o.target_its), c.min_step(), o.max_step)))
+        if held:
+            return self.held_step(trial, res, inertia, step, note)
         if inertia is not None and was_stable and inertia.negative > 0 and (o.switch or o.stop_at_instability):
             return self.bifurcate(lam, q_lo, trial, res, step)
         if inertia is not None and inertia.negative > 0 and o.switch:  # still unstable: try again further along
             return StepResult(step=step, then=Decision("switch", {"its": res.iterations}, parameter=trial,
                                                        state=c.problem.q.x.array.copy()))
         return StepResult(step=step, record=c.record("step", res.iterations, inertia, note=note))
+
+    # ------------------------------------------------------------- the held branch and its release
+    def held(self, value) -> bool:
+        """Whether a step from ``value`` is on the branch held until options.release_at."""
+        at = self.c.options.release_at
+        return at is not None and value < at * (1 - 1e-12)
+
+    def held_step(self, trial, res, inertia, step, note) -> StepResult:
+        """Report the state at ``trial`` on the held branch as it is (UNSTABLE if it has a
+        negative direction: no bisection, no switch); at release_at, the release is next."""
+        c = self.c
+        if inertia is not None and inertia.negative > 0:
+            note = "; ".join(filter(None, [note, f"UNSTABLE: held until {c.name} = {c.options.release_at:.6g}"]))
+        then = None if self.held(trial) else Decision("release")
+        return StepResult(step=step, then=then, record=c.record("step", res.iterations, inertia, note=note))
+
+    def release(self) -> StepResult:
+        """Let the current state go (leafshell.solve.release): a random perturbation of
+        options.release_amplitude, the pseudo-transient flow, Newton; the state reached is
+        reported (kind 'release', a new branch), and switched from if it is unstable. The
+        path fails when the flow or Newton does not converge."""
+        from leafshell.solve.release import flow, mass_metric, perturbation
+
+        c, o = self.c, self.c.options
+        lam, q_held = c.value, c.problem.q.x.array.copy()
+        c.problem.q.x.array[:] += perturbation(c.problem, o.release_amplitude)
+        c.problem.q.x.scatter_forward()
+        metric = mass_metric(c.problem, c.hessian)
+        try:
+            f = flow(c.problem, c.hessian, metric, max_update=o.newton_max_update)
+        finally:
+            metric.destroy()
+        done = f"{f.steps} flow steps, {f.rejected} rejected"
+        c.message(f"      released at {c.name} = {lam:.6g}: {done}, energy {f.energy:.7g}, residual "
+                  f"{f.gradient_norm:.3e}")
+        try:
+            res = c.solve_at(lam, c.problem.q.x.array.copy(), divergence_test=False) if f.converged else None
+        except NotConverged:
+            res = None
+        if res is None:
+            c.set_state(lam, q_held)
+            return StepResult(failure=f"the release at {c.name} = {lam:.6g} reached no equilibrium ({done})")
+        inertia = c.inertia()
+        rec = c.record("release", res.iterations + f.steps + f.rejected, inertia,
+                       note="released from the held branch")
+        then = None
+        if inertia is not None and inertia.negative > 0 and o.switch:
+            then = Decision("switch", {"its": 0}, parameter=lam, state=c.problem.q.x.array.copy())
+        return StepResult(record=rec, branch_changed=True, step=c.capped(o.step), then=then)
 
     def predict(self, trial):
         """The state Newton starts from at ``trial``: q + (trial - value) dq/dparameter, the

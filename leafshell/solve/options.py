@@ -43,6 +43,12 @@ class ContinuationOptions:
         newton_max_update: limit on the largest entry of each Newton update (units of the
             unknowns; None: off; see NewtonSolver).
         mode_search_reuse: SLEPc's shift-invert at 0 uses the Hessian's factor (False: its own).
+        release_at: if set, the path follows its first branch up to this parameter (a station)
+            with no bisection, switch or energy descent, its unstable states reported as such,
+            then lets the state go (leafshell.solve.release: a random perturbation of
+            release_amplitude, then the pseudo-transient flow, Newton, the inertia) and goes
+            on from there as set (switching, stability). Natural method only.
+        release_amplitude: the perturbation's largest |u_z| (length units; > 0 with release_at).
         checkpoint_dir: where to write a checkpoint after every accepted state (and before
             every move that is not a regular step from it, see Decision); None: none.
         progress: print a line per state and the progress notes (rank 0).
@@ -78,3 +84,5 @@ class ContinuationOptions:
     switch_offset: float = 0.25
     max_step_rel: float | None = None
     mode_search_reuse: bool = True
+    release_at: float | None = None
+    release_amplitude: float = 0.0

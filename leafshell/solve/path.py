@@ -32,8 +32,9 @@ class StepRecord:
 
     Attributes:
         step: its index in the path.
-        kind: 'start', 'step', 'bisect' (the last stable state before an instability) or
-            'switch' (the first of a new branch).
+        kind: 'start', 'step', 'bisect' (the last stable state before an instability),
+            'switch' (the first of a new branch) or 'release' (the state a held branch was
+            let go to, options.release_at).
         parameter: the parameter's value.
         newton_its: the Newton (and descent) iterations that reached it.
         negative: the Hessian's negative directions (-1: not checked).
