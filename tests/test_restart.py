@@ -85,7 +85,7 @@ def assert_same_run(out, ref):
     for key in ("eps0_final", "mode", "stable", "steps", "negative_directions", "converged", "dofs"):
         assert sa[key] == sb[key], key
     for key in ("eps0_c", "energy", "kappa_x", "w_max_over_W"):
-        assert sa[key] == pytest.approx(sb[key], rel=1e-7, abs=1e-9), key
+        assert sa[key] == (sb[key] if sb[key] is None else pytest.approx(sb[key], rel=1e-7, abs=1e-9)), key
     critical = [c["parameter"] for c in sb["critical"]]
     assert [c["parameter"] for c in sa["critical"]] == pytest.approx(critical, rel=rtol_parameter)
     assert sorted(p.name for p in (out / "states").iterdir()) == sorted(p.name for p in (ref / "states").iterdir())
