@@ -5,8 +5,10 @@ A step goes from the last accepted state to parameter + step, from a tangent pre
 failed Newton solve tries an energy descent, then halves the step. When the inertia shows
 new negative directions, the critical parameter is located inside the bracket
 (leafshell.solve.locate) and the path switches onto a stable branch along the critical modes
-(leafshell.solve.branch_switch), or says it found none. The stepper works on a StepContext
-and returns StepResults (leafshell.solve.stepping).
+(leafshell.solve.branch_switch), or says it found none. With options.release_at the branch
+is held instead (no bisection, switch or descent) up to release_at, where the state is let
+go (leafshell.solve.release). The stepper works on a StepContext and returns StepResults
+(leafshell.solve.stepping).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from leafshell.solve.branch_switch import switch_branch
 from leafshell.solve.locate import CriticalBracket
 from leafshell.solve.newton import NotConverged
 from leafshell.solve.path import Decision, step_factor
+from leafshell.solve.release import flow, mass_metric, perturbation
 from leafshell.solve.stepping import StepResult
 
 SWITCH_TRIES = 3  # switch points past a critical one: switch_offset, 4 and 16 times it
@@ -116,8 +119,6 @@ class NaturalStepper:
         options.release_amplitude, the pseudo-transient flow, Newton; the state reached is
         reported (kind 'release', a new branch), and switched from if it is unstable. The
         path fails when the flow or Newton does not converge."""
-        from leafshell.solve.release import flow, mass_metric, perturbation
-
         c, o = self.c, self.c.options
         lam, q_held = c.value, c.problem.q.x.array.copy()
         c.problem.q.x.array[:] += perturbation(c.problem, o.release_amplitude)

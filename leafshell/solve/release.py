@@ -10,7 +10,10 @@ is integrated by implicit (backward Euler) steps
 
 H the Hessian and g the energy's gradient at q, each step accepted when M/dt + H is positive
 definite (its inertia), the update's largest entry is within ``max_update`` and the energy
-did not increase; dt then doubles, and a rejected step is retried with half the dt. Near the
+did not increase; dt then doubles (ten-fold until the first rejection; after a rejection it
+is held for CALM accepted steps), and a rejected step is retried with a shorter dt (half
+after an indefinite matrix, a quarter after a higher energy, in proportion to an update over
+max_update). Near the
 saddle q_s the step multiplies the component of q - q_s along a generalised eigenvector
 (H v = lambda M v) by 1 / (1 + lambda dt): the most negative lambda grows fastest, whatever
 the shift, while M/dt + H stays definite (dt < 1 / |lambda_min|). A shifted-Newton descent
@@ -48,9 +51,10 @@ from leafshell.solve.descent import _gradient
 __all__ = ["FlowResult", "flow", "mass_metric", "perturbation", "RELEASE_SEED"]
 
 RELEASE_SEED = 11  # the noise of the perturbation (leafshell.shell.state_fields.coordinate_noise)
-GROWTH = 2.0  # dt *= GROWTH after an accepted step, /= GROWTH after a rejected one ...
+GROWTH = 2.0  # dt *= GROWTH after an accepted step, /= GROWTH after an indefinite M/dt + H ...
 RAMP = 10.0  # ... but *= RAMP after an accepted step while none has been rejected (from the
 # stiffest time scale to the saddle's: the steps far above 1/|lambda_min| only damp the noise)
+CALM = 3  # after a rejection dt is held until this many steps in a row were accepted
 # The flow ends once 1/dt is below END_SHIFT times the first 1/dt at which M/dt + H was
 # indefinite (|lambda_min| of the saddle within a factor 2; the flow's first 1/dt if none): then H
 # itself is all but definite, the state has left the saddle, and the steps are Newton's ...
@@ -148,8 +152,9 @@ def _try(problem, hessian, metric, shift, vectors, max_update, energy):
 
     Returns (energy, 0, False) with the state moved when it is accepted, else (None, the
     factor to raise the shift by, whether M shift + H was indefinite) with the state kept:
-    GROWTH for an indefinite matrix or a higher energy, max |dq| / max_update (at least
-    GROWTH) for a step over max_update (where the shift dominates, the step scales as 1/shift).
+    GROWTH for an indefinite matrix (the saddle's 1/|lambda_min| is kept within a factor 2),
+    GROWTH^2 for a higher energy, max |dq| / max_update (at least GROWTH) for a step over
+    max_update (where the shift dominates, the step scales as 1/shift).
     """
     x, b, dq = vectors
     if not hessian.shifted_inertia(shift, metric).stable:
@@ -171,7 +176,7 @@ def _try(problem, hessian, metric, shift, vectors, max_update, energy):
     q.x.array[:] = q0
     q.x.scatter_forward()
     hessian.relax_multipliers()
-    return None, GROWTH, False
+    return None, GROWTH**2, False
 
 
 def flow(problem, hessian, metric, *, max_update=None, max_it=MAX_IT, report=None) -> FlowResult:
@@ -197,7 +202,7 @@ def flow(problem, hessian, metric, *, max_update=None, max_it=MAX_IT, report=Non
     energy = problem.energy()
     gnorm = gmax = _gradient(problem, b).norm()
     shift = saddle = _first_shift(hessian, metric)
-    steps = rejected = 0
+    steps = rejected = calm = 0
     found_saddle = converged = False
     finite = math.isfinite(energy) and math.isfinite(gnorm)
     for _ in range(max_it):
@@ -212,12 +217,13 @@ def flow(problem, hessian, metric, *, max_update=None, max_it=MAX_IT, report=Non
         if indefinite and not found_saddle:
             saddle, found_saddle = shift, True
         if e_new is not None:
-            steps, energy, shift = steps + 1, e_new, shift / (GROWTH if rejected else RAMP)
+            steps, energy, calm = steps + 1, e_new, calm + 1
+            shift /= RAMP if not rejected else GROWTH if calm >= CALM else 1.0
             gnorm = _gradient(problem, b).norm()
             gmax = max(gmax, gnorm)
             finite = math.isfinite(gnorm)
         else:
-            rejected, shift = rejected + 1, shift * raise_by
+            rejected, shift, calm = rejected + 1, shift * raise_by, 0
         if report:
             report(steps, energy, gnorm, shift, e_new is not None)
     for v in (b, dq):
