@@ -13,12 +13,13 @@ definite (its inertia), the update's largest entry is within ``max_update`` and 
 did not increase; dt then doubles (ten-fold until the first rejection; after a rejection it
 is held for CALM accepted steps), and a rejected step is retried with a shorter dt (half
 after an indefinite matrix, a quarter after a higher energy, in proportion to an update over
-max_update). Near the
-saddle q_s the step multiplies the component of q - q_s along a generalised eigenvector
-(H v = lambda M v) by 1 / (1 + lambda dt): the most negative lambda grows fastest, whatever
-the shift, while M/dt + H stays definite (dt < 1 / |lambda_min|). A shifted-Newton descent
-(leafshell.solve.descent) with a line search and a shift relative to diag(H) may pick another
-valley. As dt grows, the steps become Newton steps of the local minimum the flow reached.
+max_update). Near the saddle q_s a step multiplies the component of q - q_s along a
+generalised eigenvector (H v = lambda M v) by 1 / (1 + lambda dt): the most negative lambda
+grows fastest, whatever dt, while M/dt + H stays definite (dt < 1 / |lambda_min|). As dt
+grows, the steps become Newton steps of the local minimum the flow reached. A shifted-Newton
+descent (leafshell.solve.descent: a shift relative to diag(H), a line search) need not take
+that direction: from the same noise on the coarse leaf of tests/test_release.py it left the
+flat state at cos 0.73 to the most negative mode, the flow at 1.000.
 
 The metric M is the diagonal of the consistent L2 mass of the displacement, int u . v dA
 (unit areal density, like ABAQUS's): its generalised eigenvectors are those of the continuum,
@@ -62,7 +63,7 @@ END_SHIFT = 1e-4
 RTOL = 1e-6  # ... and once |g| is below this fraction of the largest |g| along the flow,
 # and H (unshifted) is positive definite there
 ENERGY_ROUNDOFF = 1e-13  # an energy increase up to this fraction of |E| is round-off, not an increase
-MAX_IT = 600  # factorisations (accepted and rejected steps)
+MAX_IT = 1000  # factorisations (accepted and rejected steps; the Fig. 4 leaf's release at eps0 = 0.01 took 299)
 
 
 @dataclass
