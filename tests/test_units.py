@@ -18,7 +18,8 @@ LENGTHS = ("W", "L", "h", "R", "h_lamina", "strip_thickness")
 def thin_leaf(E_l, length_unit):
     """The cheap thin leaf (h/W = 1e-3, B_v/B_l = 100) with moduli scaled to E_l and lengths
     multiplied by length_unit (1e-3: mm -> m)."""
-    c = paper_midvein(coarse_leaf(h=0.01, eps0_max=0.002, h_lamina=3.5, vein_cell_aspect=4.0), 100.0)
+    c = paper_midvein(coarse_leaf(h=0.01, eps0_max=0.002, h_lamina=3.5, vein_cell_aspect=4.0,
+                                  mesh_sizing="options"), 100.0)  # the cheap mesh as given (4 cells across)
     f = E_l / c.E_l
     return validate(replace(c, E_l=E_l, E_v=c.E_v * f, strip_modulus=c.strip_modulus * f,
                                **{k: getattr(c, k) * length_unit for k in LENGTHS}))
