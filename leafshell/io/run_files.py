@@ -47,6 +47,17 @@ FOLDER_FILES = {states.STATES_DIR: re.compile(r"\d{5,}\.npz|\.\d{5,}\.npz\..+\.t
                 VTX_FILE: re.compile(r"(data|md|mmd)\.\d+|md\.idx|profiling\.json")}
 
 # field -> (kind, value for a record without it)
+def write_summary(out_dir, summary: dict) -> None:
+    """Replace OUT/summary.json atomically (indent 1; numpy values converted, NaN/inf as null).
+
+    Args:
+        out_dir: the run folder.
+        summary: JSON-like dict.
+    """
+    text = json.dumps(json_safe(summary), indent=1, allow_nan=False)
+    atomic.write_text(Path(out_dir) / SUMMARY_FILE, text + "\n")
+
+
 def _temporary_of(name: str, owned) -> bool:
     """True for the temporary file of an atomic replace of one of ``owned`` (``.NAME.*tmp``)."""
     return name.startswith(".") and name.endswith(".tmp") and any(name.startswith(f".{n}.") for n in owned)
@@ -143,8 +154,7 @@ class RunFiles:
             summary: JSON-like dict; numpy values are converted, NaN/inf written as null.
         """
         if self.rank0:
-            text = json.dumps(json_safe(summary), indent=1, allow_nan=False)
-            atomic.write_text(self.out_dir / SUMMARY_FILE, text + "\n")
+            write_summary(self.out_dir, summary)
 
     def n_rows(self) -> int:
         """The number of rows in path.h5.

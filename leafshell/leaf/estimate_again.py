@@ -11,7 +11,6 @@ changes. A sweep's table (sweep.csv) shows the new numbers when the sweep is run
 from __future__ import annotations
 
 import dataclasses
-import json
 import time
 from pathlib import Path
 
@@ -32,6 +31,7 @@ def estimate_again(run_dir, comm=None, *, say=print) -> dict:
     """
     from mpi4py import MPI
 
+    from leafshell.io.run_files import write_summary
     from leafshell.leaf.error_estimate import estimate_errors
     from leafshell.leaf.remesh import finished_leaf
     from leafshell.leaf.run_folder import lock
@@ -46,19 +46,9 @@ def estimate_again(run_dir, comm=None, *, say=print) -> dict:
         estimate = estimate_errors(leaf.problem, config, float(leaf.eps0.value), values, summary.get("mode"), comm)
         seconds = comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
         if comm.rank == 0:
-            summary = json.loads((run_dir / "summary.json").read_text())
-            summary.update(error_estimate=estimate, error_estimate_seconds=seconds)
-            _write(run_dir, summary)
+            write_summary(run_dir, {**summary, "error_estimate": estimate, "error_estimate_seconds": seconds})
             say(f"{run_dir}: {_line(estimate)} ({seconds:.0f} s)")
     return estimate
-
-
-def _write(run_dir: Path, summary: dict) -> None:
-    """summary.json replaced atomically (NaN/inf as null)."""
-    from leafshell.io import atomic
-    from leafshell.io.path_file import json_safe
-
-    atomic.write_text(run_dir / "summary.json", json.dumps(json_safe(summary), indent=1, allow_nan=False) + "\n")
 
 
 def _line(estimate: dict) -> str:
