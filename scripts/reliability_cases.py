@@ -414,8 +414,9 @@ def run_case(case: Case, folder: Path, finished: Path) -> dict:
 
 
 def row(case: Case, outcome: dict) -> str:
-    """The case's line of the table in docs/reliability.md."""
-    msg = outcome["line"].replace("|", "\\|") or "(none)"
+    """The case's line of the table in docs/reliability.md (HDF5's byte counts of a cut file,
+    which depend on the run folder's path, shown as N)."""
+    msg = re.sub(r"eof = \d+", "eof = N", outcome["line"]).replace("|", "\\|") or "(none)"
     return f"| {case.shown()} | {outcome['code']} | {msg} | {outcome['written']} |"
 
 
