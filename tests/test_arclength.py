@@ -119,16 +119,18 @@ def test_stations_are_landed_on_exactly(method):
     assert loads[-1] == pytest.approx(STOP, rel=1e-12)
 
 
-def test_natural_path_passes_the_snap_by_energy_descent():
+@pytest.mark.parametrize("descent_method", ["shifted", "flow"])
+def test_natural_path_passes_the_snap_by_energy_descent(arclength_path, descent_method):
     # Newton at the first load beyond the maximum (2.7) jumps onto the far branch in 8
     # iterations; the steps before need at most 5 (a cap of 4 fails at 2.2). With a cap of 6
     # Newton fails only at the jump, and the energy descent must carry the path across
-    prob, path = follow("natural", newton_max_it=6)
+    prob, path = follow("natural", newton_max_it=6, descent_method=descent_method)
     assert path.records[-1].parameter == pytest.approx(STOP, rel=1e-12)
     descended = [r for r in path.records if "energy descent" in r.note]
     assert [r.parameter for r in descended] == pytest.approx([2.7]), [r.note for r in path.records]
-    # the state descent finds is a stable equilibrium on the far branch
+    # the state descent finds is a stable equilibrium on the far branch, the arclength path's at the end
     assert all(r.negative == 0 and r.stable for r in descended)
+    assert path.records[-1].energy == pytest.approx(arclength_path[1].records[-1].energy, rel=1e-8)
 
 
 def test_arclength_corrector_converges_at_the_residual_round_off(arclength_path):

@@ -34,7 +34,8 @@ def continuation_options(config: LeafConfig, **overrides) -> ContinuationOptions
                    newton_max_update=config.newton_step_limit * config.W or None,
                    newton_max_it=config.newton_max_it, newton_divergence=config.newton_divergence or None,
                    newton_stall=config.newton_stall or None,
-                   descent_step=config.descent_step or None, max_step_rel=config.max_step_rel or None,
+                   descent_step=config.descent_step or None, descent_method=config.descent_method,
+                   max_step_rel=config.max_step_rel or None,
                    mode_search_reuse=config.mode_search_reuse, release_at=config.release_eps0 or None,
                    release_amplitude=RELEASE_OVER_H * config.h)
     options.update(overrides)

@@ -34,6 +34,9 @@ class ContinuationOptions:
             cutting the step (finds the state a fold of the branch snaps to).
         descent_max_it: the descent's iterations (crossing a fold of the default leaf took 122).
         descent_step: if set, the descent is tried only for steps up to this size.
+        descent_method: 'shifted' (leafshell.solve.descent: Levenberg-Marquardt-shifted Newton
+            with a line search, descent_max_it iterations) or 'flow' (leafshell.solve.release:
+            the pseudo-transient flow, up to its MAX_IT factorisations), both polished by Newton.
         newton_max_it: Newton iterations per solve before it counts as failed
             (-leafshell_snes_max_it overrides).
         newton_divergence: Newton fails as soon as its residual norm exceeds this multiple of
@@ -76,6 +79,7 @@ class ContinuationOptions:
     descent: bool = True
     descent_max_it: int = 200
     descent_step: float | None = None
+    descent_method: str = "shifted"
     stations: tuple = ()
     newton_max_it: int = 25
     newton_divergence: float | None = None

@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from leafshell.solve.descent import minimize
+from leafshell.solve.release import flow, mass_metric
 from leafshell.solve.newton import NotConverged
 from leafshell.solve.path import Decision, StepRecord
 
@@ -133,27 +134,41 @@ class StepContext:
         return res
 
     def descend_at(self, value, q_start):
-        """Energy descent (leafshell.solve.descent) from q_start at ``value``, polished by Newton.
-        Finds the local minimum the state falls into, also past a fold of the followed branch
-        (a snap).
+        """Energy descent from q_start at ``value`` (options.descent_method: the shifted Newton of
+        leafshell.solve.descent or the pseudo-transient flow of leafshell.solve.release),
+        polished by Newton. Finds the local minimum the state falls into, also past a fold of
+        the followed branch (a snap).
 
         Returns:
-            The Newton result, its iterations including the descent's.
+            The Newton result, its iterations including the descent's (for the flow, its
+            accepted and rejected steps).
 
         Raises:
             NotConverged: with the state restored to q_start.
         """
         self.problem.q.x.array[:] = q_start
         self.set_value(value)
-        d = minimize(self.problem, self.hessian, max_it=self.options.descent_max_it, rtol=1e-6)
+        its = self._descend()
         # no divergence test: from the descent's tiny residual any wobble would read as 100-fold growth
         try:
             res = self.solve_at(value, self.problem.q.x.array.copy(), divergence_test=False)
         except NotConverged:
             self.set_state(value, q_start)  # not the descent's end: it is no state of the path
             raise
-        res.iterations += d.iterations
+        res.iterations += its
         return res
+
+    def _descend(self) -> int:
+        """The descent of options.descent_method from the current state; its iterations."""
+        if self.options.descent_method == "flow":
+            metric = mass_metric(self.problem, self.hessian)
+            try:
+                f = flow(self.problem, self.hessian, metric, max_update=self.options.newton_max_update)
+            finally:
+                metric.destroy()
+            self.message(f"      flow: {f.steps} steps, {f.rejected} rejected, energy {f.energy:.7g}")
+            return f.steps + f.rejected
+        return minimize(self.problem, self.hessian, max_it=self.options.descent_max_it, rtol=1e-6).iterations
 
     def factor_for_tangent(self):
         """Have a factor for the tangent predictor at the current state: the Hessian's there
