@@ -88,6 +88,7 @@ def plot(rows: list[dict], png: Path, title: str) -> None:
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
 
     fig = Figure(figsize=(11, 4.2))
     axes = fig.subplots(1, 2)
@@ -101,6 +102,8 @@ def plot(rows: list[dict], png: Path, title: str) -> None:
                                                  key=lambda r: float(r["wall_seconds"]))):
                     ax.annotate(f"L{r['level']}", (t, e), fontsize=7, xytext=(3, 3), textcoords="offset points")
         ax.axhline(0.02, color="0.6", lw=0.8, ls="--")
+        ax.xaxis.set_major_formatter(ScalarFormatter())
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_xlabel("wall seconds of the whole path (one rank, two runs side by side)")
         ax.set_ylabel(f"relative error of {measure}")
         ax.grid(True, which="both", lw=0.3)

@@ -20,6 +20,8 @@ from leafshell.solve.release import flow, mass_metric
 from leafshell.solve.newton import NotConverged
 from leafshell.solve.path import Decision, StepRecord
 
+FLOW_NOTE_EVERY = 50  # a flow descent (descent_method = flow) notes its progress this often (factorisations)
+
 
 @dataclass
 class StepResult:
@@ -163,12 +165,24 @@ class StepContext:
         if self.options.descent_method == "flow":
             metric = mass_metric(self.problem, self.hessian)
             try:
-                f = flow(self.problem, self.hessian, metric, max_update=self.options.newton_max_update)
+                f = flow(self.problem, self.hessian, metric, max_update=self.options.newton_max_update,
+                         report=self._flow_progress())
             finally:
                 metric.destroy()
             self.message(f"      flow: {f.steps} steps, {f.rejected} rejected, energy {f.energy:.7g}")
             return f.steps + f.rejected
         return minimize(self.problem, self.hessian, max_it=self.options.descent_max_it, rtol=1e-6).iterations
+
+    def _flow_progress(self):
+        """A flow's report: a progress note every FLOW_NOTE_EVERY factorisations."""
+        count = [0]
+
+        def report(steps, energy, gradient_norm, shift, accepted):
+            count[0] += 1
+            if count[0] % FLOW_NOTE_EVERY == 0:
+                self.message(f"      flow: {count[0]} factorisations, {steps} steps, energy {energy:.7g}, "
+                             f"residual {gradient_norm:.3e}, 1/dt {shift:.3g}")
+        return report
 
     def factor_for_tangent(self):
         """Have a factor for the tangent predictor at the current state: the Hessian's there
