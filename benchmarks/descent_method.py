@@ -9,7 +9,7 @@ descent (work_by_kind's "descent"), eps0_c, the mode, stability and energy at th
 the wall-time ratio flow / shifted; writes OUT/descent_method.csv (one row per method) and
 OUT/descent_method.png (work per kind of state).
 
-    python benchmarks/descent_method.py [--set eps0_max=0.05] [--out docs/data/descent_method]
+    python benchmarks/descent_method.py [--set eps0_max=0.05] [--out docs/data/descent_method_default]
         [--runs /work/runs/descent_method]
 """
 
@@ -17,13 +17,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 import sys
-import time
 from pathlib import Path
 
+from _side_by_side import run_together  # benchmarks/_side_by_side.py
+
 METHODS = ("shifted", "flow")
-FIELDS = ("descent_method", "wall_seconds", "accepted_states", "assemblies", "factorisations", "shifted_factorisations",
+FIELDS = ("descent_method", "wall_seconds", "accepted_states", "assemblies", "factorisations", "shifted_matrix_factorisations",
           "assemblies_per_state", "descent_states", "descent_assemblies", "eps0_c", "mode", "stable", "energy",
           "kappa_x")
 
@@ -42,7 +42,7 @@ def row(method: str, wall: float, summary: dict) -> dict:
     states = summary["accepted_states"]
     return {"descent_method": method, "wall_seconds": round(wall, 1), "accepted_states": states,
             "assemblies": summary["assemblies"], "factorisations": summary["factorisations"],
-            "shifted_factorisations": summary["shifted_factorisations"],
+            "shifted_matrix_factorisations": summary["shifted_factorisations"],
             "assemblies_per_state": round(summary["assemblies"] / states, 2),
             "descent_states": descent.get("states", 0), "descent_assemblies": descent.get("assemblies", 0),
             "eps0_c": summary["eps0_c"], "mode": summary["mode"], "stable": summary["stable"],
@@ -83,12 +83,10 @@ def main(argv=None) -> int:
 
     out, runs = Path(args.out), Path(args.runs)
     out.mkdir(parents=True, exist_ok=True)
-    procs = [(m, runs / m, time.perf_counter()) for m in METHODS]
-    procs = [(m, o, t, subprocess.Popen(command(args.set, m, o), stdout=subprocess.DEVNULL)) for m, o, t in procs]
+    folders = [runs / m for m in METHODS]
     rows = []
-    for method, folder, t0, proc in procs:
-        code = proc.wait()
-        wall = time.perf_counter() - t0
+    for method, folder, (code, wall) in zip(METHODS, folders, run_together(
+            [command(args.set, m, f) for m, f in zip(METHODS, folders)])):
         if code != 0:
             print(f"{method}: failed (exit {code}); see {folder}", flush=True)
             continue

@@ -20,16 +20,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 import sys
-import time
 from pathlib import Path
+
+from _side_by_side import run_together  # benchmarks/_side_by_side.py
 
 FIG4_STIFF = ["h=0.01", "R=0.025314", "midvein=rod", "eps0_max=0.01"]
 DISCRETISATIONS = {"koiter": ["bending=penalty", "membrane=full"], "koiter-regge": ["bending=penalty", "membrane=regge"],
                    "koiter-hhj": ["bending=hhj", "membrane=blend"]}
 MESH = {"h_lamina": 1.0, "cells_across_vein": 4, "mesh_grading": 0.2}  # level 0: the default mesh
-FIELDS = ("discretisation", "level", "dofs", "wall_seconds", "solve_seconds", "states", "mode", "stable", "energy",
+FIELDS = ("discretisation", "level", "dofs", "wall_seconds", "solve_seconds", "states", "eps0_c", "mode", "stable", "energy",
           "kappa_x", "energy_error", "kappa_x_error", "pair")
 MEASURES = ("energy", "kappa_x")
 
@@ -59,20 +59,16 @@ def limit(path: Path) -> dict:
 
 def run_pair(jobs, runs: Path, leaf, ref: dict, pair: int) -> list[dict]:
     """Start the (name, level) jobs together, wait for both; their rows."""
-    procs = []
-    for name, level in jobs:
-        out = runs / f"{name}_L{level}"
-        procs.append((name, level, out, time.perf_counter(),
-                      subprocess.Popen(command(leaf, name, level, out), stdout=subprocess.DEVNULL)))
+    outs = [runs / f"{name}_L{level}" for name, level in jobs]
+    ended = run_together([command(leaf, name, level, out) for (name, level), out in zip(jobs, outs)])
     rows = []
-    for name, level, out, t0, p in procs:
-        code = p.wait()
-        wall = time.perf_counter() - t0
+    for (name, level), out, (code, wall) in zip(jobs, outs, ended):
         if code != 0:
             print(f"{name} level {level}: failed (exit {code}); see {out}", flush=True)
             continue
         s = json.loads((out / "summary.json").read_text())
         row = {"discretisation": name, "level": level, "dofs": s["dofs"], "wall_seconds": round(wall, 1),
+               "eps0_c": s["eps0_c"],
                "solve_seconds": round(s["solve_seconds"], 1), "states": s["accepted_states"], "mode": s["mode"],
                "stable": s["stable"], "energy": s["energy"],
                "kappa_x": s["kappa_x"], "pair": pair}
@@ -134,7 +130,7 @@ def main(argv=None) -> int:
     done = {(r["discretisation"], int(r["level"])) for r in rows}
     ref = limit(Path(args.limit))
     jobs = [(n, k) for k in args.levels for n in DISCRETISATIONS if (n, k) not in done]
-    # pair cheap with dear so each pair ends at about the same time: sort by expected cost
+    # pairs of about equal cost, cheapest first: by level, koiter-hhj (twice the unknowns) last
     jobs.sort(key=lambda j: (j[1], j[0] == "koiter-hhj"))
     pairs = [jobs[i:i + 2] for i in range(0, len(jobs), 2)]
     for i, pair in enumerate(pairs, start=len({r["pair"] for r in rows})):

@@ -237,3 +237,12 @@ def test_observers_see_each_state_before_its_checkpoint(tmp_path):
     bisect = next(r.step for r in path.records if r.kind == "bisect")
     k = events.index(("state", bisect))
     assert events[k + 1:k + 3] == [("checkpoint", bisect, "switch_past"), ("decision", "switch_past")]
+
+
+def test_the_descent_methods_are_the_leaf_options_and_nothing_else():
+    from leafshell.leaf.option_table import BY_NAME
+    from leafshell.solve.options import DESCENT_METHODS
+
+    assert BY_NAME["descent_method"].choices == DESCENT_METHODS
+    with pytest.raises(ValueError, match="descent_method must be one of shifted, flow"):
+        ContinuationOptions(descent_method="newton")

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+DESCENT_METHODS = ("shifted", "flow")
+
 
 @dataclass
 class ContinuationOptions:
@@ -32,7 +34,8 @@ class ContinuationOptions:
             critical points are recorded, not switched at).
         descent: when Newton fails on a step, try an energy descent from the last state before
             cutting the step (finds the state a fold of the branch snaps to).
-        descent_max_it: the descent's iterations (crossing a fold of the default leaf took 122).
+        descent_max_it: the shifted descent's iterations (crossing a fold of the default leaf
+            took 122; the flow stops at leafshell.solve.release.MAX_IT factorisations).
         descent_step: if set, the descent is tried only for steps up to this size.
         descent_method: 'shifted' (leafshell.solve.descent: Levenberg-Marquardt-shifted Newton
             with a line search, descent_max_it iterations) or 'flow' (leafshell.solve.release:
@@ -90,3 +93,7 @@ class ContinuationOptions:
     mode_search_reuse: bool = True
     release_at: float | None = None
     release_amplitude: float = 0.0
+
+    def __post_init__(self):
+        if self.descent_method not in DESCENT_METHODS:
+            raise ValueError(f"descent_method must be one of {', '.join(DESCENT_METHODS)}, got {self.descent_method!r}")
