@@ -46,7 +46,6 @@ RUN_FILES = (*RUN_MARKERS, VTX_FILE, XDMF_FILE, "displacement.h5", states.STATES
 FOLDER_FILES = {states.STATES_DIR: re.compile(r"\d{5,}\.npz|\.\d{5,}\.npz\..+\.tmp"),
                 VTX_FILE: re.compile(r"(data|md|mmd)\.\d+|md\.idx|profiling\.json")}
 
-# field -> (kind, value for a record without it)
 def write_summary(out_dir, summary: dict) -> None:
     """Replace OUT/summary.json atomically (indent 1; numpy values converted, NaN/inf as null).
 

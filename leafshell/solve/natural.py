@@ -19,7 +19,7 @@ from leafshell.solve.branch_switch import switch_branch
 from leafshell.solve.locate import CriticalBracket
 from leafshell.solve.newton import NotConverged
 from leafshell.solve.path import Decision, step_factor
-from leafshell.solve.release import flow, mass_metric, perturbation
+from leafshell.solve.release import perturbation
 from leafshell.solve.stepping import StepResult
 
 SWITCH_TRIES = 3  # switch points past a critical one: switch_offset, 4 and 16 times it
@@ -123,11 +123,7 @@ class NaturalStepper:
         lam, q_held = c.value, c.problem.q.x.array.copy()
         c.problem.q.x.array[:] += perturbation(c.problem, o.release_amplitude)
         c.problem.q.x.scatter_forward()
-        metric = mass_metric(c.problem, c.hessian)
-        try:
-            f = flow(c.problem, c.hessian, metric, max_update=o.newton_max_update)
-        finally:
-            metric.destroy()
+        f = c.flow()
         done = f"{f.steps} flow steps, {f.rejected} rejected"
         c.message(f"      released at {c.name} = {lam:.6g}: {done}, energy {f.energy:.7g}, residual "
                   f"{f.gradient_norm:.3e}")

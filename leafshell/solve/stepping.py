@@ -16,9 +16,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from leafshell.solve.descent import minimize
-from leafshell.solve.release import flow, mass_metric
 from leafshell.solve.newton import NotConverged
 from leafshell.solve.path import Decision, StepRecord
+from leafshell.solve.release import flow, mass_metric
 
 FLOW_NOTE_EVERY = 50  # a flow descent (descent_method = flow) notes its progress this often (factorisations)
 
@@ -163,15 +163,27 @@ class StepContext:
     def _descend(self) -> int:
         """The descent of options.descent_method from the current state; its iterations."""
         if self.options.descent_method == "flow":
-            metric = mass_metric(self.problem, self.hessian)
-            try:
-                f = flow(self.problem, self.hessian, metric, max_update=self.options.newton_max_update,
-                         report=self._flow_progress())
-            finally:
-                metric.destroy()
+            f = self.flow(report=self._flow_progress())
             self.message(f"      flow: {f.steps} steps, {f.rejected} rejected, energy {f.energy:.7g}")
             return f.steps + f.rejected
         return minimize(self.problem, self.hessian, max_it=self.options.descent_max_it, rtol=1e-6).iterations
+
+    def flow(self, report=None):
+        """The pseudo-transient flow (leafshell.solve.release.flow) from the current state, its
+        metric built and destroyed here, updates capped at options.newton_max_update.
+        Collective.
+
+        Args:
+            report: the flow's report callback (None: silent).
+
+        Returns:
+            The FlowResult; the caller must polish the state with Newton and check it.
+        """
+        metric = mass_metric(self.problem, self.hessian)
+        try:
+            return flow(self.problem, self.hessian, metric, max_update=self.options.newton_max_update, report=report)
+        finally:
+            metric.destroy()
 
     def _flow_progress(self):
         """A flow's report: a progress note every FLOW_NOTE_EVERY factorisations."""
