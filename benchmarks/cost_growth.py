@@ -1,11 +1,13 @@
-"""Cost of a Newton iteration from about 1e4 to 1e6 dofs, and 1 rank against 2.
+"""Cost of a Newton iteration and of a whole continuation step from about 1e4 to 1e6 dofs, and 1 rank against 2.
 
 The clamped semi-cylinder (naghdi; or --model koiter) on n x n meshes at P = --load * 2000:
-seconds of residual and Jacobian assembly, MUMPS LDL^T and solves, and the process's peak
-memory, with exponents fitted to time ~ dofs^p. --ranks-compare N runs the size N under
+seconds of residual and Jacobian assembly, MUMPS LDL^T and solves; then one whole step of
+the continuation to P = (--load + --step) * 2000 (tangent predictor, Newton, the inertia
+check of the new state), its Newton iterations; the process's peak memory; exponents fitted
+to time ~ dofs^p. --ranks-compare N runs the size N under
 mpiexec -n 1 and -n 2 one after the other and prints the ratio. Writes OUT/cost_growth.csv, .png.
 
-    python benchmarks/cost_growth.py [--sizes 20 40 80 160] [--ranks-compare 80] [--out DIR]
+    python benchmarks/cost_growth.py [--sizes 20 40 80 160 200] [--step 0.05] [--ranks-compare 80] [--out DIR]
 """
 
 from __future__ import annotations
@@ -23,16 +25,34 @@ from mpi4py import MPI
 
 from leafshell.runtime import peak_memory_mb
 from leafshell.solve import load_loop
+from leafshell.solve.continuation import Continuation
+from leafshell.solve.options import ContinuationOptions
 from leafshell.verify import semicylinder
 
 from _timing import newton_pieces  # noqa: E402  (benchmarks/_timing.py)
 
 
-def measure(model, n, load, repeat):
+def whole_step(prob, step: float) -> dict:
+    """One continuation step of the load factor by ``step`` from the problem's converged state,
+    with the stability check at both ends (no switch, no descent). Collective.
+
+    Returns:
+        {"whole step": seconds from the start state to the new one, "step Newton its": its
+        iterations}. The caller checks nothing more: Continuation raises when the step fails.
+    """
+    lam = float(prob.load_factor.value)
+    opts = ContinuationOptions(step=step, max_step=step, stability=True, switch=False, descent=False, progress=False)
+    with Continuation(prob, prob.load_factor, options=opts, name="load") as cont:
+        records = cont.run(lam + step).records
+    return {"whole step": records[-1].seconds - records[0].seconds, "step Newton its": records[-1].newton_its}
+
+
+def measure(model, n, load, repeat, step):
     comm = MPI.COMM_WORLD
     prob = semicylinder.problem(model, n)
     load_loop(prob, np.linspace(0, load, 3)[1:])  # a deformed state
     t = newton_pieces(prob, repeat)
+    t.update(whole_step(prob, step) if step > 0 else {})
     peak_mb = comm.allreduce(peak_memory_mb())  # the sum over ranks
     return dict(model=model, n=n, dofs=prob.num_dofs, ranks=comm.size, peak_MB=peak_mb, **t)
 
@@ -43,30 +63,33 @@ def main():
     ap.add_argument("--sizes", type=int, nargs="+", default=[20, 40, 80, 160])
     ap.add_argument("--load", type=float, default=0.5)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--step", type=float, default=0.05, help="the whole step's load increment (0: none)")
     ap.add_argument("--ranks-compare", type=int, default=0, metavar="N")
     ap.add_argument("--one", action="store_true", help=argparse.SUPPRESS)  # child of --ranks-compare
     ap.add_argument("--out", default="results/benchmarks")
     args = ap.parse_args()
     comm = MPI.COMM_WORLD
     if args.one:
-        row = measure(args.model, args.sizes[0], args.load, args.repeat)
+        row = measure(args.model, args.sizes[0], args.load, args.repeat, 0.0)
         if comm.rank == 0:
             print(json.dumps(row))
         return
     rows = []
     for n in args.sizes:
-        row = measure(args.model, n, args.load, args.repeat)
+        row = measure(args.model, n, args.load, args.repeat, args.step)
         rows.append(row)
         if comm.rank == 0:
             print(f"{args.model} {n}x{n}: {row['dofs']:8d} dofs  residual {row['residual assembly']:.3f} s  "
                   f"jacobian {row['jacobian assembly']:.3f} s  LDL^T {row['LDL^T factorisation (MUMPS)']:.3f} s  "
                   f"solve {row['triangular solves']:.3f} s  iteration {row['iteration']:.3f} s  "
-                  f"peak {row['peak_MB']:.0f} MB", flush=True)
+                  + (f"whole step {row['whole step']:.2f} s ({row['step Newton its']} its)  " if args.step > 0 else "")
+                  + f"peak {row['peak_MB']:.0f} MB", flush=True)
     if comm.rank != 0:
         return
     dofs = np.array([r["dofs"] for r in rows], float)
     fits = {}
-    for key in ("jacobian assembly", "LDL^T factorisation (MUMPS)", "iteration", "peak_MB"):
+    for key in ("jacobian assembly", "LDL^T factorisation (MUMPS)", "iteration", "peak_MB") + (
+            ("whole step",) if args.step > 0 else ()):
         fits[key] = float(np.polyfit(np.log(dofs), np.log([r[key] for r in rows]), 1)[0])
         print(f"fitted exponent of {key} against dofs: {fits[key]:.2f}")
     if args.ranks_compare:
@@ -94,11 +117,11 @@ def main():
 
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for key in ("residual assembly", "jacobian assembly", "LDL^T factorisation (MUMPS)", "triangular solves",
-                "iteration"):
+                "iteration") + (("whole step",) if args.step > 0 else ()):
         label = key + (f" (p = {fits[key]:.2f})" if key in fits else "")
         ax.loglog(dofs, [r[key] for r in rows], "o-", label=label)
     ax.set_xlabel("dofs")
-    ax.set_ylabel("seconds per Newton iteration piece")
+    ax.set_ylabel("seconds: a Newton iteration's pieces, a whole step")
     ax.set_title(f"semi-cylinder, {args.model}, 1 rank")
     ax.legend(fontsize=7)
     ax.grid(True, which="both", alpha=0.3)

@@ -42,6 +42,12 @@ def _release(name: str) -> list[tuple[float, float, str]]:
     return [(1e-3, 12.9, r["mode"]) for r in csv.DictReader((DATA / name).open()) if float(r["release_eps0"]) > 0]
 
 
+def _released_rows() -> list[tuple[float, float, str]]:
+    """The Fig. 6 rows released at each strain E > 0 (docs/data/release_fig6_*/release_E/sweep.csv)."""
+    names = sorted(p.relative_to(DATA) for p in DATA.glob("release_fig6_*/release_*/sweep.csv"))
+    return [pt for n in names if float(n.parent.name.removeprefix("release_")) > 0 for pt in _rows(str(n))]
+
+
 def _rigid(r) -> bool:
     return r["midvein_joint"] == "rigid"
 
@@ -61,7 +67,7 @@ HYPOTHESES = {
     **{f"hinged strip k = {k:g} D_l/W, eps0 0.1": (lambda k=k: _rows("midvein_joint/sweep.csv", _hinged(k))
                                                    + _rows("midvein_joint_1e-3/sweep.csv", _hinged(k)))
        for k in (10.0, 1.0, 0.1, 0.01, 0.001)},
-    "the paper's path (released), eps0 0.03": lambda: _release("release_fig4.csv"),
+    "the paper's path (released at 1e-3 to 2e-2), eps0 0.03": lambda: _release("release_fig4.csv") + _released_rows(),
 }
 
 

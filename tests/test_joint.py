@@ -137,3 +137,37 @@ def test_a_hinged_joint_refuses_what_it_cannot_carry(changes, key):
 
     with pytest.raises(ValueError, match=f"config: {key}"):
         coarse_leaf(midvein_joint="hinged", **changes)
+
+
+def test_a_nearly_free_hinge_turns_the_lamina_and_leaves_the_strip_rigid(tmp_path):
+    # the paper's tie, to first order: a midvein strip as stiff as the cylinder (B_v/B_l = 3.1e4
+    # here), the lamina hinged at y = +-R with a spring of 0.01 D_l / W, released at eps0 = 0.02
+    # (the regular path's switch fails there: a mechanism-like flap). Measured at x = 0, -5:
+    # each lamina half turns 1.53 rad against the strip, the strip's cross-section turns 3.9e-4
+    # rad, leaves its chord by 1.9e-4 R and changes width by 5.4e-5.
+    from leafshell.io.states import load_row, rows_present
+    from leafshell.leaf.run import run_leaf
+    from leafshell.leaf.scenario import build_leaf
+    from leafshell.leaf.studies.paper import coarse_leaf
+
+    c = coarse_leaf(midvein_joint="hinged", joint_stiffness=0.01, eps0_max=0.02, release_eps0=0.02)
+    summary = run_leaf(c, tmp_path / "run", progress=False)
+    assert summary["stable"] and summary["converged"] and summary["mode"].startswith("folded")
+    prob = build_leaf(c).problem
+    prob.q.x.array[:] = load_row(tmp_path / "run", rows_present(tmp_path / "run") - 1, prob)
+    R = c.R
+    ys = np.array([-3 * R, -R - 1e-9, -R + 1e-9, 0.0, R - 1e-9, R + 1e-9, 3 * R])
+
+    def slope(p, q):  # the angle of a cross-section's chord in the y-z plane (rad)
+        return np.arctan2(p[2] - q[2], p[1] - q[1])
+
+    for x in (-5.0, 0.0):
+        pts = np.column_stack([np.full_like(ys, x), ys])
+        X = np.column_stack([pts, 0 * ys]) + evaluate(prob.q, pts)[:, :3]
+        left, strip_l, strip_r, right = slope(X[1], X[0]), slope(X[3], X[2]), slope(X[4], X[3]), slope(X[6], X[5])
+        hinges = (abs(strip_l - left), abs(right - strip_r))
+        assert min(hinges) > 1.0  # the lamina folds at the hinges
+        assert abs(strip_r - strip_l) < 1e-3 * min(hinges)  # the strip does not bend across
+        chord = X[4] - X[2]
+        offset = np.linalg.norm(np.cross(X[3] - X[2], chord)) / np.linalg.norm(chord)
+        assert offset < 1e-3 * R and abs(np.linalg.norm(chord) / (2 * R) - 1) < 1e-3
