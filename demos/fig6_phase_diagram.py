@@ -20,7 +20,8 @@ finds (docs/reproduction.md): every point ends stable and curls; on another grid
 every point ends stable. Where the paper's Fig. 6 differs (it folds from B_v/B_l = 12.9 at
 h/W >= 1e-3, curls below 1) one line per point says so; only leafshell's checks set the
 exit status (coarse mode). Writes fig6.png (the modes, and each point's fold angle over its
-curl angle), sweep.csv, boundary.csv (the B_v/B_l bracket where the final mode turns from
+curl angle), fig6_shapes.png (each point's final shape on the grid, captioned with its mode,
+both angles and the paper's mode), sweep.csv, boundary.csv (the B_v/B_l bracket where the final mode turns from
 curl to fold at each h/W, from this grid and any --merge'd one), one folder per point.
 """
 
@@ -32,7 +33,7 @@ import leafshell  # noqa: F401  (orders the FEniCSx imports)
 from mpi4py import MPI
 
 from leafshell.leaf import LeafConfig, apply_overrides, from_dict
-from leafshell.leaf.studies import paper_rod
+from leafshell.leaf.studies import paper_mode, paper_rod
 from leafshell.analysis import phase_boundary
 from leafshell.io import write_csv
 from _support import CURLS, Checks, against_paper, finish, main_exit, number, parser
@@ -46,16 +47,6 @@ COARSE_SET = ("h_lamina=2.0", "eps0_max=0.02", "error_estimate=none")
 COARSE_HELP = (f"the full mode's rod leaves at B_v/B_l {' and '.join(f'{b:g}' for b in COARSE_RATIOS)}, h/W = "
                f"{COARSE_THICKNESS[0]:g} with {', '.join(COARSE_SET)}")
 ROD_KEYS = ("h", "step", "R")
-#: the paper's folds: B_v/B_l = 12.9 folds at h/W = 1e-3 (its Fig. 4) and its Fig. 6 boundary falls as h/W grows
-PAPER_FOLDS_FROM, PAPER_CURLS_BELOW = 12.89, 1.0
-
-
-def paper_mode(ratio: float, h_over_W: float) -> str | None:
-    """What the paper reports at (B_v/B_l, h/W): 'folds' from 12.89 on at h/W >= 1e-3, 'curls'
-    below 1 (Fig. 6's curling regime), None between (not read off its figure here)."""
-    if ratio >= PAPER_FOLDS_FROM and h_over_W >= 1e-3:
-        return "folds"
-    return "curls" if ratio < PAPER_CURLS_BELOW else None
 
 
 def sweep(coarse: bool, out: Path, ranks_per_run: int, ratios=None, thickness=None, overrides=()) -> Sweep:
@@ -126,19 +117,26 @@ def main(argv=None) -> int:
     grid = sweep(args.coarse, out, args.ranks_per_run, args.ratios, args.thickness, args.set)
     rows = run_sweep(grid, comm=comm, progress=not args.quiet)
     if comm.rank == 0:
-        from leafshell.plot import plot_phase_diagram
+        from leafshell.plot import plot_phase_diagram, plot_shape_gallery
 
-        drawn = rows + [r for d in args.merge for r in finished_rows(d)]
+        drawn = [dict(r, run_dir=Path(d) / r["run"]) for d in args.merge for r in finished_rows(d)]
+        for r in rows:
+            r["run_dir"] = out / r["run"]
+        drawn = rows + drawn
         for r in drawn:
             r["h_over_W"] = r["h"] / 10.0
+        labels = {"B_v_over_B_l": "$B_v/B_l$", "h_over_W": "h/W"}
         plot_phase_diagram(drawn, ["B_v_over_B_l", "h_over_W"], out / "fig6.png",
-                           title="Fig. 6: final mode at the last eps0", labels={"B_v_over_B_l": "$B_v/B_l$", "h_over_W": "h/W"})
+                           title="Fig. 6: final mode at the last eps0", labels=labels)
+        plot_shape_gallery(drawn, out / "fig6_shapes.png", labels={"B_v_over_B_l": "B_v/B_l", "h_over_W": "h/W"},
+                           paper=lambda r: paper_mode(r.get("B_v_over_B_l") or 0.0, r["h_over_W"]),
+                           title="Fig. 6: final shapes")
         for r in sorted(drawn, key=lambda r: (r["h_over_W"], r.get("B_v_over_B_l") or 0)):
             print(f"  B_v/B_l {r.get('B_v_over_B_l') or float('nan'):8.3g}  h/W {r['h_over_W']:.4g}: "
                   f"{r.get('mode')} (stable {r.get('stable')}, {r['status']}; fold angle "
                   f"{number(r.get('fold_angle')):.3g}, curl angle {number(r.get('curl_angle')):.3g} rad)")
         print_boundary(phase_boundary(drawn, "B_v_over_B_l", "h_over_W"), out / "boundary.csv")
-        print(f"wrote {out / 'fig6.png'}")
+        print(f"wrote {out / 'fig6.png'}, {out / 'fig6_shapes.png'}")
     checks = Checks()
     checks.expect(all(r["status"] != "failed" and r.get("stable") for r in rows), "every point ran and ends stable")
     if not (args.ratios or args.thickness or args.set):  # the full mode's finding holds for its grid, not for any other

@@ -4,7 +4,7 @@ Reads the measured points of each hypothesis (docs/data/ CSVs: the final mode of
 at its (h/W, B_v/B_l)) and brackets the curl-to-fold boundary at each h/W: the largest
 B_v/B_l that curls below the smallest that folds ("folded" or "folded-wavy"; with no fold,
 the largest that curls is a lower bound). The paper's bracket is its Fig. 4 fold at 12.9 and
-its curls below 1 (demos/fig6_phase_diagram.py, paper_mode). Writes
+its curls below 1 (leafshell.leaf.studies.paper_mode). Writes
 docs/data/fold_hypotheses.csv (one row per hypothesis and h/W) and
 docs/images/fold_hypotheses.png (the brackets against h/W).
 

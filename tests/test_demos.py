@@ -39,6 +39,7 @@ def test_coarse_demo_checks_hold(name, tmp_path, capsys):
         assert [float(row["h_over_W"]), float(row["curls_up_to"])] == pytest.approx([0.01, 10.0]), row
         assert (row["folds_from"], row["estimate"], row["ordered"]) == ("", "", "True"), row
         assert "-- paper:" not in printed  # the paper curls at 0.3 and is not read at 10
+        assert (tmp_path / "fig6_shapes.png").stat().st_size > 0  # the shapes beside their labels
     if name == "fig4_curl_and_fold":  # both leaves curl; the paper's fold at R/h = 2.5 is one printed line
         assert printed.count("-- paper: folds; leafshell:") == 1 and "R/h 2.5" in printed
 

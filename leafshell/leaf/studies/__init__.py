@@ -1,5 +1,5 @@
 """Studies of the leaf beyond one run: the critical strain, shapes at chosen strains, the
-paper's parameters (midveins matched to its cylinder).
+paper's parameters (midveins matched to its cylinder) and modes.
 
 Used by demos and benchmarks; a run (:func:`leafshell.leaf.run_leaf`) does not need them.
 Names are loaded on first use.
@@ -13,7 +13,7 @@ _EXPORTS = {
     "E_L": "leafshell.leaf.studies.paper", "coarse_leaf": "leafshell.leaf.studies.paper",
     "cylinder_ratios": "leafshell.leaf.studies.paper", "matched_strip": "leafshell.leaf.studies.paper",
     "paper_midvein": "leafshell.leaf.studies.paper", "paper_rod": "leafshell.leaf.studies.paper",
-    "with_ratio": "leafshell.leaf.studies.paper",
+    "with_ratio": "leafshell.leaf.studies.paper", "paper_mode": "leafshell.leaf.studies.paper",
 }
 __all__ = list(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -1,6 +1,6 @@
 """The paper's midvein physics as leaf configurations: stiffness ratios of its cylinder
-midvein, strips that carry a thin cylinder's stiffness on a coarse mesh, and the coarse leaf
-the figures' coarse modes and the tests use.
+midvein, strips that carry a thin cylinder's stiffness on a coarse mesh, the coarse leaf
+the figures' coarse modes and the tests use, and the paper's Fig. 6 modes.
 
 Units: lengths in mm, moduli in MPa (any consistent units work; the ratios are unitless).
 """
@@ -16,6 +16,26 @@ from leafshell.leaf.physics import stiffness_ratio
 # the paper's Fig. 3 leaf moduli: E_v / E_l = 1000 / 30
 E_L = 30.0
 E_RATIO = 1000.0 / E_L
+#: the paper's folds: B_v/B_l = 12.9 folds at h/W = 1e-3 (its Fig. 4) and its Fig. 6 boundary
+#: falls as h/W grows; it curls below B_v/B_l = 1
+PAPER_FOLDS_FROM, PAPER_CURLS_BELOW = 12.89, 1.0
+
+
+def paper_mode(ratio: float, h_over_W: float) -> str | None:
+    """What the paper reports at (B_v/B_l, h/W).
+
+    Args:
+        ratio: B_v/B_l, compared to 6 significant digits (a grid's 1 is 1 at every h/W).
+        h_over_W: the lamina's thickness over the leaf's width.
+
+    Returns:
+        'folds' from B_v/B_l = 12.89 on at h/W >= 1e-3 (its Fig. 4 fold and Fig. 6), 'curls'
+        below 1 (Fig. 6's curling regime), None between (not read off its figure here).
+    """
+    ratio, h_over_W = float(f"{ratio:.6g}"), float(f"{h_over_W:.6g}")
+    if ratio >= PAPER_FOLDS_FROM and h_over_W >= 1e-3:
+        return "folds"
+    return "curls" if ratio < PAPER_CURLS_BELOW else None
 
 
 def with_ratio(c: LeafConfig, ratio: float) -> LeafConfig:
