@@ -7,7 +7,7 @@ check of the new state), its Newton iterations; the process's peak memory; expon
 to time ~ dofs^p. --ranks-compare N runs the size N under
 mpiexec -n 1 and -n 2 one after the other and prints the ratio. Writes OUT/cost_growth.csv, .png.
 
-    python benchmarks/cost_growth.py [--sizes 20 40 80 160 200] [--step 0.05] [--ranks-compare 80] [--out DIR]
+    python benchmarks/cost_growth.py [--sizes 20 40 80 160] [--step 0.05] [--ranks-compare 80] [--out DIR]
 """
 
 from __future__ import annotations
@@ -37,14 +37,16 @@ def whole_step(prob, step: float) -> dict:
     with the stability check at both ends (no switch, no descent). Collective.
 
     Returns:
-        {"whole step": seconds from the start state to the new one, "step Newton its": its
-        iterations}. The caller checks nothing more: Continuation raises when the step fails.
+        {"whole step": seconds from the start state to the new one, "step Newton its": the
+        iterations, "sub-steps": accepted states after the start (1 unless the step was cut)}.
+        Continuation raises when the step fails.
     """
     lam = float(prob.load_factor.value)
     opts = ContinuationOptions(step=step, max_step=step, stability=True, switch=False, descent=False, progress=False)
     with Continuation(prob, prob.load_factor, options=opts, name="load") as cont:
         records = cont.run(lam + step).records
-    return {"whole step": records[-1].seconds - records[0].seconds, "step Newton its": records[-1].newton_its}
+    return {"whole step": records[-1].seconds - records[0].seconds,
+            "step Newton its": sum(r.newton_its for r in records[1:]), "sub-steps": len(records) - 1}
 
 
 def measure(model, n, load, repeat, step):
@@ -52,9 +54,11 @@ def measure(model, n, load, repeat, step):
     prob = semicylinder.problem(model, n)
     load_loop(prob, np.linspace(0, load, 3)[1:])  # a deformed state
     t = newton_pieces(prob, repeat)
-    t.update(whole_step(prob, step) if step > 0 else {})
-    peak_mb = comm.allreduce(peak_memory_mb())  # the sum over ranks
-    return dict(model=model, n=n, dofs=prob.num_dofs, ranks=comm.size, peak_MB=peak_mb, **t)
+    t["peak_MB"] = comm.allreduce(peak_memory_mb())  # the sum over ranks, Newton's pieces only
+    if step > 0:
+        t.update(whole_step(prob, step))
+        t["peak_step_MB"] = comm.allreduce(peak_memory_mb())  # with the step's stability check
+    return dict(model=model, n=n, dofs=prob.num_dofs, ranks=comm.size, **t)
 
 
 def main():
@@ -82,7 +86,8 @@ def main():
             print(f"{args.model} {n}x{n}: {row['dofs']:8d} dofs  residual {row['residual assembly']:.3f} s  "
                   f"jacobian {row['jacobian assembly']:.3f} s  LDL^T {row['LDL^T factorisation (MUMPS)']:.3f} s  "
                   f"solve {row['triangular solves']:.3f} s  iteration {row['iteration']:.3f} s  "
-                  + (f"whole step {row['whole step']:.2f} s ({row['step Newton its']} its)  " if args.step > 0 else "")
+                  + (f"whole step {row['whole step']:.2f} s ({row['step Newton its']} its, {row['sub-steps']} sub-steps, "
+                     f"peak {row['peak_step_MB']:.0f} MB)  " if args.step > 0 else "")
                   + f"peak {row['peak_MB']:.0f} MB", flush=True)
     if comm.rank != 0:
         return

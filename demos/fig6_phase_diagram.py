@@ -128,15 +128,15 @@ def main(argv=None) -> int:
         labels = {"B_v_over_B_l": "$B_v/B_l$", "h_over_W": "h/W"}
         plot_phase_diagram(drawn, ["B_v_over_B_l", "h_over_W"], out / "fig6.png",
                            title="Fig. 6: final mode at the last eps0", labels=labels)
-        plot_shape_gallery(drawn, out / "fig6_shapes.png", labels={"B_v_over_B_l": "B_v/B_l", "h_over_W": "h/W"},
-                           paper=lambda r: paper_mode(r.get("B_v_over_B_l") or 0.0, r["h_over_W"]),
-                           title="Fig. 6: final shapes")
+        shapes = plot_shape_gallery(drawn, out / "fig6_shapes.png", labels={"B_v_over_B_l": "B_v/B_l", "h_over_W": "h/W"},
+                                    paper=lambda r: paper_mode(r.get("B_v_over_B_l") or 0.0, r["h_over_W"]),
+                                    title="Fig. 6: final shapes")
         for r in sorted(drawn, key=lambda r: (r["h_over_W"], r.get("B_v_over_B_l") or 0)):
             print(f"  B_v/B_l {r.get('B_v_over_B_l') or float('nan'):8.3g}  h/W {r['h_over_W']:.4g}: "
                   f"{r.get('mode')} (stable {r.get('stable')}, {r['status']}; fold angle "
                   f"{number(r.get('fold_angle')):.3g}, curl angle {number(r.get('curl_angle')):.3g} rad)")
         print_boundary(phase_boundary(drawn, "B_v_over_B_l", "h_over_W"), out / "boundary.csv")
-        print(f"wrote {out / 'fig6.png'}, {out / 'fig6_shapes.png'}")
+        print(f"wrote {out / 'fig6.png'}" + (f", {shapes}" if shapes else ""))
     checks = Checks()
     checks.expect(all(r["status"] != "failed" and r.get("stable") for r in rows), "every point ran and ends stable")
     if not (args.ratios or args.thickness or args.set):  # the full mode's finding holds for its grid, not for any other

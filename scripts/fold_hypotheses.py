@@ -42,10 +42,20 @@ def _release(name: str) -> list[tuple[float, float, str]]:
     return [(1e-3, 12.9, r["mode"]) for r in csv.DictReader((DATA / name).open()) if float(r["release_eps0"]) > 0]
 
 
+def _release_strain(folder: str) -> float:
+    """E of a folder release_E (0 for the regular path and for a name that is not a number)."""
+    try:
+        return float(folder.removeprefix("release_"))
+    except ValueError:
+        return 0.0
+
+
 def _released_rows() -> list[tuple[float, float, str]]:
-    """The Fig. 6 rows released at each strain E > 0 (docs/data/release_fig6_*/release_E/sweep.csv)."""
+    """The Fig. 6 rows released at each strain E > 0 and labelled at eps0 = 0.03
+    (docs/data/release_fig6_*/release_E/sweep.csv)."""
     names = sorted(p.relative_to(DATA) for p in DATA.glob("release_fig6_*/release_*/sweep.csv"))
-    return [pt for n in names if float(n.parent.name.removeprefix("release_")) > 0 for pt in _rows(str(n))]
+    at_003 = lambda r: math.isclose(float(r.get("eps0_final") or "nan"), 0.03)  # noqa: E731
+    return [pt for n in names if _release_strain(n.parent.name) > 0 for pt in _rows(str(n), at_003)]
 
 
 def _rigid(r) -> bool:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-W = 10.0  # mm: the Fig. 6 leaves' width
+W = 10.0  # mm: the Fig. 6 leaves' width, where a row does not give its own
 
 
 def main(argv=None) -> int:
@@ -31,12 +31,12 @@ def main(argv=None) -> int:
     rows = []
     for d in args.sweeps:
         for r in finished_rows(d):
-            rows.append(dict(r, run_dir=d / r["run"], h_over_W=float(r["h"]) / W))
+            rows.append(dict(r, run_dir=d / r["run"], h_over_W=float(r["h"]) / float(r.get("W") or W)))
     png = plot_shape_gallery(rows, args.out, paper=lambda r: paper_mode(float(r["B_v_over_B_l"]), r["h_over_W"]),
                              labels={"B_v_over_B_l": "B_v/B_l", "h_over_W": "h/W"}, title=args.title)
     if png is None:
         p.error("no finished point with B_v/B_l and h in these folders")
-    print(f"wrote {png} ({len(rows)} points)")
+    print(f"wrote {png} ({len(rows)} finished points)")
     return 0
 
 

@@ -28,12 +28,12 @@ def test_the_gallery_tiles_each_points_picture(tmp_path):
     for i, (b, h, mode) in enumerate([(1.0, 1e-2, "C-curl"), (30.0, 1e-2, "folded"), (30.0, 1e-3, "S-curl")]):
         run = tmp_path / f"run{i}"
         run.mkdir()
-        imsave(run / "shape_final.png", np.full((40, 60, 3), (i + 1) / 4))
+        imsave(run / "shape_final.png", np.full((40, 60, 3), np.eye(3)[i]))  # red, green, blue
         rows.append(dict(B_v_over_B_l=b, h_over_W=h, mode=mode, stable=True, status="ok", fold_angle=0.5,
                          curl_angle=0.25, run_dir=run))
     rows.append(dict(B_v_over_B_l=1.0, h_over_W=1e-3, status="failed", run_dir=tmp_path / "missing"))
     png = plot_shape_gallery(rows, tmp_path / "g.png", paper=lambda r: "folds" if r["B_v_over_B_l"] > 12 else None)
     image = imread(png)
-    for i in range(3):  # every point's picture is in it
-        assert np.any(np.all(np.abs(image[..., :3] - (i + 1) / 4) < 0.01, axis=-1))
+    for i in range(3):  # every point's picture is in it: a block of its colour
+        assert np.sum(np.all(np.abs(image[..., :3] - np.eye(3)[i]) < 0.02, axis=-1)) > 500
     assert plot_shape_gallery([dict(mode="C-curl")], tmp_path / "none.png") is None

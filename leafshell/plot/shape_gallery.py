@@ -25,7 +25,7 @@ def _caption(row, paper) -> str:
     angles = ""
     if fold_over_curl(row) is not None:
         angles = f"\nfold {float(fold):.2f}, curl {float(curl):.2f} rad"
-    ours = row.get("mode") or row.get("status", "?")
+    ours = row.get("mode") or row.get("status") or "?"
     if row.get("stable") in (False, "False"):
         ours += " (unstable)"
     return ours + angles + (f"\npaper: {paper}" if paper else "")
@@ -38,8 +38,10 @@ def plot_shape_gallery(rows, png, *, x="B_v_over_B_l", y="h_over_W", paper=None,
 
     Args:
         rows: sweep rows with x, y, "mode", "stable", "status", "fold_angle", "curl_angle"
-            (radians) and "run_dir" (the run folder, holding shape_final.png); a row without
-            the picture is an empty cell with its caption.
+            (radians; angles are captioned where both are given) and "run_dir" (the run
+            folder, holding shape_final.png); a row without the picture is an empty cell with
+            its caption, one without x or y (a failed run's summary columns) is left out, and
+            of two rows at one point the later is drawn.
         png: the picture's path.
         x: the grid's key along the columns.
         y: the grid's key along the rows.
