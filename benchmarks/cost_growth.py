@@ -5,9 +5,12 @@ seconds of residual and Jacobian assembly, MUMPS LDL^T and solves; then one whol
 the continuation to P = (--load + --step) * 2000 (tangent predictor, Newton, the inertia
 check of the new state), its Newton iterations; the process's peak memory; exponents fitted
 to time ~ dofs^p. --ranks-compare N runs the size N under
-mpiexec -n 1 and -n 2 one after the other and prints the ratio. Writes OUT/cost_growth.csv, .png.
+mpiexec -n 1 and -n 2 one after the other and prints the ratio. Writes OUT/cost_growth.csv
+after every size (a killed run keeps the sizes it finished) and OUT/cost_growth.png at the
+end; --redraw CSV fits and draws such a table again without measuring.
 
     python benchmarks/cost_growth.py [--sizes 20 40 80 160] [--step 0.05] [--ranks-compare 80] [--out DIR]
+    python benchmarks/cost_growth.py --redraw DIR/cost_growth.csv --out DIR
 """
 
 from __future__ import annotations
@@ -71,8 +74,16 @@ def main():
     ap.add_argument("--ranks-compare", type=int, default=0, metavar="N")
     ap.add_argument("--one", action="store_true", help=argparse.SUPPRESS)  # child of --ranks-compare
     ap.add_argument("--out", default="results/benchmarks")
+    ap.add_argument("--redraw", type=Path, metavar="CSV", help="fit and draw this table instead of measuring")
     args = ap.parse_args()
     comm = MPI.COMM_WORLD
+    out = Path(args.out)
+    if args.redraw:
+        if comm.rank == 0:
+            rows = [{k: (float(v) if k not in ("model",) else v) for k, v in r.items() if v != ""}
+                    for r in csv.DictReader(args.redraw.open())]
+            report(rows, rows[0]["model"], "whole step" in rows[0], out)
+        return
     if args.one:
         row = measure(args.model, args.sizes[0], args.load, args.repeat, 0.0)
         if comm.rank == 0:
@@ -83,6 +94,7 @@ def main():
         row = measure(args.model, n, args.load, args.repeat, args.step)
         rows.append(row)
         if comm.rank == 0:
+            write_rows(rows, out / "cost_growth.csv")
             print(f"{args.model} {n}x{n}: {row['dofs']:8d} dofs  residual {row['residual assembly']:.3f} s  "
                   f"jacobian {row['jacobian assembly']:.3f} s  LDL^T {row['LDL^T factorisation (MUMPS)']:.3f} s  "
                   f"solve {row['triangular solves']:.3f} s  iteration {row['iteration']:.3f} s  "
@@ -91,12 +103,6 @@ def main():
                   + f"peak {row['peak_MB']:.0f} MB", flush=True)
     if comm.rank != 0:
         return
-    dofs = np.array([r["dofs"] for r in rows], float)
-    fits = {}
-    for key in ("jacobian assembly", "LDL^T factorisation (MUMPS)", "iteration", "peak_MB") + (
-            ("whole step",) if args.step > 0 else ()):
-        fits[key] = float(np.polyfit(np.log(dofs), np.log([r[key] for r in rows]), 1)[0])
-        print(f"fitted exponent of {key} against dofs: {fits[key]:.2f}")
     if args.ranks_compare:
         from leafshell.runtime import mpi_env, mpiexec_command
 
@@ -109,12 +115,29 @@ def main():
         for key in ("jacobian assembly", "LDL^T factorisation (MUMPS)", "iteration"):
             print(f"{args.ranks_compare}x{args.ranks_compare} ({res[1]['dofs']} dofs) {key}: -n 1 {res[1][key]:.3f} s, "
                   f"-n 2 {res[2][key]:.3f} s, speed-up {res[1][key] / res[2][key]:.2f}")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    with open(out / "cost_growth.csv", "w", newline="") as f:
+    report(rows, args.model, args.step > 0, out)
+
+
+def write_rows(rows: list[dict], path: Path) -> None:
+    """The table so far, replaced whole (a temporary file, then renamed)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    with open(tmp, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
+    tmp.replace(path)
+
+
+def report(rows: list[dict], model: str, with_step: bool, out: Path) -> None:
+    """Print the exponents of time ~ dofs^p, write OUT/cost_growth.csv and .png."""
+    dofs = np.array([r["dofs"] for r in rows], float)
+    fits = {}
+    for key in ("jacobian assembly", "LDL^T factorisation (MUMPS)", "iteration", "peak_MB") + (
+            ("whole step",) if with_step else ()):
+        fits[key] = float(np.polyfit(np.log(dofs), np.log([r[key] for r in rows]), 1)[0])
+        print(f"fitted exponent of {key} against dofs: {fits[key]:.2f}")
+    write_rows(rows, out / "cost_growth.csv")
     import matplotlib
 
     matplotlib.use("Agg")
@@ -122,12 +145,12 @@ def main():
 
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for key in ("residual assembly", "jacobian assembly", "LDL^T factorisation (MUMPS)", "triangular solves",
-                "iteration") + (("whole step",) if args.step > 0 else ()):
+                "iteration") + (("whole step",) if with_step else ()):
         label = key + (f" (p = {fits[key]:.2f})" if key in fits else "")
         ax.loglog(dofs, [r[key] for r in rows], "o-", label=label)
     ax.set_xlabel("dofs")
     ax.set_ylabel("seconds: a Newton iteration's pieces, a whole step")
-    ax.set_title(f"semi-cylinder, {args.model}, 1 rank")
+    ax.set_title(f"semi-cylinder, {model}, 1 rank")
     ax.legend(fontsize=7)
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
