@@ -27,9 +27,7 @@ import numpy as np
 from mpi4py import MPI
 
 from leafshell.runtime import peak_memory_mb
-from leafshell.solve import load_loop
-from leafshell.solve.continuation import Continuation
-from leafshell.solve.options import ContinuationOptions
+from leafshell.solve import Continuation, ContinuationOptions, load_loop
 from leafshell.verify import semicylinder
 
 from _timing import newton_pieces  # noqa: E402  (benchmarks/_timing.py)
