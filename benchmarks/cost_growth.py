@@ -7,7 +7,7 @@ check of the new state), its Newton iterations; the process's peak memory; expon
 to time ~ dofs^p. --ranks-compare N runs the size N under
 mpiexec -n 1 and -n 2 one after the other and prints the ratio. Writes OUT/cost_growth.csv
 after every size (a killed run keeps the sizes it finished) and OUT/cost_growth.png at the
-end; --redraw CSV fits and draws such a table again without measuring.
+end; --redraw CSV fits such a table again and draws it into OUT without measuring.
 
     python benchmarks/cost_growth.py [--sizes 20 40 80 160] [--step 0.05] [--ranks-compare 80] [--out DIR]
     python benchmarks/cost_growth.py --redraw DIR/cost_growth.csv --out DIR
@@ -128,14 +128,14 @@ def write_rows(rows: list[dict], path: Path) -> None:
 
 
 def report(rows: list[dict], model: str, with_step: bool, out: Path) -> None:
-    """Print the exponents of time ~ dofs^p, write OUT/cost_growth.csv and .png."""
+    """Print the exponents of time ~ dofs^p and draw OUT/cost_growth.png (the table is the caller's)."""
     dofs = np.array([r["dofs"] for r in rows], float)
     fits = {}
     for key in ("jacobian assembly", "LDL^T factorisation (MUMPS)", "iteration", "peak_MB") + (
             ("whole step",) if with_step else ()):
         fits[key] = float(np.polyfit(np.log(dofs), np.log([r[key] for r in rows]), 1)[0])
         print(f"fitted exponent of {key} against dofs: {fits[key]:.2f}")
-    write_rows(rows, out / "cost_growth.csv")
+    out.mkdir(parents=True, exist_ok=True)
     import matplotlib
 
     matplotlib.use("Agg")
@@ -153,7 +153,7 @@ def report(rows: list[dict], model: str, with_step: bool, out: Path) -> None:
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     fig.savefig(out / "cost_growth.png", dpi=150)
-    print(f"wrote {out / 'cost_growth.csv'}, {out / 'cost_growth.png'}")
+    print(f"wrote {out / 'cost_growth.png'}")
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@ import argparse
 import sys
 from dataclasses import dataclass, field
 
-from leafshell.analysis import CURLS, FOLDS  # the modes that curl, that fold
+from leafshell.analysis import CURLS, contradicts  # noqa: F401  (CURLS: the curling modes, for the demos)
 
 
 def parser(doc: str, name: str, coarse: str = "small meshes and short paths") -> argparse.ArgumentParser:
@@ -58,7 +58,7 @@ def against_paper(paper: str, summary: dict, where: str) -> str | None:
         when leafshell's mode is what the paper reports.
     """
     mode = summary.get("mode")
-    if (paper == "curls" and mode in CURLS) or (paper == "folds" and mode in FOLDS):
+    if mode is not None and not contradicts(paper, mode):
         return None
     return (f"  {where} -- paper: {paper}; leafshell: {mode} (fold angle {number(summary.get('fold_angle')):.3g}, "
             f"curl angle {number(summary.get('curl_angle')):.3g} rad)")

@@ -119,10 +119,9 @@ def main(argv=None) -> int:
     if comm.rank == 0:
         from leafshell.plot import plot_phase_diagram, plot_shape_gallery
 
-        drawn = [dict(r, run_dir=Path(d) / r["run"]) for d in args.merge for r in finished_rows(d)]
         for r in rows:
             r["run_dir"] = out / r["run"]
-        drawn = rows + drawn
+        drawn = rows + [dict(r, run_dir=Path(d) / r["run"]) for d in args.merge for r in finished_rows(d)]
         for r in drawn:
             r["h_over_W"] = r["h"] / 10.0
         labels = {"B_v_over_B_l": "$B_v/B_l$", "h_over_W": "h/W"}

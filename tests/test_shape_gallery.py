@@ -3,7 +3,8 @@ against the paper, the picture."""
 
 import numpy as np
 
-from leafshell.plot.shape_gallery import disagrees, layout, plot_shape_gallery
+from leafshell.analysis import contradicts as disagrees
+from leafshell.plot.shape_gallery import layout, plot_shape_gallery
 
 
 def test_points_of_one_ratio_share_a_column_and_thicker_leaves_sit_higher():

@@ -7,7 +7,7 @@ frame of :func:`rigid_align`, and :func:`classify` names the mode
 :func:`self_intersection` tells whether the surface passes through itself.
 """
 
-from .boundary import CURLS, FOLDS, Boundary, phase_boundary
+from .boundary import CURLS, FOLDS, Boundary, contradicts, phase_boundary
 from .classify import MODES, Thresholds, classify, mode_table
 from .measures import (CentrelineFit, SurfaceSample, Waviness, centreline_curvature,
                        curl_angle, curvature_sign_changes, edge_profile, edge_waviness, fold_angle,
@@ -19,5 +19,6 @@ __all__ = [
     "SurfaceSample", "CentrelineFit", "Waviness", "Thresholds", "MODES", "rigid_align",
     "w_max_cross_section", "w_max_overall", "centreline_curvature", "curvature_sign_changes",
     "edge_profile", "fold_angle", "curl_angle", "edge_waviness", "measure_all", "classify", "mode_table",
-    "Boundary", "phase_boundary", "CURLS", "FOLDS", "MembraneFields", "membrane_fields", "SelfIntersection", "self_intersection",
+    "Boundary", "phase_boundary", "CURLS", "FOLDS",
+    "contradicts", "MembraneFields", "membrane_fields", "SelfIntersection", "self_intersection",
 ]

@@ -10,6 +10,22 @@ CURLS = ("C-curl", "S-curl")
 FOLDS = ("folded", "folded-wavy")
 
 
+def contradicts(reported: str | None, mode: str | None) -> bool:
+    """Whether a mode contradicts a reported 'folds' or 'curls' (e.g. a paper's).
+
+    Args:
+        reported: 'folds', 'curls' or None (nothing reported).
+        mode: a mode of leafshell.analysis.classify.MODES, or None (none known).
+
+    Returns:
+        False where nothing is reported or the mode is unknown; else whether the mode is
+        outside FOLDS (reported 'folds') or CURLS (reported 'curls').
+    """
+    if reported is None or mode is None:
+        return False
+    return mode not in (FOLDS if reported == "folds" else CURLS)
+
+
 @dataclass
 class Boundary:
     """The curl-to-fold change at one value of the other key.

@@ -7,17 +7,9 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from leafshell.analysis import CURLS, FOLDS
+from leafshell.analysis import contradicts
 from leafshell.plot.curves import save_figure
 from leafshell.plot.phase_diagram import fold_over_curl
-
-
-def disagrees(paper: str | None, mode: str | None) -> bool:
-    """Whether leafshell's mode contradicts the paper's 'folds' or 'curls' (False where the
-    paper says nothing or the mode is missing)."""
-    if paper is None or mode is None:
-        return False
-    return mode not in (FOLDS if paper == "folds" else CURLS)
 
 
 def _caption(row, paper) -> str:
@@ -75,7 +67,7 @@ def plot_shape_gallery(rows, png, *, x="B_v_over_B_l", y="h_over_W", paper=None,
             h, w = image.shape[:2]
             ax.imshow(image[int(0.08 * h):, : int(0.86 * w)])  # below its title, left of its colour bar
         said = paper(r) if paper else None
-        ax.set_title(_caption(r, said), fontsize=7, color="tab:red" if disagrees(said, r.get("mode")) else "k")
+        ax.set_title(_caption(r, said), fontsize=7, color="tab:red" if contradicts(said, r.get("mode")) else "k")
     for i, v in enumerate(xs):
         axes[-1][i].text(0.5, -0.08, f"{labels.get(x, x)} = {v:.3g}", transform=axes[-1][i].transAxes,
                          ha="center", va="top", fontsize=8)
