@@ -246,3 +246,24 @@ def test_the_descent_methods_are_the_leaf_options_and_nothing_else():
     assert BY_NAME["descent_method"].choices == DESCENT_METHODS
     with pytest.raises(ValueError, match="descent_method must be one of shifted, flow"):
         ContinuationOptions(descent_method="newton")
+
+
+@pytest.mark.parametrize("method", ["shifted", "flow"])
+def test_a_descent_stops_at_its_budget(method):
+    """descent_max_it bounds both descents' factorisations (a descent cut short is no state:
+    its Newton polish decides), and the leaf option reaches the continuation."""
+    from leafshell.leaf.options import continuation_options
+
+    assert continuation_options(lc.load(None, ["descent_max_it=7"])).descent_max_it == 7
+    prob = rolled_strip()
+    opts = ContinuationOptions(descent_max_it=3, descent_method=method, progress=False)
+    cont = Continuation(prob, prob.load_factor, options=opts, name="M")
+    prob.load_factor.value = 0.5  # far from the straight start: no descent ends in 3 factorisations
+    if method == "flow":
+        f = cont.context.flow()
+        used, converged = f.steps + f.rejected, f.converged
+    else:
+        used, converged = cont.context._descend(), None
+    cont.destroy()
+    assert 1 <= used <= 3
+    assert converged is not True

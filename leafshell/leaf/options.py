@@ -35,6 +35,7 @@ def continuation_options(config: LeafConfig, **overrides) -> ContinuationOptions
                    newton_max_it=config.newton_max_it, newton_divergence=config.newton_divergence or None,
                    newton_stall=config.newton_stall or None,
                    descent_step=config.descent_step or None, descent_method=config.descent_method,
+                   descent_max_it=config.descent_max_it,
                    max_step_rel=config.max_step_rel or None,
                    mode_search_reuse=config.mode_search_reuse, release_at=config.release_eps0 or None,
                    release_amplitude=RELEASE_OVER_H * config.h)

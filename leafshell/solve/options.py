@@ -34,12 +34,13 @@ class ContinuationOptions:
             critical points are recorded, not switched at).
         descent: when Newton fails on a step, try an energy descent from the last state before
             cutting the step (finds the state a fold of the branch snaps to).
-        descent_max_it: the shifted descent's iterations (crossing a fold of the default leaf
-            took 122; the flow stops at leafshell.solve.release.MAX_IT factorisations).
+        descent_max_it: the most factorisations of one descent, shifted or flow (the default
+            leaf's snap near eps0 = 0.027 takes 122; the thin rod leaf's at h/W = 1e-3,
+            B_v/B_l = 100, eps0 = 0.0238 takes 499).
         descent_step: if set, the descent is tried only for steps up to this size.
         descent_method: 'shifted' (leafshell.solve.descent: Levenberg-Marquardt-shifted Newton
-            with a line search, descent_max_it iterations) or 'flow' (leafshell.solve.release:
-            the pseudo-transient flow, up to its MAX_IT factorisations), both polished by Newton.
+            with a line search) or 'flow' (leafshell.solve.release: the pseudo-transient flow),
+            each up to descent_max_it factorisations, both polished by Newton.
         newton_max_it: Newton iterations per solve before it counts as failed
             (-leafshell_snes_max_it overrides).
         newton_divergence: Newton fails as soon as its residual norm exceeds this multiple of
@@ -80,7 +81,7 @@ class ContinuationOptions:
     method: str = "natural"
     max_steps: int = 1000
     descent: bool = True
-    descent_max_it: int = 200
+    descent_max_it: int = 1000
     descent_step: float | None = None
     descent_method: str = "shifted"
     stations: tuple = ()

@@ -170,7 +170,8 @@ class StepContext:
 
     def flow(self, report=None):
         """The pseudo-transient flow (leafshell.solve.release.flow) from the current state, its
-        metric built and destroyed here, updates capped at options.newton_max_update.
+        metric built and destroyed here, updates capped at options.newton_max_update, at most
+        options.descent_max_it factorisations.
         Collective.
 
         Args:
@@ -181,7 +182,8 @@ class StepContext:
         """
         metric = mass_metric(self.problem, self.hessian)
         try:
-            return flow(self.problem, self.hessian, metric, max_update=self.options.newton_max_update, report=report)
+            return flow(self.problem, self.hessian, metric, max_update=self.options.newton_max_update,
+                        max_it=self.options.descent_max_it, report=report)
         finally:
             metric.destroy()
 
