@@ -123,6 +123,16 @@ def test_leaf_run_holds_the_flat_branch_then_releases(tmp_path):
     assert summary["stable"] and summary["converged"] and summary["energy"] < path["energy"][-2]
 
 
+def test_a_release_out_of_budget_fails_and_names_the_option(tmp_path):
+    """A flow that spends descent_max_it without coming to rest is no state: the run fails and
+    says which option to raise."""
+    from leafshell.solve import ContinuationError
+
+    config = coarse_leaf(bending=BENDING, eps0_max=RELEASE, release_eps0=RELEASE, descent_max_it=3)
+    with pytest.raises(ContinuationError, match="descent_max_it = 3: raise it"):
+        run_leaf(config, tmp_path / "out", progress=False)
+
+
 @pytest.mark.parametrize("changes, message", [
     ({"release_eps0": 0.2}, "must lie in (eps0_start = 0.0, eps0_max = 0.1]"),
     ({"release_eps0": 0.02, "eps0_start": 0.03}, "must lie in (eps0_start = 0.03"),

@@ -178,8 +178,8 @@ OPTIONS: tuple[Option, ...] = (
       "below none before them (0: off)", ">= 0"),
     _O("descent_step", "float", 0.0, "-", "0: energy descent on any failed step; > 0: only on failed steps up to this "
       "size in eps0 (longer ones are halved first)", ">= 0"),
-    _O("descent_max_it", "int", 1000, "-", "the most factorisations of one energy descent (either descent_method) "
-       "before the step counts as failed and is cut", ">= 1", resume="any"),
+    _O("descent_max_it", "int", 1000, "-", "the most factorisations of one energy descent (either descent_method, and "
+       "the release's flow): a failed step is cut, a failed release ends the run", ">= 1", resume="any"),
     _O("descent_method", "str", "shifted", "-", "how a failed step (a snap) or start descends to a minimum before "
        "Newton: shifted, Newton with a Levenberg-Marquardt shift and a line search (leafshell/solve/descent.py); flow, "
        "the pseudo-transient flow of release_eps0 (leafshell/solve/release.py)", choices=("shifted", "flow")),

@@ -133,7 +133,9 @@ class NaturalStepper:
             res = None
         if res is None:
             c.set_state(lam, q_held)
-            return StepResult(failure=f"the release at {c.name} = {lam:.6g} reached no equilibrium ({done})")
+            spent = f.steps + f.rejected >= o.descent_max_it
+            hint = f"; the flow used its budget, descent_max_it = {o.descent_max_it}: raise it" if spent else ""
+            return StepResult(failure=f"the release at {c.name} = {lam:.6g} reached no equilibrium ({done}{hint})")
         inertia = c.inertia()
         rec = c.record("release", res.iterations + f.steps + f.rejected, inertia,
                        note="released from the held branch")
