@@ -7,9 +7,11 @@ check of the new state), its Newton iterations; the process's peak memory; expon
 to time ~ dofs^p. --ranks-compare N runs the size N under
 mpiexec -n 1 and -n 2 one after the other and prints the ratio. Writes OUT/cost_growth.csv
 after every size (a killed run keeps the sizes it finished) and OUT/cost_growth.png at the
-end; --redraw CSV fits such a table again and draws it into OUT without measuring.
+end; --append keeps the rows of OUT/cost_growth.csv for the sizes not measured now (a larger
+size added to a finished table); --redraw CSV fits such a table again and draws it into OUT
+without measuring.
 
-    python benchmarks/cost_growth.py [--sizes 20 40 80 160] [--step 0.05] [--ranks-compare 80] [--out DIR]
+    python benchmarks/cost_growth.py [--sizes 20 40 80 160] [--step 0.05] [--ranks-compare 80] [--append] [--out DIR]
     python benchmarks/cost_growth.py --redraw DIR/cost_growth.csv --out DIR
 """
 
@@ -73,13 +75,13 @@ def main():
     ap.add_argument("--one", action="store_true", help=argparse.SUPPRESS)  # child of --ranks-compare
     ap.add_argument("--out", default="results/benchmarks")
     ap.add_argument("--redraw", type=Path, metavar="CSV", help="fit and draw this table instead of measuring")
+    ap.add_argument("--append", action="store_true", help="keep OUT/cost_growth.csv's rows of other sizes")
     args = ap.parse_args()
     comm = MPI.COMM_WORLD
     out = Path(args.out)
     if args.redraw:
         if comm.rank == 0:
-            rows = [{k: (float(v) if k not in ("model",) else v) for k, v in r.items() if v != ""}
-                    for r in csv.DictReader(args.redraw.open())]
+            rows = read_rows(args.redraw)
             report(rows, rows[0]["model"], "whole step" in rows[0], out)
         return
     if args.one:
@@ -87,10 +89,11 @@ def main():
         if comm.rank == 0:
             print(json.dumps(row))
         return
-    rows = []
+    kept = out / "cost_growth.csv"
+    rows = [r for r in read_rows(kept) if int(r["n"]) not in args.sizes] if args.append and kept.exists() else []
     for n in args.sizes:
         row = measure(args.model, n, args.load, args.repeat, args.step)
-        rows.append(row)
+        rows = sorted(rows + [row], key=lambda r: r["dofs"])
         if comm.rank == 0:
             write_rows(rows, out / "cost_growth.csv")
             print(f"{args.model} {n}x{n}: {row['dofs']:8d} dofs  residual {row['residual assembly']:.3f} s  "
@@ -114,6 +117,12 @@ def main():
             print(f"{args.ranks_compare}x{args.ranks_compare} ({res[1]['dofs']} dofs) {key}: -n 1 {res[1][key]:.3f} s, "
                   f"-n 2 {res[2][key]:.3f} s, speed-up {res[1][key] / res[2][key]:.2f}")
     report(rows, args.model, args.step > 0, out)
+
+
+def read_rows(path: Path) -> list[dict]:
+    """The rows of a table written by write_rows, numbers as floats."""
+    return [{k: (float(v) if k != "model" else v) for k, v in r.items() if v != ""}
+            for r in csv.DictReader(path.open())]
 
 
 def write_rows(rows: list[dict], path: Path) -> None:

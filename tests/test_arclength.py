@@ -119,7 +119,7 @@ def test_stations_are_landed_on_exactly(method):
     assert loads[-1] == pytest.approx(STOP, rel=1e-12)
 
 
-@pytest.mark.parametrize("descent_method", ["shifted", "flow"])
+@pytest.mark.parametrize("descent_method", ["shifted", "curvature", "flow"])
 def test_natural_path_passes_the_snap_by_energy_descent(arclength_path, descent_method):
     # Newton at the first load beyond the maximum (2.7) jumps onto the far branch in 8
     # iterations; the steps before need at most 5 (a cap of 4 fails at 2.2). With a cap of 6
@@ -147,3 +147,27 @@ def test_arclength_corrector_converges_at_the_residual_round_off(arclength_path)
     assert path.records[-1].parameter == pytest.approx(STOP, rel=1e-12)
     assert [c["kind"] for c in path.critical] == [c["kind"] for c in path_a.critical]
     assert path.records[-1].energy == pytest.approx(path_a.records[-1].energy, rel=1e-8)
+
+
+def test_the_curvature_descent_leaves_an_unstable_equilibrium_for_a_stable_one():
+    """From an equilibrium between the roof's limit points (|g| at round-off, one negative
+    direction) the curvilinear descent along that direction ends, after Newton, in a stable
+    state of lower energy at the same load (the shifted descent, with no direction to follow,
+    stays at the saddle: 200 iterations, the energy the same to 1e-13)."""
+    from leafshell.solve.descent import minimize
+
+    prob = roof.problem()
+    opts = ContinuationOptions(method="arclength", max_steps=15, **OPTS)
+    cont = Continuation(prob, prob.load_factor, options=opts, name="load")
+    with pytest.raises(ContinuationError):
+        cont.run(STOP)  # stops past the maximum, on the unstable branch
+    hessian = cont.hessian
+    assert hessian.inertia().negative >= 1
+    energy = prob.energy()
+    res = minimize(prob, hessian, max_it=200, negative_curvature=True)
+    assert res.converged and res.iterations < 50
+    assert res.energy < 1.5 * energy  # -5064.5 against -3165.2 (both negative: work of the load)
+    NewtonSolver(prob, hessian=hessian).solve()
+    assert hessian.inertia().negative == 0
+    assert prob.energy() < energy
+    cont.destroy()

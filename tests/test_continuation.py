@@ -248,7 +248,7 @@ def test_the_descent_methods_are_the_leaf_options_and_nothing_else():
         ContinuationOptions(descent_method="newton")
 
 
-@pytest.mark.parametrize("method", ["shifted", "flow"])
+@pytest.mark.parametrize("method", ["shifted", "curvature", "flow"])
 def test_a_descent_stops_at_its_budget(method):
     """descent_max_it bounds both descents' factorisations (a descent cut short is no state:
     its Newton polish decides), and the leaf option reaches the continuation."""

@@ -181,8 +181,8 @@ OPTIONS: tuple[Option, ...] = (
     _O("descent_max_it", "int", 1000, "-", "the most factorisations of one energy descent (either descent_method, and "
        "the release's flow): a failed step is cut, a failed release ends the run", ">= 1", resume="any"),
     _O("descent_method", "str", "shifted", "-", "how a failed step (a snap) or start descends to a minimum before "
-       "Newton: shifted, Newton with a Levenberg-Marquardt shift and a line search (leafshell/solve/descent.py); flow, "
-       "the pseudo-transient flow of release_eps0 (leafshell/solve/release.py)", choices=("shifted", "flow")),
+       "Newton: shifted (Levenberg-Marquardt-shifted Newton, leafshell/solve/descent.py), curvature (also along "
+       "the Hessian's negative direction) or flow (the release's pseudo-transient flow, leafshell/solve/release.py)", choices=("shifted", "flow", "curvature")),
     _O("mode_search_reuse", "bool", True, "-", "the critical-mode search (SLEPc shift-invert at 0) solves with the "
        "state's Hessian factor; false: it factors on its own"),
     # seeds

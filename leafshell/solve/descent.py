@@ -9,7 +9,12 @@ energy, gradient or Hessian that is not finite ends the descent (never a step ta
 step factors its own state's shifted Hessian: reusing an earlier state's factor as the model
 (any positive-definite one gives a descent direction) saved a quarter of the factorisations
 on a coarse leaf's branch switch but crept, and on the thin Fig. 6 leaf never left the
-saddle's basin. With multipliers (leafshell.solve.saddle) they are set to their optimum before
+saddle's basin. With negative_curvature (descent_method = curvature) the descent also finds
+the Hessian's most negative direction v (SLEPc, with the Hessian's own factor: one more
+factorisation, at the first iterate and where the shift had to be raised); there the step is
+the curvilinear x + a^2 dx + a tau v (More and Sorensen's negative-curvature search,
+g . v <= 0, |v|_D = tau max(|dx|_D, |x|_D / 100), tau from 0.1 doubled after full steps up to
+10 and halved after cut ones). With multipliers (leafshell.solve.saddle) they are set to their optimum before
 every energy, so the descent is that of the displacement's energy. The result is only a
 starting point: the caller must polish it with Newton and check it.
 """
@@ -99,18 +104,94 @@ def _line_search(problem, hessian, x, dx, energy, slope):
     return None, None
 
 
-def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=SHRINK, report=None) -> DescentResult:
+def _negative_direction(hessian, d, x, dx, minus_g):
+    """The Hessian's most negative eigenvector (its inertia and SLEPc's shift-invert with its own
+    factor: one factorisation; with multipliers the energy's, leafshell.solve.saddle), oriented
+    downhill (minus_g: -g; g . v <= 0) and scaled to |v|_D = max(|dx|_D, |x|_D / 100) on the
+    displacement (a length also at a saddle, where dx vanishes), with its curvature
+    lambda |v|^2; (None, 0.0) when H has no negative direction (collective)."""
+    inertia = hessian.inertia()
+    if inertia.negative == 0:
+        return None, 0.0
+    value, mode = hessian.lowest_modes(1, assemble=False, tol=1e-6, n_negative=inertia.negative)[0]
+    if not value < 0.0:
+        return None, 0.0
+    v, w, dm = dx.duplicate(), dx.duplicate(), d.copy()
+    try:
+        if hessian.multipliers:
+            dm.pointwiseMult(dm, hessian.multiplier_mask())
+        v.array[:] = mode[: v.getLocalSize()]
+        sizes = []
+        for y in (v, dx, x):
+            w.pointwiseMult(dm, y)
+            sizes.append(y.dot(w))
+        vdv, length = sizes[0], max(sizes[1], 1e-4 * sizes[2])
+        if not vdv > 0.0:
+            v.destroy()
+            return None, 0.0
+        v.copy(w)
+        if hessian.multipliers:
+            w.pointwiseMult(w, hessian.multiplier_mask())
+        scale = math.sqrt(length / vdv) * (-1.0 if v.dot(minus_g) < 0.0 else 1.0)
+        v.scale(scale)
+        return v, value * w.dot(w) * scale * scale
+    finally:
+        w.destroy()
+        dm.destroy()
+
+
+def _curvilinear_search(problem, hessian, x, dx, v, energy, decrease):
+    """Backtracking along x + a^2 dx + a v (Moré-Sorensen): (a, energy there) with the state
+    moved, or (None, None) with it restored; ``decrease`` = g . dx + v^T H v / 2 < 0."""
+    q = problem.q
+    q0 = q.x.array.copy()
+    alpha = 1.0
+    for _ in range(30):
+        q.x.array[:] = q0
+        x.axpy(alpha * alpha, dx)
+        x.axpy(alpha, v)
+        q.x.scatter_forward()
+        hessian.relax_multipliers()
+        e_new = problem.energy()
+        if np.isfinite(e_new) and e_new <= energy + 1e-4 * alpha * alpha * decrease:
+            return alpha, e_new
+        alpha *= 0.5
+    q.x.array[:] = q0
+    q.x.scatter_forward()
+    return None, None
+
+
+def _step(problem, hessian, x, b, dx, d, energy, tau):
+    """One step along dx (b = -g): the curvilinear one when tau is set and H has a negative
+    direction, else the line search. Returns (alpha, energy, curvilinear)."""
+    if tau is not None:
+        v, vhv = _negative_direction(hessian, d, x, dx, b)
+        if v is not None:
+            v.scale(tau)
+            alpha, e_new = _curvilinear_search(problem, hessian, x, dx, v, energy,
+                                               -b.dot(dx) + 0.5 * vhv * tau * tau)
+            v.destroy()
+            return alpha, e_new, True
+    alpha, e_new = _line_search(problem, hessian, x, dx, energy, slope=-b.dot(dx))  # g . dx < 0
+    return alpha, e_new, False
+
+
+def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=SHRINK, report=None,
+             negative_curvature=False) -> DescentResult:
     """Decrease the energy of ``problem`` from its current state (collective). ``hessian``: the
     problem's leafshell.solve.stability.Hessian (its shifted factorisation keeps one
-    symbolic analysis for every shift and every call).
+    symbolic analysis for every shift and every call). negative_curvature: take curvilinear
+    steps along the Hessian's negative direction where it has one (descent_method =
+    curvature).
 
-    Stops when |g| <= rtol |g_0| with sigma below 1e-8, or after max_it iterations, or when
-    the energy, the gradient or the Hessian is not finite (converged False)."""
+    Stops when |g| <= rtol |g_0| (negative_curvature: the largest |g| met) with sigma below
+    1e-8, or after max_it iterations, or when the energy, the gradient or the Hessian is not finite (converged False)."""
     q = problem.q
     x = function_vector(q)
     b = x.duplicate()
     dx = x.duplicate()
     sigma = sigma0
+    tau = 0.1 if negative_curvature else None
     hessian.relax_multipliers()  # (a saddle point) the energy of the displacement, not a Lagrangian
     energy = problem.energy()
     g0 = _gradient(problem, b).norm()
@@ -120,6 +201,7 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=S
     for it in range(1, max_it + 1):
         if not finite:
             break
+        sigma_before = sigma
         sigma, d = _shift_until_definite(hessian, sigma)
         factorisations += 1
         if sigma is None:
@@ -128,8 +210,10 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=S
         _gradient(problem, b)
         b.scale(-1.0)
         hessian.solve_shifted(b, dx)
-        alpha, e_new = _line_search(problem, hessian, x, dx, energy, slope=-b.dot(dx))  # g . dx < 0
+        alpha, e_new, curved = _step(problem, hessian, x, b, dx, d, energy, tau if it == 1 or sigma > sigma_before else None)
         d.destroy()
+        if curved:
+            tau = min(2.0 * tau, 10.0) if alpha == 1.0 else max(0.5 * tau, 0.01)
         if alpha is None:
             sigma *= 10.0
             continue
@@ -141,6 +225,8 @@ def minimize(problem, hessian, *, max_it=200, rtol=1e-6, sigma0=SIGMA0, shrink=S
             break
         if report:
             report(it, energy, gnorm, sigma, alpha)
+        if tau is not None:  # from a saddle g_0 is round-off: the largest gradient met is the scale
+            g0 = max(g0, gnorm)
         if gnorm <= rtol * g0 and sigma < 1e-8:
             break
     for obj in (b, dx):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-DESCENT_METHODS = ("shifted", "flow")
+DESCENT_METHODS = ("shifted", "flow", "curvature")
 
 
 @dataclass
@@ -39,8 +39,10 @@ class ContinuationOptions:
             B_v/B_l = 100, eps0 = 0.0238 takes 499).
         descent_step: if set, the descent is tried only for steps up to this size.
         descent_method: 'shifted' (leafshell.solve.descent: Levenberg-Marquardt-shifted Newton
-            with a line search) or 'flow' (leafshell.solve.release: the pseudo-transient flow),
-            each up to descent_max_it factorisations, both polished by Newton.
+            with a line search), 'curvature' (the same with curvilinear steps along the
+            Hessian's negative direction where it has one) or 'flow' (leafshell.solve.release:
+            the pseudo-transient flow), each up to descent_max_it factorisations, all polished
+            by Newton.
         newton_max_it: Newton iterations per solve before it counts as failed
             (-leafshell_snes_max_it overrides).
         newton_divergence: Newton fails as soon as its residual norm exceeds this multiple of

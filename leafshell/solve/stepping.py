@@ -77,6 +77,7 @@ class StepContext:
         self.last = None
         self._solved = None  # (state key, factor key) at the end of the last converged Newton solve
         self.tangent_reuses = 0  # tangent predictors solved with a converged solve's last factor
+        self.descent_report = None  # called with each descent iteration's numbers (a benchmark's trace)
 
     # ------------------------------------------------------------------ state
     @property
@@ -163,10 +164,12 @@ class StepContext:
     def _descend(self) -> int:
         """The descent of options.descent_method from the current state; its iterations."""
         if self.options.descent_method == "flow":
-            f = self.flow(report=self._flow_progress())
+            f = self.flow(report=self.descent_report or self._flow_progress())
             self.message(f"      flow: {f.steps} steps, {f.rejected} rejected, energy {f.energy:.7g}")
             return f.steps + f.rejected
-        return minimize(self.problem, self.hessian, max_it=self.options.descent_max_it, rtol=1e-6).iterations
+        return minimize(self.problem, self.hessian, max_it=self.options.descent_max_it, rtol=1e-6,
+                        report=self.descent_report,
+                        negative_curvature=self.options.descent_method == "curvature").iterations
 
     def flow(self, report=None):
         """The pseudo-transient flow (leafshell.solve.release.flow) from the current state, its
