@@ -149,6 +149,7 @@ def test_arclength_corrector_converges_at_the_residual_round_off(arclength_path)
     assert path.records[-1].energy == pytest.approx(path_a.records[-1].energy, rel=1e-8)
 
 
+@pytest.mark.mpi
 def test_the_curvature_descent_leaves_an_unstable_equilibrium_for_a_stable_one():
     """From an equilibrium between the roof's limit points (|g| at round-off, one negative
     direction) the curvilinear descent along that direction ends, after Newton, in a stable
