@@ -182,7 +182,8 @@ OPTIONS: tuple[Option, ...] = (
        "the release's flow): a failed step is cut, a failed release ends the run", ">= 1", resume="any"),
     _O("descent_method", "str", "shifted", "-", "how a failed step (a snap) or start descends to a minimum before "
        "Newton: shifted (Levenberg-Marquardt-shifted Newton, leafshell/solve/descent.py), curvature (also along "
-       "the Hessian's negative direction) or flow (the release's pseudo-transient flow, leafshell/solve/release.py)", choices=("shifted", "flow", "curvature")),
+       "the Hessian's negative direction) or flow (the release's pseudo-transient flow, leafshell/solve/release.py)",
+       choices=("shifted", "flow", "curvature")),
     _O("mode_search_reuse", "bool", True, "-", "the critical-mode search (SLEPc shift-invert at 0) solves with the "
        "state's Hessian factor; false: it factors on its own"),
     # seeds
