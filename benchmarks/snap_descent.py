@@ -37,8 +37,8 @@ from _side_by_side import run_together  # benchmarks/_side_by_side.py
 METHODS = ("shifted", "curvature", "flow", "arclength")
 
 
-TRACE_COLUMNS = {"shifted": ("iteration", "energy", "gradient_norm", "sigma", "alpha"),
-                 "curvature": ("iteration", "energy", "gradient_norm", "sigma", "alpha"),
+SHIFTED_COLUMNS = ("iteration", "energy", "gradient_norm", "sigma", "alpha")  # descent.minimize's report
+TRACE_COLUMNS = {"shifted": SHIFTED_COLUMNS, "curvature": SHIFTED_COLUMNS,
                  "flow": ("steps", "energy", "gradient_norm", "shift", "accepted")}
 
 

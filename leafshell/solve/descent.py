@@ -83,20 +83,25 @@ def _shift_until_definite(hessian, sigma):
     return sigma, d
 
 
-def _line_search(problem, hessian, x, dx, energy, slope):
+def _line_search(problem, hessian, x, dx, energy, slope, v=None):
     """Backtracking (Armijo) along dx from the current state (x: its PETSc vector): returns
     (alpha, energy there) with the state moved by alpha dx, or (None, None) with the state
-    restored when 30 halvings found no sufficient decrease (collective)."""
+    restored when 30 halvings found no sufficient decrease (collective). With ``v`` the path
+    is Moré and Sorensen's curvilinear x + alpha^2 dx + alpha v, ``slope`` the decrease
+    g . dx + v^T H v / 2 < 0 and the test alpha^2 slope."""
     q = problem.q
     q0 = q.x.array.copy()
     alpha = 1.0
     for _ in range(30):
         q.x.array[:] = q0
-        x.axpy(alpha, dx)
+        t = alpha if v is None else alpha * alpha
+        x.axpy(t, dx)
+        if v is not None:
+            x.axpy(alpha, v)
         q.x.scatter_forward()
         hessian.relax_multipliers()
         e_new = problem.energy()
-        if np.isfinite(e_new) and e_new <= energy + 1e-4 * alpha * slope:
+        if np.isfinite(e_new) and e_new <= energy + 1e-4 * t * slope:
             return alpha, e_new
         alpha *= 0.5
     q.x.array[:] = q0
@@ -140,27 +145,6 @@ def _negative_direction(hessian, d, x, dx, minus_g):
         dm.destroy()
 
 
-def _curvilinear_search(problem, hessian, x, dx, v, energy, decrease):
-    """Backtracking along x + a^2 dx + a v (Moré-Sorensen): (a, energy there) with the state
-    moved, or (None, None) with it restored; ``decrease`` = g . dx + v^T H v / 2 < 0."""
-    q = problem.q
-    q0 = q.x.array.copy()
-    alpha = 1.0
-    for _ in range(30):
-        q.x.array[:] = q0
-        x.axpy(alpha * alpha, dx)
-        x.axpy(alpha, v)
-        q.x.scatter_forward()
-        hessian.relax_multipliers()
-        e_new = problem.energy()
-        if np.isfinite(e_new) and e_new <= energy + 1e-4 * alpha * alpha * decrease:
-            return alpha, e_new
-        alpha *= 0.5
-    q.x.array[:] = q0
-    q.x.scatter_forward()
-    return None, None
-
-
 def _step(problem, hessian, x, b, dx, d, energy, tau):
     """One step along dx (b = -g): the curvilinear one when tau is set and H has a negative
     direction, else the line search. Returns (alpha, energy, curvilinear)."""
@@ -168,8 +152,7 @@ def _step(problem, hessian, x, b, dx, d, energy, tau):
         v, vhv = _negative_direction(hessian, d, x, dx, b)
         if v is not None:
             v.scale(tau)
-            alpha, e_new = _curvilinear_search(problem, hessian, x, dx, v, energy,
-                                               -b.dot(dx) + 0.5 * vhv * tau * tau)
+            alpha, e_new = _line_search(problem, hessian, x, dx, energy, -b.dot(dx) + 0.5 * vhv * tau * tau, v)
             v.destroy()
             return alpha, e_new, True
     alpha, e_new = _line_search(problem, hessian, x, dx, energy, slope=-b.dot(dx))  # g . dx < 0
