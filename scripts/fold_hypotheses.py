@@ -27,14 +27,19 @@ PAPER = (1.0, 12.89)  # the paper: curls below 1, folds from 12.89 (its Fig. 4) 
 
 
 def _rows(name: str, keep=lambda r: True) -> list[tuple[float, float, str]]:
-    """(h/W, B_v/B_l, mode) of the rows of docs/data/``name`` that ``keep`` keeps."""
-    out = []
-    for r in csv.DictReader((DATA / name).open()):
+    """(h/W, B_v/B_l, mode) of the rows of docs/data/``name`` that ``keep`` keeps; where a
+    table has a ``level`` column (a point on several mesh levels), the finest level's."""
+    found = {}  # (h/W, B_v/B_l) -> (level, mode)
+    for k, r in enumerate(csv.DictReader((DATA / name).open())):
         if not keep(r) or r.get("status") == "failed" or not r.get("mode"):
             continue
         hw = float(r["h_over_W"]) if "h_over_W" in r else float(r["h"]) / W
-        out.append((round(hw, 12), round(float(r["B_v_over_B_l"]), 3), r["mode"]))
-    return out
+        key, level = (round(hw, 12), round(float(r["B_v_over_B_l"]), 3)), int(r.get("level") or 0)
+        if "level" not in r:
+            key += (k,)  # no levels: every row counts
+        if key not in found or level > found[key][0]:
+            found[key] = (level, r["mode"])
+    return [(key[0], key[1], mode) for key, (_, mode) in found.items()]
 
 
 def _release(name: str) -> list[tuple[float, float, str]]:
@@ -70,7 +75,8 @@ def _hinged(k: float):
 HYPOTHESES = {
     "rods, eps0 0.1 (penalty koiter)": lambda: _rows("fig6/sweep.csv") + _rows("fig6_stiff/sweep.csv")
     + _rows("fig6_stiff_mid/sweep.csv"),
-    "strips, eps0 0.02 (penalty koiter)": lambda: _rows("parameter_space.csv"),
+    "strips, eps0 0.02 (penalty koiter)": lambda: _rows("parameter_space.csv") + _rows("shear/koiter/parameter_space.csv"),
+    "transverse shear: strips, eps0 0.02 (naghdi)": lambda: _rows("shear/naghdi/parameter_space.csv"),
     "rods, eps0 0.02 (koiter-hhj)": lambda: _rows("fig6_thin_hhj/sweep.csv"),
     "resolved strip, eps0 0.1": lambda: _rows("strip_vs_rod.csv", lambda r: r["midvein"] == "strip")
     + _rows("midvein_joint/sweep.csv", _rigid) + _rows("midvein_joint_1e-3/sweep.csv", _rigid),
@@ -116,10 +122,11 @@ def plot(rows: list[dict], png: Path) -> None:
     from matplotlib.figure import Figure
 
     labels = list(dict.fromkeys(r["hypothesis"] for r in rows))
+    tab20 = matplotlib.colormaps["tab20"]
     fig = Figure(figsize=(10.5, 5))
     ax = fig.subplots()
     for i, label in enumerate(labels):
-        colour = "k" if label == "the paper" else f"C{i % 10}"
+        colour = "k" if label == "the paper" else tab20((2 * i + (i >= 10)) % 20)  # dark shades, then light ones
         dx = 1 + 0.025 * (i - len(labels) / 2)
         for r in (r for r in rows if r["hypothesis"] == label):
             x, lo, hi = r["h_over_W"] * dx, r["last_curl"], r["first_fold"]

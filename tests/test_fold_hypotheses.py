@@ -38,3 +38,17 @@ def test_the_rods_bracket_at_h_over_W_1e2_is_the_documented_one():
     # docs/reproduction.md, "Beyond the paper's grid": last curl 100, first fold 300
     rows = [r for r in fh.table() if r["hypothesis"].startswith("rods, eps0 0.1") and r["h_over_W"] == 1e-2]
     assert [(r["last_curl"], r["first_fold"]) for r in rows] == [(100.0, 300.0)]
+
+
+def test_a_point_on_several_mesh_levels_counts_with_its_finest_level(tmp_path, monkeypatch):
+    # benchmarks/parameter_space.py's tables repeat the thinnest corner on level 2: there its
+    # mode, not level 1's, is the point's (naghdi at h/W = 1e-3, B_v/B_l = 1000: curl, then fold)
+    (tmp_path / "levels.csv").write_text("h_over_W,B_v_over_B_l,level,mode,status\n"
+                                         "0.001,1000.0000000000002,1,C-curl,ok\n0.001,300,1,C-curl,ok\n"
+                                         "0.001,1000,2,folded,ok\n")
+    (tmp_path / "flat.csv").write_text("h,B_v_over_B_l,mode\n0.01,100,C-curl\n0.01,100,folded\n")
+    monkeypatch.setattr(fh, "DATA", tmp_path)
+    assert sorted(fh._rows("levels.csv")) == [(1e-3, 300.0, "C-curl"), (1e-3, 1000.0, "folded")]
+    assert fh.bracket(fh._rows("levels.csv")) == {1e-3: (300.0, 1000.0)}
+    # a table without levels keeps every row
+    assert sorted(fh._rows("flat.csv")) == [(1e-3, 100.0, "C-curl"), (1e-3, 100.0, "folded")]
