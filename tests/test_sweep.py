@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from leafshell.errors import UserError
 from leafshell.leaf import sweep
 
 SWEEP = """
@@ -118,6 +119,30 @@ def test_killed_sweep_resumes_its_point_from_the_checkpoint(tmp_path):
     for x, y in zip(a, b):
         assert x["steps"] == y["steps"] and x["mode"] == y["mode"]
         assert float(y["energy"]) == pytest.approx(float(x["energy"]), rel=1e-9)
+
+
+def test_a_checkpoint_resumes_only_on_as_many_ranks_and_is_kept_otherwise(tmp_path):
+    """A point whose checkpoint one rank wrote, given two by the sweep, fails naming the rank
+    count before anything is replaced (it was run afresh, losing the checkpoint's path)."""
+    sweep_file = write(tmp_path)
+    kill_at = Path(__file__).with_name("scripts") / "kill_at.py"
+    res = subprocess.run([sys.executable, str(kill_at), "checkpoint:1", "--", "sweep", str(sweep_file), "--quiet"],
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == -9, res.stderr
+    _, cfg, run_dir = sweep.load(sweep_file).runs[0]
+    kept = (run_dir / "checkpoint.npz").read_bytes()
+    with pytest.raises(UserError, match=r"written by 1 rank\(s\).*gives the run 2 \(set ranks_per_run = 1"):
+        sweep.run_point(cfg, run_dir, comm=_Ranks(2))
+    assert (run_dir / "checkpoint.npz").read_bytes() == kept
+    assert sweep._mode(run_dir, cfg, 1) == "restart"
+
+
+class _Ranks:
+    """A stand-in communicator of ``size`` ranks, this process rank 0 (only its size is read
+    before the refusal)."""
+
+    def __init__(self, size):
+        self.size, self.rank = size, 0
 
 
 def test_task_farm_on_two_ranks_matches_serial(tmp_path, mpirun):

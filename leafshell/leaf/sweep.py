@@ -13,7 +13,8 @@ SWEEP.toml::
 
 Run i of the grid goes to group i mod (number of groups). A run whose folder holds a
 summary.json written for exactly its configuration (the summary stores it) is finished and
-skipped; one whose folder holds a checkpoint of its configuration is resumed from it; any
+skipped; one whose folder holds a checkpoint of its configuration is resumed from it (on as
+many ranks as wrote it: on another number the point fails naming it, and keeps it); any
 other folder content (e.g. a run of a changed [base]) is replaced. So an interrupted sweep
 resumes where it stopped; sweep.csv is rewritten as each point ends (status done, failed or
 pending), so a long sweep's table grows as it goes. Distinct points get distinct folders (a
@@ -190,8 +191,11 @@ def finished(run_dir: Path, cfg) -> bool:
         return False
 
 
-def _mode(run_dir: Path, cfg) -> str:
-    """'skip' (finished), 'restart' (a checkpoint of this configuration) or 'overwrite'."""
+def _mode(run_dir: Path, cfg, ranks: int) -> str:
+    """'skip' (finished), 'restart' (a checkpoint of this configuration) or 'overwrite'.
+
+    UserError for a readable checkpoint of this configuration written by another number of
+    ranks than ``ranks``: it resumes only on as many, and a fresh run would throw it away."""
     from leafshell.solve import checkpoint
 
     if finished(run_dir, cfg):
@@ -201,15 +205,25 @@ def _mode(run_dir: Path, cfg) -> str:
     except ValueError:
         return "overwrite"
     same = not leaf_config.differences(saved, cfg, resumable=True) and cfg.eps0_max >= saved.eps0_max
-    return "restart" if same and checkpoint.exists(run_dir) else "overwrite"
+    if not (same and checkpoint.exists(run_dir)):
+        return "overwrite"
+    try:
+        _, meta, _ = checkpoint.select(run_dir)
+    except UserError:  # none readable: run_point's fresh run replaces it
+        return "restart"
+    if meta.get("ranks") != ranks:
+        raise UserError(f"{run_dir}: its checkpoint was written by {meta.get('ranks')} rank(s) and resumes only on as "
+                        f"many; this sweep gives the run {ranks} (set ranks_per_run = {meta.get('ranks')}, or remove "
+                        f"the folder to start the run afresh)")
+    return "restart"
 
 
 def run_point(cfg, run_dir: Path, *, comm=None, progress=False, observers=()) -> tuple[str, dict]:
     """Make ``run_dir`` hold a finished run of ``cfg``. Collective on ``comm``.
 
     A finished run is read; a checkpoint of the same configuration is resumed (a failed
-    resume, e.g. from a damaged checkpoint, runs afresh); anything else in the folder is
-    replaced by a fresh run.
+    resume, e.g. from a damaged checkpoint, runs afresh, with a note); anything else in the
+    folder is replaced by a fresh run.
 
     Args:
         cfg: the LeafConfig (checked).
@@ -222,12 +236,17 @@ def run_point(cfg, run_dir: Path, *, comm=None, progress=False, observers=()) ->
         ('skipped', summary) if the run was finished before, else ('ok', summary).
 
     Raises:
-        UserError, ComputationFailed: what :func:`leafshell.leaf.run_leaf` raises.
+        UserError: a checkpoint of ``cfg`` written by another number of ranks than ``comm``'s
+            (kept: it resumes on as many), and what :func:`leafshell.leaf.run_leaf` raises.
+        ComputationFailed: what :func:`leafshell.leaf.run_leaf` raises.
     """
     from leafshell.leaf.run import run_leaf
     from leafshell.leaf.run_folder import FolderInUse
 
-    mode = _mode(run_dir, cfg)
+    from mpi4py import MPI
+
+    comm = comm or MPI.COMM_WORLD
+    mode = _mode(run_dir, cfg, comm.size)
     if mode == "skip":
         return "skipped", json.loads((run_dir / "summary.json").read_text())
     try:
@@ -235,9 +254,11 @@ def run_point(cfg, run_dir: Path, *, comm=None, progress=False, observers=()) ->
                            overwrite=mode == "overwrite", observers=observers)
     except FolderInUse:
         raise
-    except UserError:
+    except UserError as exc:
         if mode != "restart":
             raise
+        if comm.rank == 0:
+            print(f"note: {run_dir}: cannot resume ({exc}); running it afresh", flush=True)
         summary = run_leaf(cfg, run_dir, comm=comm, progress=progress, overwrite=True,  # e.g. a damaged checkpoint
                            observers=observers)
     return "ok", summary
