@@ -11,8 +11,8 @@ per mesh instead of a whole path. Variants, each for every --models entry:
     far K       only the far field (h_lamina / 2^K, the grading unchanged)
 
 Models: koiter (the penalty bending, full membrane), koiter-regge (the penalty bending, Regge
-membrane), koiter-hhj (HHJ bending, blended membrane). naghdi is not in the study: its
-director cannot be carried between meshes by leafshell.leaf.remesh.
+membrane), koiter-hhj (HHJ bending, blended membrane). naghdi is not in the study (its
+unknowns carry between meshes, but its relaxations were not measured here).
 
 Each row: dofs, wall seconds of the relaxation (one rank unless run under mpiexec), the
 measures, mode, stable, converged. The reference is the Richardson extrapolation (order 1,

@@ -48,6 +48,20 @@ def test_onto_a_finer_mesh_it_relaxes_to_that_meshs_end_state(runs):
     assert abs(coarse["energy"] / fine["energy"] - 1) > 1e-4  # the meshes do differ
 
 
+def test_a_naghdi_leaf_carried_onto_a_finer_mesh_relaxes_to_that_meshs_end_state(tmp_path):
+    # the displacement's bubbles and the director angles move with the rigid alignment
+    out = {}
+    for name, h_lamina in (("coarse", 3.0), ("fine", 2.0)):
+        out[name] = tmp_path / name
+        run_leaf(coarse_leaf(h=0.05, h_lamina=h_lamina, eps0_max=EPS0_MAX, model="naghdi", error_estimate="none"),
+                 out[name], progress=False)
+    c = carry(out["coarse"], out["fine"])
+    fine, coarse = summary(out["fine"]), summary(out["coarse"])
+    assert c.converged and c.stable and c.mode == fine["mode"]
+    assert c.energy == pytest.approx(fine["energy"], rel=1e-8)
+    assert abs(coarse["energy"] / fine["energy"] - 1) > 1e-4
+
+
 def test_unfinished_runs_and_different_strains_are_refused(runs, tmp_path):
     with pytest.raises(UserError, match="not finished"):
         carry(tmp_path, runs["coarse"])
@@ -62,12 +76,13 @@ def test_unfinished_runs_and_different_strains_are_refused(runs, tmp_path):
         carry_onto(runs["coarse"], replace(config, W=12.0))
     with pytest.raises(UserError, match="imperfect reference"):
         carry_onto(runs["coarse"], replace(config, seed="C", seed_as="geometry", seed_amplitude=0.1))
-    with pytest.raises(UserError, match="fvk leaf"):
+    with pytest.raises(UserError, match="fvk leaf; only koiter and naghdi"):
         carry_onto(runs["coarse"], replace(config, model="fvk"))
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("sets", [{}, {"bending": "hhj", "membrane": "blend"}], ids=["koiter", "koiter-hhj"])
+@pytest.mark.parametrize("sets", [{}, {"bending": "hhj", "membrane": "blend"}, {"model": "naghdi"}],
+                         ids=["koiter", "koiter-hhj", "naghdi"])
 def test_the_alignment_is_a_rigid_motion_onto_the_pins(sets):
     from leafshell.leaf.remesh import align_to_pins
     from leafshell.leaf.scenario import build_leaf
@@ -78,14 +93,20 @@ def test_the_alignment_is_a_rigid_motion_onto_the_pins(sets):
     p, W = leaf.problem, leaf.config.W
     leaf.eps0.value = EPS0_MAX
     C, dofs = collapsed(p.q, p.model.state_layout(p.V)[0][0])  # the displacement (hhj: beside the moments)
-    X = C.tabulate_dof_coordinates()
+    X, node = _nodes(C)  # naghdi: its bubbles' dofs at 0, not nodes
     x, y = X[:, 0] / W, X[:, 1] / W
     c, s = np.cos(0.7), np.sin(0.7)  # a bent state, turned by 0.7 rad about (1, 1, 1)/sqrt(3) and moved
     k = np.array([1.0, 1.0, 1.0]) / np.sqrt(3)
     K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
     R = np.eye(3) + s * K + (1 - c) * K @ K
     bent = X + W * 0.05 * np.column_stack([x * y, y**2, x**2 + np.sin(3 * y)])
-    p.q.x.array[dofs] = (bent @ R.T + W * np.array([0.3, -0.2, 0.5]) - X).ravel()
+    p.q.x.array[dofs] = (bent @ R.T + W * np.array([0.3, -0.2, 0.5]) * node[:, None] - X).ravel()
+    if p.model.name == "naghdi":  # directors of the bent state (angles 0.2 y/W, 0.3 x/W), turned by R
+        _, bd = collapsed(p.q, p.model.state_layout(p.V)[1][0])
+        B = collapsed(p.q, p.model.state_layout(p.V)[1][0])[0].tabulate_dof_coordinates()
+        b1, b2 = 0.2 * B[:, 1] / W, 0.3 * B[:, 0] / W
+        d = np.column_stack([np.cos(b1) * np.sin(b2), -np.sin(b1), np.cos(b1) * np.cos(b2)]) @ R.T
+        p.q.x.array[bd] = np.column_stack([-np.arcsin(d[:, 1]), np.arctan2(d[:, 0], d[:, 2])]).ravel()
     p.q.x.scatter_forward()
     hessian = Hessian(p)
 
@@ -99,16 +120,30 @@ def test_the_alignment_is_a_rigid_motion_onto_the_pins(sets):
     aligned = X + u
     # the pins hold: u = 0 at the origin vertex, u_y = u_z = 0 at the axis one, u_z = 0 at the side one
     for pin, comps in zip(p.support_points, ((0, 1, 2), (1, 2), (2,))):
-        at = np.flatnonzero(np.hypot(X[:, 0] - pin[0], X[:, 1] - pin[1]) < 1e-9 * W)
+        at = np.flatnonzero(node & (np.hypot(X[:, 0] - pin[0], X[:, 1] - pin[1]) < 1e-9 * W))
         assert p.comm.allreduce(len(at)) >= 1  # some rank holds the pin vertex
         values = [u[j][list(comps)] for j in at]
         assert all(np.abs(v).max() <= 1e-12 * W for v in values)
-    # a rigid motion of the bent state: distances kept, the energy the same (koiter is invariant)
-    i, j = 0, len(X) - 1
+    # a rigid motion of the bent state: distances kept, the energy the same (koiter is invariant;
+    # naghdi's director is turned at the nodes, and d(b) of the angles interpolated between them
+    # turns only to their interpolation error: 2.6e-10 of the energy after this 0.7 rad turn)
+    i, j = np.flatnonzero(node)[[0, -1]]
     assert np.linalg.norm(aligned[i] - aligned[j]) == pytest.approx(np.linalg.norm(bent[i] - bent[j]), rel=1e-12)
-    assert energy() == pytest.approx(e_moved, rel=1e-10)
+    assert energy() == pytest.approx(e_moved, rel=1e-10 if p.model.name != "naghdi" else 1e-8)
     # a state on its pins already stays as it is
     before = p.q.x.array.copy()
     align_to_pins(p)
     assert np.abs(p.q.x.array - before).max() <= 1e-12 * W
     hessian.destroy()
+
+
+def _nodes(C):
+    """(the coefficients of x -> x in the displacement space C, which dofs are nodes): a P2
+    node's coordinates, 0 at a bubble's dofs (naghdi's [P2 + bubble]^3), which are no nodes."""
+    import dolfinx
+
+    f = dolfinx.fem.Function(C)
+    f.interpolate(lambda x: x)
+    g = dolfinx.fem.Function(C)
+    g.interpolate(np.ones_like)
+    return f.x.array.reshape(-1, 3).copy(), np.isclose(g.x.array.reshape(-1, 3)[:, 0], 1.0)

@@ -7,12 +7,12 @@ the other mesh tells the two apart: if the carried state relaxes to a stable sta
 states exist on both meshes, and their energies, compared on one mesh, say which is lower.
 
 The carried state is interpolated (leafshell.shell.transfer), moved by the rigid motion that
-puts it back on the target's 3-2-1 pins (the two meshes' pin vertices differ; koiter's energy
-does not change under a rigid motion), relaxed by energy descent from where it lands and
+puts it back on the target's 3-2-1 pins (the two meshes' pin vertices differ; koiter's and
+naghdi's energies do not change under a rigid motion), relaxed by energy descent from where it lands and
 polished by Newton (leafshell.solve.branch_switch.descend_and_polish) at the source run's
 final eps0. It is reported stable only if Newton converged, the Hessian has no negative or
-zero direction, and the energy is finite with a non-negative elastic part. Koiter leaves on
-the flat reference only (no imperfection as geometry): the alignment is rigid for those.
+zero direction, and the energy is finite with a non-negative elastic part. Koiter and naghdi
+leaves on the flat reference only (no imperfection as geometry): the alignment is rigid for those.
 """
 
 from __future__ import annotations
@@ -149,10 +149,11 @@ def _frame(e1, side):
 
 
 def align_to_pins(problem) -> None:
-    """Move problem.q (koiter: q = u, the flat reference phi0 = (x, y, 0)) by the rigid motion
+    """Move problem.q (koiter, naghdi on the flat reference phi0 = (x, y, 0)) by the rigid motion
     after which it meets the problem's free-floating pins (leafshell.shell.conditions.FreeFloating):
     u = 0 at the origin vertex, u_y = u_z = 0 at the axis vertex, u_z = 0 at the side vertex.
-    Only the displacement moves (koiter-hhj's moments are left for the caller's relaxation).
+    The displacement moves (phi -> o + R (phi - p_o), also its bubble part) and naghdi's director
+    turns with it (d -> R d); koiter-hhj's moments are left for the caller's relaxation.
     Collective."""
     from leafshell.shell.transfer import collapsed
 
@@ -160,12 +161,13 @@ def align_to_pins(problem) -> None:
     pins = [np.array([p[0], p[1], 0.0]) for p in problem.support_points]
     S, _ = problem.model.state_layout(problem.V)[0]  # the displacement's sub-space
     C, dofs = collapsed(problem.q, S)
-    X = C.tabulate_dof_coordinates()
+    X, one = _interpolated(C, lambda x: x), _interpolated(C, np.ones_like)  # a bubble's dofs: 0 in both
     u = problem.q.x.array[dofs].reshape(-1, 3)
+    node = np.isclose(one[:, 0], 1.0)  # the P2 nodes (not a bubble's dof)
     tol = 1e-9 * problem._size()
 
     def deformed(p):  # phi = x + u at the pin vertex (a P2 node), from the rank that has it
-        i = np.flatnonzero(np.linalg.norm(X[:, :2] - p[:2], axis=1) < tol)
+        i = np.flatnonzero(node & (np.linalg.norm(X[:, :2] - p[:2], axis=1) < tol))
         found = [v for v in comm.allgather(X[i[0]] + u[i[0]] if len(i) else None) if v is not None]
         return found[0]
 
@@ -182,9 +184,34 @@ def align_to_pins(problem) -> None:
     if (s - o) @ F[:, 1] < 0:  # keep the side pin on its side
         G[:, 1:] *= -1
     R = F @ G.T
-    phi = X + u
-    problem.q.x.array[dofs] = (o + (phi - po) @ R.T - X).ravel()
+    problem.q.x.array[dofs] = (one * (o - po @ R.T) + (X + u) @ R.T - X).ravel()
+    if problem.model.name == "naghdi":
+        _turn_directors(problem, R)
     problem.q.x.scatter_forward()
+
+
+def _interpolated(C, f):
+    """The dof values of f (x -> values, x of shape (3, n)) interpolated into the space C."""
+    import dolfinx
+
+    g = dolfinx.fem.Function(C)
+    g.interpolate(f)
+    return g.x.array.reshape(-1, 3).copy()
+
+
+def _turn_directors(problem, R):
+    """Turn naghdi's director d(b) = (cos b1 sin b2, -sin b1, cos b1 cos b2) (the flat reference's
+    frame) to R d at every node: b1 = -asin(d_y), b2 = atan2(d_x, d_z) on the branch nearest the
+    old b2 (a leaf rolled past half a turn has |b2| > pi). Not collective (ghosts included)."""
+    from leafshell.shell.transfer import collapsed
+
+    _, dofs = collapsed(problem.q, problem.model.state_layout(problem.V)[1][0])
+    b = problem.q.x.array[dofs].reshape(-1, 2)
+    d = np.column_stack([np.cos(b[:, 0]) * np.sin(b[:, 1]), -np.sin(b[:, 0]), np.cos(b[:, 0]) * np.cos(b[:, 1])]) @ R.T
+    b1 = -np.arcsin(np.clip(d[:, 1], -1.0, 1.0))
+    b2 = np.arctan2(d[:, 0], d[:, 2])
+    b2 += 2 * np.pi * np.round((b[:, 1] - b2) / (2 * np.pi))
+    problem.q.x.array[dofs] = np.column_stack([b1, b2]).ravel()
 
 
 def carry_onto(source_dir, config, comm=None, *, target: str = "config") -> CarriedState:
@@ -194,7 +221,7 @@ def carry_onto(source_dir, config, comm=None, *, target: str = "config") -> Carr
 
     Args:
         source_dir: the finished run's directory (summary.json and saved states).
-        config: a LeafConfig of the same leaf (W, L, shape, outline, taper_tip), koiter, on
+        config: a LeafConfig of the same leaf (W, L, shape, outline, taper_tip), koiter or naghdi, on
             the flat reference, e.g. with a finer mesh.
         comm: MPI communicator (None: COMM_WORLD).
         target: the name of the target mesh in the result.
@@ -204,7 +231,7 @@ def carry_onto(source_dir, config, comm=None, *, target: str = "config") -> Carr
 
     Raises:
         UserError: an unfinished run or an unreadable summary, no saved states, a model other
-            than koiter, an imperfect reference as geometry, or another leaf.
+            than koiter or naghdi, an imperfect reference as geometry, or another leaf.
         ValueError: no rigid motion puts the carried state on the target's pins.
     """
     return _carry(source_dir, *finished_run(source_dir), config, comm, target)
@@ -218,12 +245,12 @@ def check_carriable(config, name: str = "target") -> None:
         name: what the message calls it ("source", "target").
 
     Raises:
-        UserError: not a koiter leaf (koiter-hhj is one), or an imperfect reference
+        UserError: not a koiter (koiter-hhj is one) or naghdi leaf, or an imperfect reference
             (seed_as = geometry), on which the alignment to the pins is not rigid.
     """
-    if config.model not in ("koiter", "koiter-hhj"):
-        raise UserError(f"carry: the {name} is a {config.model} leaf; only koiter leaves are supported (koiter's "
-                        f"energy is invariant under the rigid motion that puts a carried state on the pins)")
+    if config.model not in ("koiter", "koiter-hhj", "naghdi"):
+        raise UserError(f"carry: the {name} is a {config.model} leaf; only koiter and naghdi leaves are supported "
+                        f"(their energy is invariant under the rigid motion that puts a carried state on the pins)")
     if config.seed != "none" and config.seed_as == "geometry":
         raise UserError(f"carry: the {name} has an imperfect reference (seed_as = geometry), on which the "
                         f"alignment to the pins is not rigid")
@@ -250,7 +277,7 @@ def relax_onto(source, config, eps0: float, comm=None, *, target: str = "config"
     relaxed there at ``eps0``. Collective.
 
     Args:
-        source: the ShellProblem holding the state (a koiter leaf of the same outline).
+        source: the ShellProblem holding the state (a koiter or naghdi leaf of the same outline).
         config: the LeafConfig whose mesh receives it (check_carriable must pass).
         eps0: the shrinkage at which the state is relaxed (-).
         comm: MPI communicator (default COMM_WORLD).
