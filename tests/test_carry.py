@@ -84,7 +84,7 @@ def test_unfinished_runs_and_different_strains_are_refused(runs, tmp_path):
 @pytest.mark.parametrize("sets", [{}, {"bending": "hhj", "membrane": "blend"}, {"model": "naghdi"}],
                          ids=["koiter", "koiter-hhj", "naghdi"])
 def test_the_alignment_is_a_rigid_motion_onto_the_pins(sets):
-    from leafshell.leaf.remesh import align_to_pins
+    from leafshell.leaf.remesh import _interpolated, align_to_pins
     from leafshell.leaf.scenario import build_leaf
     from leafshell.shell.transfer import collapsed
     from leafshell.solve.stability import Hessian
@@ -93,7 +93,8 @@ def test_the_alignment_is_a_rigid_motion_onto_the_pins(sets):
     p, W = leaf.problem, leaf.config.W
     leaf.eps0.value = EPS0_MAX
     C, dofs = collapsed(p.q, p.model.state_layout(p.V)[0][0])  # the displacement (hhj: beside the moments)
-    X, node = _nodes(C)  # naghdi: its bubbles' dofs at 0, not nodes
+    X, one = _interpolated(C, lambda x: x), _interpolated(C, np.ones_like)  # naghdi: a bubble's dofs at 0 in both
+    node = np.isclose(one[:, 0], 1.0)
     x, y = X[:, 0] / W, X[:, 1] / W
     c, s = np.cos(0.7), np.sin(0.7)  # a bent state, turned by 0.7 rad about (1, 1, 1)/sqrt(3) and moved
     k = np.array([1.0, 1.0, 1.0]) / np.sqrt(3)
@@ -102,8 +103,8 @@ def test_the_alignment_is_a_rigid_motion_onto_the_pins(sets):
     bent = X + W * 0.05 * np.column_stack([x * y, y**2, x**2 + np.sin(3 * y)])
     p.q.x.array[dofs] = (bent @ R.T + W * np.array([0.3, -0.2, 0.5]) * node[:, None] - X).ravel()
     if p.model.name == "naghdi":  # directors of the bent state (angles 0.2 y/W, 0.3 x/W), turned by R
-        _, bd = collapsed(p.q, p.model.state_layout(p.V)[1][0])
-        B = collapsed(p.q, p.model.state_layout(p.V)[1][0])[0].tabulate_dof_coordinates()
+        D, bd = collapsed(p.q, p.model.state_layout(p.V)[1][0])
+        B = D.tabulate_dof_coordinates()
         b1, b2 = 0.2 * B[:, 1] / W, 0.3 * B[:, 0] / W
         d = np.column_stack([np.cos(b1) * np.sin(b2), -np.sin(b1), np.cos(b1) * np.cos(b2)]) @ R.T
         p.q.x.array[bd] = np.column_stack([-np.arcsin(d[:, 1]), np.arctan2(d[:, 0], d[:, 2])]).ravel()
@@ -136,14 +137,3 @@ def test_the_alignment_is_a_rigid_motion_onto_the_pins(sets):
     assert np.abs(p.q.x.array - before).max() <= 1e-12 * W
     hessian.destroy()
 
-
-def _nodes(C):
-    """(the coefficients of x -> x in the displacement space C, which dofs are nodes): a P2
-    node's coordinates, 0 at a bubble's dofs (naghdi's [P2 + bubble]^3), which are no nodes."""
-    import dolfinx
-
-    f = dolfinx.fem.Function(C)
-    f.interpolate(lambda x: x)
-    g = dolfinx.fem.Function(C)
-    g.interpolate(np.ones_like)
-    return f.x.array.reshape(-1, 3).copy(), np.isclose(g.x.array.reshape(-1, 3)[:, 0], 1.0)

@@ -240,10 +240,10 @@ def run_point(cfg, run_dir: Path, *, comm=None, progress=False, observers=()) ->
             (kept: it resumes on as many), and what :func:`leafshell.leaf.run_leaf` raises.
         ComputationFailed: what :func:`leafshell.leaf.run_leaf` raises.
     """
+    from mpi4py import MPI
+
     from leafshell.leaf.run import run_leaf
     from leafshell.leaf.run_folder import FolderInUse
-
-    from mpi4py import MPI
 
     comm = comm or MPI.COMM_WORLD
     mode = _mode(run_dir, cfg, comm.size)
